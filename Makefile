@@ -1,0 +1,34 @@
+# Two entry points for a fresh machine with only python3, pip and make:
+#   make demo   set everything up, then run the main job (figures + margins)
+#   make test   set everything up, then lint and run the tests
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+OUT ?= out
+export MPLBACKEND := Agg
+
+.PHONY: setup demo test lint bench clean
+
+$(BIN)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $@
+
+setup: $(BIN)/.installed
+
+demo: setup
+	$(BIN)/exo-drake demo --out $(OUT)
+
+lint: setup
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+test: lint
+	$(BIN)/python -m pytest -q
+
+bench: setup
+	$(BIN)/exo-drake bench
+
+clean:
+	rm -rf $(VENV) $(OUT) build *.egg-info

@@ -1,0 +1,83 @@
+"""Benchmark: linearizing the testbed and computing the human phase margin.
+
+Prints, as `name value unit` lines, the median wall time over `--repeat`
+runs of each step: building the open-loop testbed diagram, linearizing it,
+the human phase margin, the three together, and one max_stable_bandwidth
+search (diagram-based and analytic, side by side).
+"""
+
+import argparse
+import statistics
+import time
+
+from exo_drake.diagrams.testbed_1dof import (
+    LoadTestbedScenario,
+    MakeTestbedDiagram,
+    TestbedCompliance,
+)
+
+from exo_drake.margins import (
+    human_phase_margin,
+    human_side_compliance,
+    max_stable_bandwidth,
+)
+
+
+def _median_time(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def run(*, scenario_file=None, repeat=20):
+    scenario = LoadTestbedScenario(scenario_file)
+    human = scenario.exact_human()
+    realized = scenario.realized_human()
+    testbed = MakeTestbedDiagram(
+        scenario, open_human_loop=True, human_stiffness=realized
+    )
+    compliance = human_side_compliance(testbed.diagram, testbed.create_context())
+
+    def build():
+        MakeTestbedDiagram(scenario, open_human_loop=True, human_stiffness=realized)
+
+    def linearize():
+        human_side_compliance(testbed.diagram, testbed.create_context())
+
+    def margin():
+        human_phase_margin(compliance, human)
+
+    def all_three():
+        t = MakeTestbedDiagram(scenario, open_human_loop=True, human_stiffness=realized)
+        human_phase_margin(human_side_compliance(t.diagram, t.create_context()), human)
+
+    results = {
+        "build_diagram_ms": 1e3 * _median_time(build, repeat),
+        "linearize_ms": 1e3 * _median_time(linearize, repeat),
+        "human_phase_margin_ms": 1e3 * _median_time(margin, repeat),
+        "linearize_plus_margin_ms": 1e3 * _median_time(all_three, repeat),
+        "max_stable_bandwidth_diagram_s": _median_time(
+            lambda: max_stable_bandwidth(TestbedCompliance(scenario), human), 1
+        ),
+        "max_stable_bandwidth_analytic_s": _median_time(
+            lambda: max_stable_bandwidth(scenario.one_dof_compliance(), human), 1
+        ),
+    }
+    for name, value in results.items():
+        print(f"{name} {value:.3f}")
+    return results
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
+    parser.add_argument("--repeat", type=int, default=20)
+    args = parser.parse_args(argv)
+    run(scenario_file=args.scenario, repeat=args.repeat)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,102 @@
+"""Paper Fig. 2 panels H-K: compliance shaping of the one-DOF testbed.
+
+H: environment-side compliance C_E and actuation compliance C_A = C_E eta.
+I: the controller K(s), the desired alpha_hat(s) and realized alpha(s).
+J: C_E, the human-side compliance C_H (linearized testbed diagram) and the
+   human compliance H.
+K: C_E, the reflected human alpha^-1 H and the total X/F_E (eq. 14).
+"""
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from exo_drake.diagrams.testbed_1dof import LoadTestbedScenario, MakeTestbedDiagram
+
+from exo_drake.margins import human_side_compliance
+
+
+@dataclass(frozen=True)
+class Fig2Data:
+    omega: np.ndarray
+    panels: dict  # panel letter -> {label: complex response on omega}
+
+
+def compute_fig2(scenario, omega=None):
+    omega = np.geomspace(0.1, 1000.0, 1500) if omega is None else omega
+    s = 1j * omega
+    shape = scenario.amplification_shape()
+    actuator = scenario.actuator_model()
+    human = scenario.exact_human()
+    C_E = 1.0 / (scenario.mass * s**2)
+    eta = actuator.frequency_response(omega)
+    K = shape.controller_tf()(s)
+    alpha = shape.realized_amplification_response(omega, actuator)
+    testbed = MakeTestbedDiagram(scenario, open_human_loop=True)
+    C_H = np.squeeze(
+        human_side_compliance(testbed.diagram, testbed.create_context())(s)
+    )
+    H = human.compliance(omega)
+    reflected = H / alpha
+    panels = {
+        "H": {"C_E": C_E, "C_A = C_E eta": C_E * eta},
+        "I": {
+            "K": K,
+            "alpha_hat": shape.desired_amplification_tf()(s),
+            "alpha (realized)": alpha,
+        },
+        "J": {"C_E": C_E, "C_H (diagram)": C_H, "H (human)": H},
+        "K": {
+            "C_E": C_E,
+            "alpha^-1 H": reflected,
+            "X/F_E (eq. 14)": 1.0 / (1.0 / C_E + 1.0 / reflected),
+        },
+    }
+    return Fig2Data(omega, panels)
+
+
+def plot_fig2(data, axes):
+    """Draws the four panels on a 2 x 4 array of axes (magnitude, phase)."""
+    from exo_drake.plotting import plot_bode
+
+    for column, (letter, curves) in enumerate(data.panels.items()):
+        ax_m, ax_p = axes[0, column], axes[1, column]
+        for label, response in curves.items():
+            phase = np.degrees(np.unwrap(np.angle(response)))
+            if np.median(phase) > 90:  # show compliances on the -180 branch
+                phase = phase - 360
+            plot_bode(ax_m, ax_p, data.omega, response, phase_deg=phase, label=label)
+        ax_m.set_title(f"Fig. 2.{letter}")
+        ax_m.legend(fontsize=7)
+        ax_m.grid(True, which="both", alpha=0.3)
+        ax_p.grid(True, which="both", alpha=0.3)
+    axes[0, 0].set_ylabel("magnitude")
+    axes[1, 0].set_ylabel("phase (deg)")
+    return axes
+
+
+def run(*, scenario_file=None, out_dir="out"):
+    import matplotlib.pyplot as plt
+
+    data = compute_fig2(LoadTestbedScenario(scenario_file))
+    fig, axes = plt.subplots(2, 4, figsize=(16, 7), sharex=True)
+    plot_fig2(data, axes)
+    fig.tight_layout()
+    path = Path(out_dir) / "fig2_shaping.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
+    parser.add_argument("--out", default="out", help="output directory")
+    args = parser.parse_args(argv)
+    print(run(scenario_file=args.scenario, out_dir=args.out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,215 @@
+"""Amplification shaping: the controller K(s) of Sec. III and its LeafSystem.
+
+The paper's one-parameter amplification shape (eqs. 12-15) maps a cuff force
+measurement to the desired amplification task force (eqs. 16-17):
+
+    alpha_hat(s) = (s^2 + 2 zeta w_z s + w_z^2) / (s^2 + 2 zeta w_p s + w_p^2)
+    K(s) = alpha_hat(s) - 1,    w_p = bandwidth (lambda),  w_z^2 = alpha0 w_p^2.
+"""
+
+import math
+from dataclasses import dataclass
+
+import control
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from exo_drake._state_space import (
+    DISCRETIZATION_METHODS,
+    StateSpaceLeafMixin,
+    StateSpaceMatrices,
+)
+from exo_drake._validation import require_in_range
+
+__all__ = [
+    "AmplificationShape",
+    "AmplificationFilter",
+    "AmplificationFilter_",
+    "lag_compensator_equivalent",
+]
+
+
+@dataclass(frozen=True)
+class AmplificationShape:
+    """The second-order lag amplification shape of eqs. 12 and 15.
+
+    Args:
+        alpha0: steady-state amplification rate, >= 1 (1 means no
+            amplification: K(s) = 0, gravity compensation only).
+        bandwidth: the amplification bandwidth lambda = omega_p, rad/s, > 0.
+        zeta: damping ratio of both the pole and the zero pair, > 0.
+    """
+
+    alpha0: float
+    bandwidth: float
+    zeta: float
+
+    def __post_init__(self):
+        object.__setattr__(
+            self, "alpha0", require_in_range("alpha0", self.alpha0, low=1.0)
+        )
+        object.__setattr__(
+            self,
+            "bandwidth",
+            require_in_range("bandwidth", self.bandwidth, low=0.0, low_inclusive=False),
+        )
+        object.__setattr__(
+            self,
+            "zeta",
+            require_in_range("zeta", self.zeta, low=0.0, low_inclusive=False),
+        )
+
+    @property
+    def zero_frequency(self):
+        """omega_z = sqrt(alpha0) * lambda, rad/s (eq. 15)."""
+        return math.sqrt(self.alpha0) * self.bandwidth
+
+    def controller_tf(self):
+        """K(s) of eq. 15 (strictly proper), as a python-control TransferFunction."""
+        a0, lam, z = self.alpha0, self.bandwidth, self.zeta
+        num = [2.0 * z * (math.sqrt(a0) - 1.0) * lam, (a0 - 1.0) * lam**2]
+        return control.tf(num, [1.0, 2.0 * z * lam, lam**2])
+
+    def desired_amplification_tf(self):
+        """alpha_hat(s) of eq. 12 (= 1 + K(s), eq. 11)."""
+        wz, wp, z = self.zero_frequency, self.bandwidth, self.zeta
+        return control.tf([1.0, 2.0 * z * wz, wz**2], [1.0, 2.0 * z * wp, wp**2])
+
+    def realized_amplification_tf(self, eta):
+        """alpha(s) = 1 + eta(s) K(s) of eq. 9, for an actuator model eta(s).
+
+        `eta` is any python-control LTI system (for a time delay, a Pade
+        approximant: see ActuatorModel.eta_tf).
+        """
+        return 1 + eta * self.controller_tf()
+
+    def realized_amplification_response(self, omega, actuator):
+        """alpha(j omega) of eq. 9 with the actuator's exact time delay."""
+        K = self.controller_tf()(1j * omega)
+        return 1.0 + actuator.frequency_response(omega) * K
+
+
+def lag_compensator_equivalent(alpha0, k_G, z_G, p_G, eta=None):
+    """The amplification of the earlier lag-compensator design (Appendix A).
+
+    The compensator G(s) = k_G (s + z_G)/(s + p_G) (eq. 46) drives the ideal
+    amplification error (alpha0 - 1) F_H - eta F_A to zero, which is the
+    amplification controller K(s) = (alpha0 - 1) G / (1 + G eta) (eqs. 45,
+    47). Returns (K, alpha) with alpha = 1 + eta K; for eta = None (an ideal
+    actuator, eta = 1) alpha equals eq. 48.
+
+    Args:
+        alpha0: amplification target of the error signal, >= 1.
+        k_G: compensator gain, > 0.
+        z_G: compensator zero, rad/s, > 0.
+        p_G: compensator pole, rad/s, > 0.
+        eta: actuator model as a python-control LTI, or None for eta = 1.
+    """
+    alpha0 = require_in_range("alpha0", alpha0, low=1.0)
+    k_G = require_in_range("k_G", k_G, low=0.0, low_inclusive=False)
+    z_G = require_in_range("z_G", z_G, low=0.0, low_inclusive=False)
+    p_G = require_in_range("p_G", p_G, low=0.0, low_inclusive=False)
+    G = control.tf([k_G, k_G * z_G], [1.0, p_G])
+    if eta is None:
+        eta = control.tf([1.0], [1.0])
+    K = control.minreal((alpha0 - 1.0) * control.feedback(G, eta), verbose=False)
+    alpha = control.minreal(1 + eta * K, verbose=False)
+    return K, alpha
+
+
+def _filter_matrices(shapes, period, discretization):
+    blocks = [
+        StateSpaceMatrices.from_siso(
+            shape.controller_tf() if shape is not None else control.tf([0.0], [1.0])
+        )
+        for shape in shapes
+    ]
+    matrices = StateSpaceMatrices.block_diagonal(blocks)
+    if period > 0.0:
+        matrices = matrices.discretized(period, discretization)
+    return matrices
+
+
+@TemplateSystem.define("AmplificationFilter_")
+def AmplificationFilter_(T):
+    class Impl(StateSpaceLeafMixin, LeafSystem_[T]):
+        """A diagonal bank of amplification filters K_i(s) (eqs. 16-17).
+
+        .. pydrake_system::
+
+            name: AmplificationFilter
+            input_ports:
+            - cuff_wrench
+            output_ports:
+            - desired_task_wrench
+
+        Both ports are n-vectors, one entry per amplification axis, expressed
+        in the amplification task frame (the hip frame on the exoskeleton;
+        in Drake's SpatialForce order, torque first, when n = 6), in N or
+        N*m. Axis i is filtered by K_i(s) of `shapes[i]`; None switches it
+        off (K_i = 0: no amplification, gravity compensation still acts).
+
+        Args:
+            shapes: one AmplificationShape (or None) per axis.
+            period: 0 for the continuous form; > 0 for the discrete form at
+                that sample period, s.
+            discretization: "zoh" (exact for sample-and-hold inputs, the
+                default) or "bilinear" (Tustin).
+        """
+
+        def _construct(self, shapes, period=0.0, discretization="zoh", converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            shapes = tuple(shapes)
+            if not shapes:
+                raise ValueError("shapes must name at least one axis")
+            for i, shape in enumerate(shapes):
+                if shape is not None and not isinstance(shape, AmplificationShape):
+                    raise ValueError(
+                        f"shapes[{i}] must be an AmplificationShape or None, "
+                        f"got {shape!r}"
+                    )
+            period = require_in_range("period", period, low=0.0)
+            if discretization not in DISCRETIZATION_METHODS:
+                raise ValueError(
+                    f"discretization must be one of {DISCRETIZATION_METHODS}, "
+                    f"got {discretization!r}"
+                )
+            self._shapes = shapes
+            self._period = period
+            self._discretization = discretization
+            n = len(shapes)
+            self._cuff_wrench_port = self.DeclareVectorInputPort("cuff_wrench", n)
+            self._desired_task_wrench_port = self._declare_state_space(
+                _filter_matrices(shapes, period, discretization), "desired_task_wrench"
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(
+                self, other._shapes, other._period, other._discretization, converter
+            )
+
+        def _state_space_input(self, context):
+            return self._cuff_wrench_port.Eval(context)
+
+        @property
+        def shapes(self):
+            return self._shapes
+
+        @property
+        def period(self):
+            return self._period
+
+        def state_space(self):
+            """The filter bank's (A, B, C, D) as StateSpaceMatrices."""
+            return self._ss
+
+        def get_cuff_wrench_input_port(self):
+            return self._cuff_wrench_port
+
+        def get_desired_task_wrench_output_port(self):
+            return self._desired_task_wrench_port
+
+    return Impl
+
+
+AmplificationFilter = AmplificationFilter_[None]

@@ -1,0 +1,85 @@
+"""exo-drake: design and check strength-amplification controllers.
+
+Subcommands:
+  margins   human phase margin and bandwidth limit of a testbed scenario
+  figures   the paper's Fig. 2 (H-K) and Fig. 3 as PNG files
+  demo      margins + figures into one output directory (make demo)
+  bench     timing of linearization and margin analysis
+"""
+
+import argparse
+import sys
+
+
+def _add_scenario(parser):
+    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        prog="exo-drake",
+        description=__doc__,
+        formatter_class=argparse.RawTextHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("margins", help="human phase margin and max stable bandwidth")
+    _add_scenario(p)
+    p.add_argument("--target-margin", type=float, default=10.0, help="degrees")
+    p.add_argument("--json", help="also write the report as JSON here")
+
+    p = sub.add_parser("figures", help="Fig. 2 (H-K) and Fig. 3 as PNG")
+    _add_scenario(p)
+    p.add_argument("--out", default="out", help="output directory")
+
+    p = sub.add_parser("demo", help="margins report and figures")
+    _add_scenario(p)
+    p.add_argument("--out", default="out", help="output directory")
+
+    p = sub.add_parser("bench", help="time linearization + margin analysis")
+    _add_scenario(p)
+    p.add_argument("--repeat", type=int, default=20)
+
+    args = parser.parse_args(argv)
+    try:
+        return _dispatch(args)
+    except ValueError as e:
+        print(f"exo-drake: error: {e}", file=sys.stderr)
+        return 2
+
+
+def _dispatch(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from exo_drake.analysis import (
+        bench_margins,
+        fig2_shaping,
+        fig3_tuning,
+        margin_report,
+    )
+
+    if args.command == "margins":
+        margin_report.run(
+            scenario_file=args.scenario,
+            target_margin_deg=args.target_margin,
+            json_out=args.json,
+        )
+    elif args.command in ("figures", "demo"):
+        if args.command == "demo":
+            from pathlib import Path
+
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+            margin_report.run(
+                scenario_file=args.scenario,
+                json_out=str(Path(args.out) / "margins.json"),
+            )
+        for module in (fig2_shaping, fig3_tuning):
+            print(module.run(scenario_file=args.scenario, out_dir=args.out))
+    elif args.command == "bench":
+        bench_margins.run(scenario_file=args.scenario, repeat=args.repeat)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,178 @@
+"""K(s), alpha_hat(s), Appendix A and the AmplificationFilter system."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, Linearize, VectorLogSink
+
+from exo_drake.actuator import ActuatorModel
+from exo_drake.amplification import (
+    AmplificationFilter,
+    AmplificationShape,
+    lag_compensator_equivalent,
+)
+
+OMEGA = np.geomspace(0.01, 1000.0, 60)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    alpha0=st.floats(1.0, 20.0),
+    bandwidth=st.floats(0.1, 100.0),
+    zeta=st.floats(0.05, 2.0),
+)
+def test_controller_is_desired_amplification_minus_one(alpha0, bandwidth, zeta):
+    shape = AmplificationShape(alpha0, bandwidth, zeta)
+    s = 1j * OMEGA
+    # eq. 12 with w_p = lambda, w_z^2 = alpha0 lambda^2 (Sec. III-E)
+    wz, wp = math.sqrt(alpha0) * bandwidth, bandwidth
+    alpha_hat = (s**2 + 2 * zeta * wz * s + wz**2) / (s**2 + 2 * zeta * wp * s + wp**2)
+    np.testing.assert_allclose(
+        shape.desired_amplification_tf()(s), alpha_hat, rtol=1e-10
+    )
+    np.testing.assert_allclose(
+        shape.controller_tf()(s), alpha_hat - 1, rtol=1e-9, atol=1e-12
+    )
+    np.testing.assert_allclose(shape.controller_tf()(0), alpha0 - 1, rtol=1e-12)
+
+
+def test_realized_amplification_is_one_plus_eta_k():
+    shape = AmplificationShape(3.0, 4.0, 0.7)
+    actuator = ActuatorModel(2 * math.pi * 20, 0.7, 0.003)
+    s = 1j * OMEGA
+    expected = 1 + actuator.eta_tf()(s) * shape.controller_tf()(s)
+    np.testing.assert_allclose(
+        shape.realized_amplification_tf(actuator.eta_tf())(s), expected, rtol=1e-9
+    )
+    exact = 1 + actuator.frequency_response(OMEGA) * shape.controller_tf()(s)
+    np.testing.assert_allclose(
+        shape.realized_amplification_response(OMEGA, actuator), exact, rtol=1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(alpha0=0.99, bandwidth=1.0, zeta=0.7), "alpha0"),
+        (dict(alpha0=float("nan"), bandwidth=1.0, zeta=0.7), "alpha0"),
+        (dict(alpha0=2.0, bandwidth=0.0, zeta=0.7), "bandwidth"),
+        (dict(alpha0=2.0, bandwidth=float("inf"), zeta=0.7), "bandwidth"),
+        (dict(alpha0=2.0, bandwidth=1.0, zeta=-0.1), "zeta"),
+        (dict(alpha0=2.0, bandwidth=1.0, zeta=float("nan")), "zeta"),
+    ],
+)
+def test_shape_rejects_bad_parameters(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        AmplificationShape(**kwargs)
+
+
+def test_lag_compensator_matches_appendix_a_and_the_papers_numbers():
+    # Sec. VI-E: [31]'s alpha0 = 10, k_G = 0.1, z_G = 10, p_G = 0.01 gives
+    # |alpha| = 2.995 at 0.58 Hz, a pole at 0.146 Hz and alpha(0) = 9.91.
+    a0, k, z, p = 10.0, 0.1, 10.0, 0.01
+    K, alpha = lag_compensator_equivalent(a0, k, z, p)
+    s = 1j * OMEGA
+    eq48 = ((a0 + 1 / k) * s + (a0 * z + p / k)) / ((1 + 1 / k) * s + (z + p / k))
+    np.testing.assert_allclose(alpha(s), eq48, rtol=1e-10)
+    eq47 = (s + z) / (s / k + p / k + (s + z)) * (a0 - 1)
+    np.testing.assert_allclose(K(s), eq47, rtol=1e-10)
+    np.testing.assert_allclose(abs(alpha(2j * math.pi * 0.58)), 2.995, atol=5e-4)
+    np.testing.assert_allclose(
+        np.real(alpha(0)), (a0 + p / (k * z)) / (1 + p / (k * z)), rtol=1e-12
+    )
+    np.testing.assert_allclose(np.real(alpha(0)), 9.91, atol=5e-3)
+    np.testing.assert_allclose(abs(alpha.poles()[0]) / (2 * math.pi), 0.146, atol=5e-4)
+
+
+def test_lag_compensator_with_actuator_follows_eq_47():
+    eta = ActuatorModel(60.0, 0.7, 0.002).eta_tf()
+    a0, k, z, p = 3.0, 0.5, 5.0, 0.5
+    K, alpha = lag_compensator_equivalent(a0, k, z, p, eta)
+    s = 1j * OMEGA
+    e = eta(s)
+    np.testing.assert_allclose(
+        K(s), (s + z) / (s / k + p / k + (s + z) * e) * (a0 - 1), rtol=1e-8
+    )
+    np.testing.assert_allclose(alpha(s), 1 + e * K(s), rtol=1e-8)
+    with pytest.raises(ValueError, match="k_G"):
+        lag_compensator_equivalent(a0, 0.0, z, p)
+
+
+SHAPES = [AmplificationShape(3.0, 3.6, 0.7), None, AmplificationShape(2.0, 10.0, 0.4)]
+
+
+def test_continuous_filter_linearizes_to_k_per_axis():
+    system = AmplificationFilter(SHAPES)
+    assert system.get_input_port(0).get_name() == "cuff_wrench"
+    assert system.get_output_port(0).get_name() == "desired_task_wrench"
+    context = system.CreateDefaultContext()
+    system.get_input_port(0).FixValue(context, np.zeros(3))
+    lin = Linearize(system, context)
+    ss = control.ss(lin.A(), lin.B(), lin.C(), lin.D())
+    s = 1j * OMEGA
+    G = ss(s)  # (3, 3, N)
+    for i, shape in enumerate(SHAPES):
+        expected = shape.controller_tf()(s) if shape else np.zeros_like(s)
+        np.testing.assert_allclose(G[i, i], expected, rtol=1e-9, atol=1e-12)
+    off_diagonal = G[~np.eye(3, dtype=bool)]
+    np.testing.assert_allclose(off_diagonal, 0.0, atol=1e-14)
+    assert system.ToAutoDiffXd().num_continuous_states() == 4
+
+
+def _simulate_step(system, n, steps, period):
+    builder = DiagramBuilder()
+    filt = builder.AddSystem(system)
+    source = builder.AddSystem(ConstantVectorSource(np.ones(n)))
+    builder.Connect(source.get_output_port(), filt.get_input_port())
+    log = builder.AddSystem(VectorLogSink(n, publish_period=period))
+    builder.Connect(filt.get_output_port(), log.get_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(steps * period + 0.5 * period)
+    data = log.FindLog(simulator.get_context())
+    return data.sample_times(), data.data()
+
+
+def test_zoh_filter_step_response_equals_continuous_at_samples():
+    period = 0.01
+    system = AmplificationFilter(SHAPES, period=period)
+    times, data = _simulate_step(system, 3, 200, period)
+    # The output is held between samples: the value logged at t = k T (after
+    # the update at k T) is the continuous step response at k T.
+    for i, shape in enumerate(SHAPES):
+        if shape is None:
+            np.testing.assert_allclose(data[i], 0.0, atol=0)
+            continue
+        t_ref, y_ref = control.step_response(shape.controller_tf(), T=times)
+        np.testing.assert_allclose(data[i], y_ref, rtol=1e-9, atol=1e-9)
+
+
+def test_tustin_filter_is_continuous_response_at_warped_frequency():
+    period = 0.005
+    system = AmplificationFilter(SHAPES, period=period, discretization="bilinear")
+    ss = system.state_space().to_control()
+    omega = np.geomspace(0.1, 0.9 * math.pi / period, 50)
+    warped = 2.0 / period * np.tan(omega * period / 2.0)
+    Gd = ss(np.exp(1j * omega * period))
+    for i, shape in enumerate(SHAPES):
+        if shape:
+            np.testing.assert_allclose(
+                Gd[i, i], shape.controller_tf()(1j * warped), rtol=1e-8
+            )
+
+
+def test_filter_rejects_bad_arguments():
+    with pytest.raises(ValueError, match="shapes"):
+        AmplificationFilter([])
+    with pytest.raises(ValueError, match=r"shapes\[1\]"):
+        AmplificationFilter([SHAPES[0], 3.0])
+    with pytest.raises(ValueError, match="period"):
+        AmplificationFilter(SHAPES, period=-1.0)
+    with pytest.raises(ValueError, match="discretization"):
+        AmplificationFilter(SHAPES, period=0.01, discretization="euler")
