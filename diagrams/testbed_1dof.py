@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
@@ -180,10 +181,16 @@ class Testbed:
     scenario: TestbedScenario
     open_human_loop: bool
 
-    def create_context(self):
-        """A default context with the scenario's mass applied to the plant."""
+    def create_context(self, *, zero_inputs=True):
+        """A default context with the scenario's mass applied to the plant
+        and (with `zero_inputs`) every exported input fixed to zero: the
+        equilibrium the testbed is linearized about."""
         context = self.diagram.CreateDefaultContext()
         self.apply_parameters(context)
+        if zero_inputs:
+            for i in range(self.diagram.num_input_ports()):
+                port = self.diagram.get_input_port(i)
+                port.FixValue(context, np.zeros(port.size()))
         return context
 
     def apply_parameters(self, context):

@@ -1,0 +1,169 @@
+"""Definition 2, checked against closed forms and control.stability_margins."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+from exo_drake.diagrams.testbed_1dof import (
+    LoadTestbedScenario,
+    MakeTestbedDiagram,
+    TestbedCompliance,
+)
+
+from exo_drake.actuator import ActuatorModel
+from exo_drake.human import ComplexStiffnessHuman
+from exo_drake.margins import (
+    OneDofCompliance,
+    human_phase_margin,
+    human_side_compliance,
+    max_stable_bandwidth,
+)
+
+HUMAN = ComplexStiffnessHuman(10000.0, -20.0)
+
+
+def test_pure_mass_margin_is_minus_phase_lag():
+    # C_E = 1/(M s^2) has phase -180 everywhere: margin = -phi, at
+    # omega = sqrt(K_h / M).
+    for M, K, phi in [(30.0, 1e4, -20.0), (2.0, 50.0, -60.0), (100.0, 3e5, -5.0)]:
+        m = human_phase_margin(
+            control.tf([1.0], [M, 0, 0]), ComplexStiffnessHuman(K, phi)
+        )
+        np.testing.assert_allclose(m.margin_deg, -phi, atol=1e-9)
+        np.testing.assert_allclose(m.crossover_rad_s, math.sqrt(K / M), rtol=1e-9)
+        assert len(m.crossovers) == 1
+
+
+def test_delay_margin_is_unwrapped_from_low_frequency():
+    # Mass plus delay tau: phase -180 - omega tau (deg) with no wrapping, so
+    # at omega_c tau = 7 rad the margin is -phi - 7 rad, about -381 degrees.
+    M, K = 1.0, 100.0
+    tau = 7.0 / math.sqrt(K / M)
+    omega = np.geomspace(0.1, 1000.0, 20000)
+    frd = control.frd(np.exp(-1j * omega * tau) / (M * (1j * omega) ** 2), omega)
+    m = human_phase_margin(frd, ComplexStiffnessHuman(K, -20.0))
+    np.testing.assert_allclose(m.margin_deg, 20.0 - math.degrees(7.0), atol=1e-3)
+    np.testing.assert_allclose(m.crossover_rad_s, 10.0, rtol=1e-6)
+
+
+def _default_compliance():
+    scenario = LoadTestbedScenario()
+    testbed = MakeTestbedDiagram(scenario, open_human_loop=True)
+    return scenario, human_side_compliance(testbed.diagram, testbed.create_context())
+
+
+def test_against_control_stability_margins_of_the_rational_loop():
+    scenario, C_H = _default_compliance()
+    # Exact human: angle C_H - phi + 180 equals the ordinary phase margin of
+    # the rational loop K_h C_H, minus phi.
+    K_h, phi = scenario.human.stiffness, scenario.human.phase_lag_deg
+    omega = np.geomspace(0.01, 1e4, 40000)
+    _, pm, _, _, wc, _ = control.stability_margins(
+        control.frd(K_h * C_H, omega), returnall=True
+    )
+    i = int(np.argmin(pm))
+    m = human_phase_margin(C_H, scenario.exact_human())
+    np.testing.assert_allclose(m.margin_deg, pm[i] - phi, atol=0.01)
+    np.testing.assert_allclose(m.crossover_rad_s, wc[i], rtol=1e-3)
+    # Realized human: the ordinary phase margin of C_H Z_r.
+    realized = scenario.realized_human()
+    loop = control.frd(
+        np.squeeze(C_H(1j * omega)) * realized.stiffness_response(omega), omega
+    )
+    _, pm_r, _, _, wc_r, _ = control.stability_margins(loop, returnall=True)
+    m_r = human_phase_margin(C_H, realized)
+    j = int(np.argmin(pm_r))
+    np.testing.assert_allclose(m_r.margin_deg, pm_r[j], atol=0.01)
+    np.testing.assert_allclose(m_r.crossover_rad_s, wc_r[j], rtol=1e-3)
+
+
+def test_same_margin_through_tf_ss_frd_and_discrete_routes():
+    scenario, C_H = _default_compliance()
+    human = scenario.exact_human()
+    reference = human_phase_margin(C_H, human)
+    tf = scenario.one_dof_compliance(exact_delay=False)(
+        scenario.amplification.bandwidth
+    )
+    np.testing.assert_allclose(
+        human_phase_margin(tf, human).margin_deg, reference.margin_deg, atol=1e-6
+    )
+    omega = np.geomspace(0.01, 1000.0, 30000)
+    frd = control.frd(np.squeeze(C_H(1j * omega)), omega)
+    np.testing.assert_allclose(
+        human_phase_margin(frd, human).margin_deg, reference.margin_deg, atol=1e-3
+    )
+    # ZOH sampling adds a lag of omega T / 2 at the crossover.
+    T = 1e-3
+    discrete = control.sample_system(C_H, T, "zoh")
+    m_d = human_phase_margin(discrete, human)
+    expected = reference.margin_deg - math.degrees(reference.crossover_rad_s * T / 2)
+    np.testing.assert_allclose(m_d.margin_deg, expected, atol=0.05)
+
+
+def test_every_crossover_is_found_and_the_worst_reported():
+    # A lightly damped resonance makes |C| cross the human level three times.
+    M, w0 = 1.0, 10.0
+    resonance = control.tf([w0**2], [1, 2 * 0.02 * w0, w0**2])
+    C = control.tf([1.0], [M, 0, 0]) * (1 + 20 * resonance)
+    human = ComplexStiffnessHuman(1.0, -30.0)  # |C| = 1 near 5.5, 8.5, 11 rad/s
+    m = human_phase_margin(C, human)
+    assert len(m.crossovers) == 3
+    for crossing in m.crossovers:
+        np.testing.assert_allclose(
+            abs(C(1j * crossing.frequency_rad_s)), 1 / human.stiffness, rtol=1e-9
+        )
+    assert m.margin_deg == min(c.margin_deg for c in m.crossovers)
+
+
+def test_rejects_mimo_and_bad_grids():
+    with pytest.raises(ValueError, match="SISO"):
+        human_phase_margin(control.ss(-np.eye(2), np.eye(2), np.eye(2), 0), HUMAN)
+    with pytest.raises(ValueError, match="omega"):
+        human_phase_margin(control.tf([1], [1, 0, 0]), HUMAN, omega=[1.0, 0.5])
+
+
+def test_linearized_compliance_matches_eqs_7_to_9():
+    # Against the analytic C_E (1 + eta K): with the same Pade delay to 1e-8;
+    # with the exact delay within 1 % and 1 degree from 0.01 to 100 rad/s.
+    scenario, C_H = _default_compliance()
+    omega = np.geomspace(0.01, 100.0, 400)
+    lin = np.squeeze(C_H(1j * omega))
+    pade = scenario.one_dof_compliance(exact_delay=False)(
+        scenario.amplification.bandwidth
+    )
+    np.testing.assert_allclose(lin, pade(1j * omega), rtol=1e-8)
+    exact = scenario.one_dof_compliance().response(
+        scenario.amplification.bandwidth, omega
+    )
+    np.testing.assert_allclose(np.abs(lin), np.abs(exact), rtol=0.01)
+    np.testing.assert_array_less(np.abs(np.degrees(np.angle(lin / exact))), 1.0)
+
+
+def test_max_stable_bandwidth_diagram_matches_analytic_and_is_a_boundary():
+    scenario = LoadTestbedScenario()
+    human = scenario.exact_human()
+    diagram_limit = max_stable_bandwidth(TestbedCompliance(scenario), human)
+    analytic = max_stable_bandwidth(scenario.one_dof_compliance(), human)
+    np.testing.assert_allclose(diagram_limit.bandwidth, analytic.bandwidth, rtol=1e-4)
+    f = scenario.one_dof_compliance()
+    at = human_phase_margin(f(analytic.bandwidth), human).margin_deg
+    beyond = human_phase_margin(f(analytic.bandwidth * 1.001), human).margin_deg
+    assert 0.0 <= at < 0.01 and beyond < 0.0
+    # Sec. III-E: the margin falls as lambda rises (checked on a grid).
+    margins = [
+        human_phase_margin(f(lam), human).margin_deg
+        for lam in np.geomspace(0.05, 3 * analytic.bandwidth, 25)
+    ]
+    assert np.all(np.diff(margins) < 0)
+
+
+def test_target_margin_bandwidth():
+    f = OneDofCompliance(30.0, 3.0, 0.7, ActuatorModel(125.0, 0.7, 0.003))
+    limit = max_stable_bandwidth(f, HUMAN, target_margin_deg=10.0)
+    np.testing.assert_allclose(limit.margin.margin_deg, 10.0, atol=0.01)
+    assert limit.bandwidth < max_stable_bandwidth(f, HUMAN).bandwidth
+    with pytest.raises(ValueError, match="target"):
+        max_stable_bandwidth(f, HUMAN, target_margin_deg=25.0)  # > -phi
+    with pytest.raises(ValueError, match="target_margin_deg"):
+        max_stable_bandwidth(f, HUMAN, target_margin_deg=float("nan"))
