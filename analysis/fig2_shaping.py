@@ -7,14 +7,13 @@ J: C_E, the human-side compliance C_H (linearized testbed diagram) and the
 K: C_E, the reflected human alpha^-1 H and the total X/F_E (eq. 14).
 """
 
-import argparse
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
+from exo_drake.analysis._common import figure_main, save_figure
 from exo_drake.diagrams.testbed_1dof import LoadTestbedScenario, MakeTestbedDiagram
 
-from exo_drake.margins import human_side_compliance
+from exo_drake.margins import human_side_compliance, unwrapped_phase_deg
 
 
 @dataclass(frozen=True)
@@ -63,9 +62,7 @@ def plot_fig2(data, axes):
     for column, (letter, curves) in enumerate(data.panels.items()):
         ax_m, ax_p = axes[0, column], axes[1, column]
         for label, response in curves.items():
-            phase = np.degrees(np.unwrap(np.angle(response)))
-            if np.median(phase) > 90:  # show compliances on the -180 branch
-                phase = phase - 360
+            phase = unwrapped_phase_deg(data.omega, response)
             plot_bode(ax_m, ax_p, data.omega, response, phase_deg=phase, label=label)
         ax_m.set_title(f"Fig. 2.{letter}")
         ax_m.legend(fontsize=7)
@@ -83,19 +80,11 @@ def run(*, scenario_file=None, out_dir="out"):
     fig, axes = plt.subplots(2, 4, figsize=(16, 7), sharex=True)
     plot_fig2(data, axes)
     fig.tight_layout()
-    path = Path(out_dir) / "fig2_shaping.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out_dir, "fig2_shaping.png")
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
-    parser.add_argument("--out", default="out", help="output directory")
-    args = parser.parse_args(argv)
-    print(run(scenario_file=args.scenario, out_dir=args.out))
+    figure_main(__doc__, run, argv)
 
 
 if __name__ == "__main__":

@@ -6,11 +6,10 @@ their parallel interconnection 1/(1/C_H + 1/H) ("System"), with the human
 phase margin marked at the human crossover.
 """
 
-import argparse
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
+from exo_drake.analysis._common import figure_main, save_figure
 from exo_drake.diagrams.testbed_1dof import (
     LoadTestbedScenario,
     MakeTestbedDiagram,
@@ -21,6 +20,7 @@ from exo_drake.margins import (
     human_phase_margin,
     human_side_compliance,
     max_stable_bandwidth,
+    unwrapped_phase_deg,
 )
 
 #: The three tuning steps, as fractions of the maximum stable bandwidth.
@@ -56,8 +56,7 @@ def compute_fig3(scenario, fractions=DEFAULT_FRACTIONS, omega=None):
         robot = np.squeeze(C_H(1j * omega))
         H = human.compliance(omega)
         margin = human_phase_margin(C_H, human)
-        phase = np.degrees(np.unwrap(np.angle(robot)))
-        phase += 360.0 * np.round((-180.0 - phase[0]) / 360.0)
+        phase = unwrapped_phase_deg(omega, robot)
         steps.append(
             TuningStep(lam, robot, H, 1.0 / (1.0 / robot + 1.0 / H), phase, margin)
         )
@@ -80,8 +79,7 @@ def plot_fig3(data, axes):
             label="Robot",
             color="C0",
         )
-        system_phase = np.degrees(np.unwrap(np.angle(step.system)))
-        system_phase += 360.0 * np.round((-180.0 - system_phase[0]) / 360.0)
+        system_phase = unwrapped_phase_deg(data.omega, step.system)
         plot_bode(
             ax_m,
             ax_p,
@@ -120,19 +118,11 @@ def run(*, scenario_file=None, out_dir="out"):
         f"{data.max_stable_bandwidth:.3f} rad/s"
     )
     fig.tight_layout()
-    path = Path(out_dir) / "fig3_tuning.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out_dir, "fig3_tuning.png")
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
-    parser.add_argument("--out", default="out", help="output directory")
-    args = parser.parse_args(argv)
-    print(run(scenario_file=args.scenario, out_dir=args.out))
+    figure_main(__doc__, run, argv)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ __all__ = [
     "human_side_compliance",
     "max_stable_bandwidth",
     "frequency_grid",
+    "unwrapped_phase_deg",
 ]
 
 _POINTS_PER_DECADE = 400
@@ -107,7 +108,9 @@ def _low_frequency_phase_deg(omega, response):
     return -90.0 * n + (-180.0 if c.real < 0 else 0.0)
 
 
-def _unwrapped_phase_deg(omega, response):
+def unwrapped_phase_deg(omega, response):
+    """Phase in degrees, unwrapped from omega[0], where the branch is set by
+    the low-frequency asymptote c (j omega)^-n (see the module docstring)."""
     phase = np.degrees(np.unwrap(np.angle(response)))
     anchor = _low_frequency_phase_deg(omega, response)
     return phase + 360.0 * round((anchor - phase[0]) / 360.0)
@@ -154,7 +157,7 @@ def human_phase_margin(compliance, human, omega=None):
     H = np.asarray(human.compliance(omega))
     if not (np.all(np.isfinite(C)) and np.all(np.isfinite(H))):
         raise ValueError("compliance or human response is not finite on the grid")
-    phase_C = _unwrapped_phase_deg(omega, C)
+    phase_C = unwrapped_phase_deg(omega, C)
     phase_H = np.degrees(np.unwrap(np.angle(H)))
     gap = np.log(np.abs(C)) - np.log(np.abs(H))
 

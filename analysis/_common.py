@@ -1,0 +1,24 @@
+"""Shared plumbing of the figure programs: saving and the command line."""
+
+import argparse
+from pathlib import Path
+
+
+def save_figure(fig, out_dir, filename, dpi=110):
+    """Writes `fig` to out_dir/filename (creating out_dir); returns the path."""
+    import matplotlib.pyplot as plt
+
+    path = Path(out_dir) / filename
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def figure_main(description, run, argv=None):
+    """`--scenario FILE --out DIR` front end for a figure program's run()."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
+    parser.add_argument("--out", default="out", help="output directory")
+    args = parser.parse_args(argv)
+    print(run(scenario_file=args.scenario, out_dir=args.out))
