@@ -5,6 +5,7 @@ Subcommands:
   figures   the paper's Fig. 2 (H-K) and Fig. 3 as PNG files
   demo      margins + figures into one output directory (make demo)
   bench     timing of linearization and margin analysis
+  interfoot inter-foot task figures: worst cond(G), single-support share
 """
 
 import argparse
@@ -39,6 +40,10 @@ def main(argv=None):
     p = sub.add_parser("bench", help="time linearization + margin analysis")
     _add_scenario(p)
     p.add_argument("--repeat", type=int, default=20)
+
+    p = sub.add_parser("interfoot", help="inter-foot task acceptance figures")
+    p.add_argument("--samples", type=int, default=2000)
+    p.add_argument("--json", help="also write the figures as JSON here")
 
     args = parser.parse_args(argv)
     try:
@@ -76,6 +81,10 @@ def _dispatch(args):
             )
         for module in (fig2_shaping, fig3_tuning):
             print(module.run(scenario_file=args.scenario, out_dir=args.out))
+    elif args.command == "interfoot":
+        from exo_drake.analysis import interfoot_report
+
+        interfoot_report.run(samples=args.samples, json_out=args.json)
     elif args.command == "bench":
         bench_margins.run(scenario_file=args.scenario, repeat=args.repeat)
     return 0

@@ -107,3 +107,12 @@ def test_installed_copy_runs_from_anywhere(installed, tmp_path):
         check=True,
     )
     assert (tmp_path / "f" / "fig3_tuning.png").stat().st_size > 20_000
+
+
+def test_interfoot_command_reports_the_acceptance_figures(tmp_path):
+    out = tmp_path / "interfoot.json"
+    assert main(["interfoot", "--samples", "60", "--json", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert report["samples"] == 60
+    assert 1.0 <= report["worst_condition_paper"] < 1e3
+    assert report["worst_unloaded_share"] < 0.01
