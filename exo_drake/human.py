@@ -15,10 +15,10 @@ ConstantPhaseStiffness realizes K_h (s / omega_c)^nu with Oustaloup's
 recursive pole-zero ladder over `fit_decades` around the centre omega_c.
 With the defaults (9 pole-zero pairs over 6 decades) the phase is within
 0.6 degrees of phi over the two decades [omega_c/10, 10 omega_c] for every
-phi in (-90, 0), and the magnitude is exact at omega_c, within 5 % over
-omega_c * 10^(+-0.0212/nu) (about +-0.1 decade for phi = -20 degrees) and
-off by a factor 10^(+-nu) at the two-decade edges. `accuracy()` measures
-both on any band. Centre the realization at the human crossover frequency
+phi in (-90, 0), and the magnitude is exact at omega_c, within about 5 %
+(5.2 % at phi = -20 degrees, ripple included) over omega_c * 10^(+-0.0212/nu)
+(about +-0.1 decade at phi = -20 degrees), and off by a factor 10^(+-nu) at
+the two-decade edges. `accuracy()` measures both on any band. Centre the realization at the human crossover frequency
 (where the margin is decided) and the realized and exact human phase
 margins agree to within the phase accuracy.
 """
