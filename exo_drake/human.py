@@ -18,9 +18,10 @@ With the defaults (9 pole-zero pairs over 6 decades) the phase is within
 phi in (-90, 0), and the magnitude is exact at omega_c, within about 5 %
 (5.2 % at phi = -20 degrees, ripple included) over omega_c * 10^(+-0.0212/nu)
 (about +-0.1 decade at phi = -20 degrees), and off by a factor 10^(+-nu) at
-the two-decade edges. `accuracy()` measures both on any band. Centre the realization at the human crossover frequency
-(where the margin is decided) and the realized and exact human phase
-margins agree to within the phase accuracy.
+the two-decade edges. `accuracy()` measures both on any band. Centre the
+realization at the human crossover frequency (where the margin is decided)
+and the realized and exact human phase margins agree to within the phase
+accuracy.
 """
 
 import math
