@@ -168,6 +168,8 @@ class StateSpaceLeafMixin:
         output.SetFromVector(self._state_space_output(context))
 
     def DoCalcTimeDerivatives(self, context, derivatives):
+        if self._is_discrete or self._ss.num_states == 0:
+            return  # Drake asks every leaf, continuous state or not.
         x = self._state_vector(context)
         u = self._state_space_input(context)
         derivatives.get_mutable_vector().SetFromVector(

@@ -6,6 +6,7 @@ Subcommands:
   demo      margins + figures into one output directory (make demo)
   bench     timing of linearization and margin analysis
   interfoot inter-foot task figures: worst cond(G), single-support share
+  simulate  run an exoskeleton scenario: logs, Fig. 8 rows, Meshcat replay
 """
 
 import argparse
@@ -44,6 +45,12 @@ def main(argv=None):
     p = sub.add_parser("interfoot", help="inter-foot task acceptance figures")
     p.add_argument("--samples", type=int, default=2000)
     p.add_argument("--json", help="also write the figures as JSON here")
+
+    p = sub.add_parser("simulate", help="simulate an exoskeleton scenario file")
+    p.add_argument("scenario", help="scenario YAML (or an installed one's name)")
+    p.add_argument("--out", default="out/simulation", help="output directory")
+    p.add_argument("--duration", type=float, help="override the duration, s")
+    p.add_argument("--no-replay", action="store_true", help="skip replay.html")
 
     args = parser.parse_args(argv)
     try:
@@ -85,6 +92,15 @@ def _dispatch(args):
         from exo_drake.analysis import interfoot_report
 
         interfoot_report.run(samples=args.samples, json_out=args.json)
+    elif args.command == "simulate":
+        from exo_drake.analysis import simulate
+
+        simulate.run(
+            scenario_file=args.scenario,
+            out_dir=args.out,
+            duration=args.duration,
+            replay=not args.no_replay,
+        )
     elif args.command == "bench":
         bench_margins.run(scenario_file=args.scenario, repeat=args.repeat)
     return 0

@@ -1,0 +1,393 @@
+"""The exoskeleton worn by the simulated operator, from a typed scenario.
+
+    OperatorSchedule -> BackpackPoseError -> HumanSpring (6 axes)
+        -> BackpackWrenchToGeneralizedForce -> plant (generalized force)
+    OperatorSchedule -> OperatorFootLoads (weight, straps) -> plant
+    actuator_torque_command -> ActuatorDynamics (eta) -> Saturation -> plant
+    plant -> BackpackForceSensor, FsrInsoles -> CopEstimator, encoders,
+             actuator torque readings (each with bias, noise, saturation)
+
+Controller systems connect to the exported `actuator_torque_command` input
+(8 actuated joints, N m) as they land; with it fixed at zero the diagram is
+experiment VI-D.1 (exoskeleton on, zero torque).
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Saturation
+
+from exo_drake._validation import require_in_range
+from exo_drake.actuator import ActuatorDynamics, ActuatorModel
+from exo_drake.exoskeleton import (
+    ANKLE_HEIGHT,
+    SOLE_CENTRE_X,
+    AddExoskeleton,
+    ExoPlantConfig,
+    FootContactForces,
+    actuated_joint_names,
+    joint_names,
+)
+from exo_drake.human import ComplexStiffnessHuman, HumanSpring
+from exo_drake.operator import (
+    BackpackPoseError,
+    BackpackWrenchToGeneralizedForce,
+    Keyframe,
+    OperatorFootLoads,
+    OperatorSchedule,
+)
+from exo_drake.resources import diagrams_path
+from exo_drake.sensors import (
+    AddSensorChannel,
+    BackpackForceSensor,
+    CopEstimator,
+    FsrInsoles,
+    SensorChannelConfig,
+)
+
+__all__ = [
+    "BackpackHumanConfig",
+    "OperatorConfig",
+    "SensorsConfig",
+    "ActuatorsConfig",
+    "SimulationConfig",
+    "ExoScenario",
+    "ExoDiagram",
+    "LoadExoScenario",
+    "MakeExoskeletonDiagram",
+    "BACKPACK_AXES",
+]
+
+#: Order of the backpack wrench and the human spring axes (torque first).
+BACKPACK_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+
+
+@dataclass
+class BackpackHumanConfig:
+    # Complex stiffness magnitude per axis [rx, ry, rz (N m/rad), x, y, z (N/m)]
+    # (assumed: a backpack strapped to the operator's pelvis and shoulders).
+    stiffness: list = field(
+        default_factory=lambda: [400.0, 400.0, 300.0, 15000.0, 15000.0, 40000.0]
+    )
+    # Phase lag phi of every axis, degrees, in (-90, 0).
+    phase_lag_deg: float = -20.0
+    # Centre of the rational realizations, rad/s (near the expected crossover).
+    realization_centre: float = 20.0
+    # Oustaloup sections and width (decades). A narrow ladder keeps the
+    # static stiffness near K_h: it is K_h * 10^(-nu * fit_decades / 2).
+    realization_sections: int = 2
+    realization_fit_decades: float = 2.0
+
+
+@dataclass
+class OperatorConfig:
+    # Operator body mass, kg (their weight rests on the foot plates).
+    mass: float = 75.0
+    # Keyframes of the operator's intent; a single one holds still.
+    keyframes: list[Keyframe] = field(default_factory=lambda: [Keyframe()])
+    # Foot straps: N/m and N s/m.
+    strap_stiffness: float = 5000.0
+    strap_damping: float = 200.0
+
+
+@dataclass
+class SensorsConfig:
+    # Backpack F/T sensor [N m or N]; force_leak: fraction of each axis's
+    # load that bypasses the sensor (Sec. VI-E), torque first.
+    backpack: SensorChannelConfig = field(default_factory=SensorChannelConfig)
+    force_leak: list = field(default_factory=lambda: [0.0] * 6)
+    # FSR insole forces, N.
+    fsr: SensorChannelConfig = field(default_factory=SensorChannelConfig)
+    # Joint encoders, rad.
+    encoders: SensorChannelConfig = field(default_factory=SensorChannelConfig)
+    # Series-elastic actuator torque readings, N m.
+    actuator_torque: SensorChannelConfig = field(default_factory=SensorChannelConfig)
+    # Seed of every noise source.
+    seed: int = 1
+
+
+@dataclass
+class ActuatorsConfig:
+    # eta(s) of every actuated joint: torque bandwidth (rad/s), damping and
+    # delay (s, a whole number of plant steps).
+    torque_bandwidth: float = 2.0 * np.pi * 20.0
+    damping_ratio: float = 0.7
+    delay: float = 0.003
+
+
+@dataclass
+class SimulationConfig:
+    # Simulated time, s.
+    duration: float = 5.0
+    # Logging period, s.
+    log_period: float = 0.01
+    # Knee flexion of the initial standing posture, rad.
+    knee_bend: float = 0.2
+    # Write a self-contained Meshcat HTML replay.
+    meshcat_replay: bool = True
+
+
+@dataclass
+class ExoScenario:
+    # A name for logs and reports.
+    name: str = "exoskeleton"
+    plant: ExoPlantConfig = field(default_factory=ExoPlantConfig)
+    human: BackpackHumanConfig = field(default_factory=BackpackHumanConfig)
+    operator: OperatorConfig = field(default_factory=OperatorConfig)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    actuators: ActuatorsConfig = field(default_factory=ActuatorsConfig)
+    simulation: SimulationConfig = field(default_factory=SimulationConfig)
+
+    def validate(self):
+        """Raises ValueError naming the first bad field."""
+        self.plant.validate()
+        if len(self.human.stiffness) != 6:
+            raise ValueError("human.stiffness must have 6 entries [rx ry rz x y z]")
+        self.backpack_springs()
+        require_in_range("operator.mass", self.operator.mass, low=0.0)
+        require_in_range(
+            "operator.strap_stiffness", self.operator.strap_stiffness, low=0.0
+        )
+        require_in_range("operator.strap_damping", self.operator.strap_damping, low=0.0)
+        for name in ("backpack", "fsr", "encoders", "actuator_torque"):
+            getattr(self.sensors, name).validate(f"sensors.{name}")
+        if len(self.sensors.force_leak) != 6:
+            raise ValueError("sensors.force_leak must have 6 entries")
+        self.actuator_model().delay_samples(self.plant.time_step)
+        require_in_range(
+            "simulation.duration",
+            self.simulation.duration,
+            low=0.0,
+            low_inclusive=False,
+        )
+        require_in_range(
+            "simulation.log_period",
+            self.simulation.log_period,
+            low=0.0,
+            low_inclusive=False,
+        )
+        require_in_range(
+            "simulation.knee_bend", self.simulation.knee_bend, low=0.0, high=1.5
+        )
+        return self
+
+    def backpack_springs(self):
+        h = self.human
+        return [
+            ComplexStiffnessHuman(k, h.phase_lag_deg).realize(
+                h.realization_centre,
+                sections=h.realization_sections,
+                fit_decades=h.realization_fit_decades,
+            )
+            for k in h.stiffness
+        ]
+
+    def actuator_model(self):
+        a = self.actuators
+        return ActuatorModel(a.torque_bandwidth, a.damping_ratio, a.delay)
+
+
+def LoadExoScenario(filename):
+    """Loads an ExoScenario from YAML (unknown keys are errors)."""
+    path = Path(filename)
+    if not path.exists() and (diagrams_path() / path.name).exists():
+        path = diagrams_path() / path.name  # an installed scenario by name
+    try:
+        scenario = yaml_load_typed(
+            schema=ExoScenario, filename=str(path), defaults=ExoScenario()
+        )
+    except RuntimeError as e:
+        raise ValueError(f"{path}: {e}") from None
+    return scenario.validate()
+
+
+@dataclass
+class ExoDiagram:
+    """What MakeExoskeletonDiagram built."""
+
+    diagram: object
+    exo: object  # ExoskeletonPlant
+    scenario: ExoScenario
+    initial_positions: np.ndarray
+    visualizer: object = None  # MeshcatVisualizer, when a Meshcat was given
+
+    @property
+    def plant(self):
+        return self.exo.plant
+
+    def create_context(self):
+        """A context at the standing posture, at rest, commands at zero."""
+        context = self.diagram.CreateDefaultContext()
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        self.plant.SetPositions(plant_context, self.initial_positions)
+        port = self.diagram.GetInputPort("actuator_torque_command")
+        if not port.HasValue(context):
+            port.FixValue(context, np.zeros(port.size()))
+        return context
+
+
+def _sole_centre(plant, context, side):
+    X_WF = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(f"{side}_foot"))
+    return X_WF.multiply([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+
+
+def MakeExoskeletonDiagram(scenario, *, meshcat=None):
+    """Builds the worn-exoskeleton diagram of `scenario`; returns ExoDiagram."""
+    scenario.validate()
+    builder = DiagramBuilder()
+    exo = AddExoskeleton(builder, scenario.plant)
+    plant = exo.plant
+    context = plant.CreateDefaultContext()
+    q0 = exo.standing_positions(scenario.simulation.knee_bend, context)
+    base = exo.base_joint()
+    standing_pose = q0[base.position_start() : base.position_start() + 7]
+    nx, nv = plant.num_multibody_states(), plant.num_velocities()
+
+    schedule = builder.AddNamedSystem(
+        "operator_schedule",
+        OperatorSchedule(scenario.operator.keyframes, standing_pose),
+    )
+    error = builder.AddNamedSystem(
+        "backpack_pose_error", BackpackPoseError(nx, base.position_start())
+    )
+    spring = builder.AddNamedSystem(
+        "backpack_spring", HumanSpring(scenario.backpack_springs())
+    )
+    wrench = builder.AddNamedSystem(
+        "backpack_wrench_to_generalized_force",
+        BackpackWrenchToGeneralizedForce(
+            nx, nv, base.position_start(), base.velocity_start()
+        ),
+    )
+    zero6 = builder.AddNamedSystem(
+        "human_equilibrium", ConstantVectorSource(np.zeros(6))
+    )
+    builder.Connect(plant.get_state_output_port(), error.get_input_port(0))
+    builder.Connect(
+        schedule.GetOutputPort("pelvis_reference_W"), error.get_input_port(1)
+    )
+    builder.Connect(zero6.get_output_port(), spring.get_input_port(0))
+    builder.Connect(error.get_output_port(), spring.get_input_port(1))
+    builder.Connect(plant.get_state_output_port(), wrench.get_input_port(0))
+    builder.Connect(spring.get_output_port(), wrench.get_input_port(1))
+    builder.Connect(
+        wrench.get_output_port(), plant.get_applied_generalized_force_input_port()
+    )
+
+    feet = builder.AddNamedSystem(
+        "operator_foot_loads",
+        OperatorFootLoads(
+            plant,
+            scenario.operator.mass,
+            [_sole_centre(plant, context, side) for side in ("left", "right")],
+            scenario.operator.strap_stiffness,
+            scenario.operator.strap_damping,
+        ),
+    )
+    for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
+        builder.Connect(schedule.GetOutputPort(name), feet.GetInputPort(name))
+    builder.Connect(plant.get_body_poses_output_port(), feet.GetInputPort("body_poses"))
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        feet.GetInputPort("body_spatial_velocities"),
+    )
+    builder.Connect(
+        feet.get_output_port(), plant.get_applied_spatial_force_input_port()
+    )
+
+    _add_actuators(builder, exo, scenario)
+    _add_sensors(builder, exo, scenario, schedule)
+    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    grf = builder.AddNamedSystem("foot_contact_forces", FootContactForces(plant))
+    builder.Connect(plant.get_contact_results_output_port(), grf.get_input_port())
+    builder.ExportOutput(grf.get_output_port(), "foot_contact_forces_W")
+    builder.ExportOutput(
+        schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
+    )
+    builder.ExportOutput(spring.get_output_port(), "backpack_spring_wrench_H")
+    visualizer = None
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer
+
+        visualizer = MeshcatVisualizer.AddToBuilder(builder, exo.scene_graph, meshcat)
+    diagram = builder.Build()
+    diagram.set_name(scenario.name)
+    return ExoDiagram(diagram, exo, scenario, q0, visualizer)
+
+
+def _add_actuators(builder, exo, scenario):
+    plant = exo.plant
+    names = actuated_joint_names()
+    model = scenario.actuator_model()
+    actuators = builder.AddNamedSystem(
+        "actuators",
+        ActuatorDynamics([model] * len(names), period=scenario.plant.time_step),
+    )
+    limits = np.array(
+        [plant.GetJointActuatorByName(n).effort_limit() for n in names], float
+    )
+    saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
+    builder.ExportInput(actuators.get_input_port(), "actuator_torque_command")
+    builder.Connect(actuators.get_output_port(), saturation.get_input_port())
+    builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
+    builder.ExportOutput(saturation.get_output_port(), "actuator_torque_applied")
+    reading = AddSensorChannel(
+        builder,
+        "actuator_torque_sensor",
+        saturation.get_output_port(),
+        scenario.sensors.actuator_torque,
+        scenario.sensors.seed + 3,
+    )
+    builder.ExportOutput(reading, "actuator_torques")
+
+
+def _add_sensors(builder, exo, scenario, schedule):
+    plant, sensors = exo.plant, scenario.sensors
+    backpack = builder.AddNamedSystem(
+        "backpack_force_sensor", BackpackForceSensor(plant, sensors.force_leak)
+    )
+    builder.Connect(plant.get_reaction_forces_output_port(), backpack.get_input_port())
+    builder.ExportOutput(
+        backpack.GetOutputPort("backpack_wrench_true_H"), "backpack_wrench_true_H"
+    )
+    reading = AddSensorChannel(
+        builder,
+        "backpack_sensor",
+        backpack.GetOutputPort("backpack_wrench_H"),
+        sensors.backpack,
+        sensors.seed,
+    )
+    builder.ExportOutput(reading, "backpack_wrench_H")
+
+    fsr = builder.AddNamedSystem("fsr_insoles", FsrInsoles(scenario.operator.mass))
+    for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
+        builder.Connect(schedule.GetOutputPort(name), fsr.GetInputPort(name))
+    fsr_reading = AddSensorChannel(
+        builder, "fsr_sensor", fsr.get_output_port(), sensors.fsr, sensors.seed + 1
+    )
+    cop = builder.AddNamedSystem("cop_estimator", CopEstimator(plant))
+    builder.Connect(fsr_reading, cop.GetInputPort("fsr_forces"))
+    builder.Connect(plant.get_body_poses_output_port(), cop.GetInputPort("body_poses"))
+    builder.ExportOutput(fsr_reading, "fsr_forces")
+    builder.ExportOutput(cop.get_output_port(), "human_cop_W")
+
+    rows = exo.joint_position_indices()
+    selector = np.zeros((len(rows), plant.num_multibody_states()))
+    selector[np.arange(len(rows)), rows] = 1.0
+    encoder = builder.AddNamedSystem("joint_position_selector", MatrixGain(selector))
+    builder.Connect(plant.get_state_output_port(), encoder.get_input_port())
+    reading = AddSensorChannel(
+        builder,
+        "encoders",
+        encoder.get_output_port(),
+        sensors.encoders,
+        sensors.seed + 2,
+    )
+    builder.ExportOutput(reading, "joint_positions")
+
+
+JOINT_NAMES = joint_names()

@@ -1,0 +1,127 @@
+"""Runs an exoskeleton scenario: logs (npz, CSV), plots and a Meshcat replay."""
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import VectorLogSink
+
+from exo_drake.exoskeleton import SIDES, actuated_joint_names, joint_names
+
+__all__ = ["SimulationLog", "LOGGED_SIGNALS", "SimulateScenario"]
+
+
+def _signal_columns():
+    axes = ["x", "y", "z"]
+    return {
+        "backpack_wrench_H": [f"backpack_{a}" for a in BACKPACK_AXES],
+        "backpack_wrench_true_H": [f"backpack_true_{a}" for a in BACKPACK_AXES],
+        "joint_positions": [f"q_{n}" for n in joint_names()],
+        "actuator_torques": [f"tau_{n}" for n in actuated_joint_names()],
+        "actuator_torque_applied": [f"tau_applied_{n}" for n in actuated_joint_names()],
+        "human_cop_W": [f"cop_{a}" for a in axes],
+        "foot_weight_shares": [f"share_{s}" for s in SIDES],
+        "foot_contact_forces_W": [f"grf_{s}_{a}" for s in SIDES for a in axes],
+    }
+
+
+#: Exported output -> the named columns it fills in the log.
+LOGGED_SIGNALS = _signal_columns()
+
+
+@dataclass
+class SimulationLog:
+    """Logged signals on a common time base: `columns[name]` is a 1-D array."""
+
+    time: np.ndarray
+    columns: dict
+
+    def __getitem__(self, name):
+        return self.columns[name]
+
+    def save(self, out_dir):
+        """Writes log.npz and log.csv (header: time and the column names)."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        np.savez(out / "log.npz", time=self.time, **self.columns)
+        names = list(self.columns)
+        table = np.column_stack([self.time] + [self.columns[n] for n in names])
+        np.savetxt(
+            out / "log.csv",
+            table,
+            delimiter=",",
+            header=",".join(["time"] + names),
+            comments="",
+            fmt="%.9g",
+        )
+        return out / "log.npz", out / "log.csv"
+
+    def mean(self, name, since=0.0):
+        """Mean of a column over t >= since."""
+        return float(np.mean(self.columns[name][self.time >= since]))
+
+
+def _progress(fraction):
+    bar = "#" * int(40 * fraction)
+    sys.stderr.write(f"\r[{bar:<40}] {100 * fraction:5.1f}%")
+    if fraction >= 1.0:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
+    """Simulates `scenario`; returns (SimulationLog, ExoDiagram).
+
+    With `out_dir`, also writes log.npz, log.csv and, when the scenario asks
+    for it and `meshcat` is given, replay.html (self-contained, offline).
+    """
+    exo_diagram = MakeExoskeletonDiagram(scenario, meshcat=meshcat)
+    builder = DiagramBuilder()
+    inner = builder.AddNamedSystem("exoskeleton", exo_diagram.diagram)
+    builder.ExportInput(
+        inner.GetInputPort("actuator_torque_command"), "actuator_torque_command"
+    )
+    period = scenario.simulation.log_period
+    sinks = {}
+    for name, columns in LOGGED_SIGNALS.items():
+        sink = builder.AddNamedSystem(
+            f"log_{name}", VectorLogSink(len(columns), period)
+        )
+        builder.Connect(inner.GetOutputPort(name), sink.get_input_port())
+        sinks[name] = sink
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = exo_diagram.plant.GetMyMutableContextFromRoot(context)
+    exo_diagram.plant.SetPositions(plant_context, exo_diagram.initial_positions)
+    diagram.GetInputPort("actuator_torque_command").FixValue(context, np.zeros(8))
+
+    visualizer = exo_diagram.visualizer if scenario.simulation.meshcat_replay else None
+    if visualizer is not None:
+        visualizer.StartRecording(set_transforms_while_recording=False)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    duration = scenario.simulation.duration
+    steps = 50
+    for k in range(1, steps + 1):
+        simulator.AdvanceTo(duration * k / steps)
+        if progress:
+            _progress(k / steps)
+
+    columns, time = {}, None
+    for name, sink in sinks.items():
+        log = sink.FindLog(context)
+        time = log.sample_times()
+        for i, column in enumerate(LOGGED_SIGNALS[name]):
+            columns[column] = log.data()[i].copy()
+    result = SimulationLog(time.copy(), columns)
+    if out_dir is not None:
+        result.save(out_dir)
+        if visualizer is not None:
+            visualizer.StopRecording()
+            visualizer.PublishRecording()
+            (Path(out_dir) / "replay.html").write_text(meshcat.StaticHtml())
+    return result, exo_diagram

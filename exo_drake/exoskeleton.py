@@ -1,0 +1,217 @@
+"""The lower-body exoskeleton plant (models/exo_p5.sdf) and its names.
+
+Twelve joints, six per leg from the torso (paper Sec. VI-A): hip
+abduction/adduction, hip flexion/extension, hip internal/external rotation
+(passive), knee, ankle flexion/extension, ankle roll (passive). The floating
+base is the backpack interface body, welded to the hip by the
+`backpack_sensor` joint whose reaction force is the 6-axis F/T reading.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import Box
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlantConfig,
+)
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.framework import LeafSystem
+
+from exo_drake._validation import require_in_range
+from exo_drake.resources import AddExoDrakeModels
+
+__all__ = [
+    "LEG_JOINTS",
+    "PASSIVE_LEG_JOINTS",
+    "SIDES",
+    "joint_names",
+    "actuated_joint_names",
+    "ExoPlantConfig",
+    "ExoskeletonPlant",
+    "AddExoskeleton",
+    "FootContactForces",
+]
+
+SIDES = ("left", "right")
+LEG_JOINTS = (
+    "hip_abduction",
+    "hip_flexion",
+    "hip_rotation",
+    "knee",
+    "ankle_flexion",
+    "ankle_roll",
+)
+PASSIVE_LEG_JOINTS = ("hip_rotation", "ankle_roll")
+#: Sole-plane height below the ankle axis (models/make_exo_sdf.py).
+ANKLE_HEIGHT = 0.07
+SOLE_CENTRE_X = 0.04
+
+
+def joint_names():
+    """The 12 joints, left leg then right, each from the torso down."""
+    return [f"{side}_{joint}" for side in SIDES for joint in LEG_JOINTS]
+
+
+def actuated_joint_names():
+    """The 8 actuated joints, in the order of the plant's actuation input."""
+    return [
+        f"{side}_{joint}"
+        for side in SIDES
+        for joint in LEG_JOINTS
+        if joint not in PASSIVE_LEG_JOINTS
+    ]
+
+
+@dataclass
+class ExoPlantConfig:
+    # Robot description.
+    model_url: str = "package://exo_drake_models/exo_p5.sdf"
+    # Discrete plant step, s (SAP contact; 1 kHz like the paper's controller).
+    time_step: float = 0.001
+    # Ground friction coefficient (the soles carry theirs in the SDF).
+    ground_friction: float = 0.8
+    # Payload behind the backpack (paper Fig. 7), kg; 0: none.
+    payload_mass: float = 0.0
+    # Payload position in the hip frame, m.
+    payload_offset: list = field(default_factory=lambda: [-0.30, 0.0, -0.10])
+
+    def validate(self):
+        require_in_range("time_step", self.time_step, low=0.0, low_inclusive=False)
+        require_in_range("ground_friction", self.ground_friction, low=0.0)
+        require_in_range("payload_mass", self.payload_mass, low=0.0)
+        if len(self.payload_offset) != 3:
+            raise ValueError("payload_offset must be 3 numbers (m, hip frame)")
+        return self
+
+
+@dataclass
+class ExoskeletonPlant:
+    """What AddExoskeleton added."""
+
+    plant: object
+    scene_graph: object
+    model_instance: object
+    payload_body: object  # None without a payload
+
+    def joint(self, name):
+        return self.plant.GetJointByName(name)
+
+    def base_joint(self):
+        return self.plant.GetJointByName("backpack_interface")
+
+    def sensor_joint(self):
+        return self.plant.GetJointByName("backpack_sensor")
+
+    def joint_position_indices(self):
+        return [self.joint(n).position_start() for n in joint_names()]
+
+    def joint_velocity_indices(self):
+        return [self.joint(n).velocity_start() for n in joint_names()]
+
+    def exoskeleton_mass(self, context=None):
+        context = context or self.plant.CreateDefaultContext()
+        return self.plant.CalcTotalMass(context, [self.model_instance])
+
+    def standing_positions(self, knee_bend=0.2, context=None):
+        """Positions with both soles flat on z = 0 and the knees bent by
+        `knee_bend` rad (hip and ankle take half each, so feet stay flat)."""
+        plant = self.plant
+        context = context or plant.CreateDefaultContext()
+        for side in SIDES:
+            self.joint(f"{side}_hip_flexion").set_angle(context, -0.5 * knee_bend)
+            self.joint(f"{side}_knee").set_angle(context, knee_bend)
+            self.joint(f"{side}_ankle_flexion").set_angle(context, -0.5 * knee_bend)
+        plant.SetFreeBodyPose(
+            context, plant.GetBodyByName("backpack_interface"), RigidTransform()
+        )
+        foot = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName("left_foot"))
+        height = -(foot.translation()[2] - ANKLE_HEIGHT)
+        plant.SetFreeBodyPose(
+            context,
+            plant.GetBodyByName("backpack_interface"),
+            RigidTransform([0.0, 0.0, height]),
+        )
+        return plant.GetPositions(context)
+
+
+def AddExoskeleton(builder, config=None):
+    """Adds the exoskeleton, ground and optional payload; returns handles."""
+    config = (config or ExoPlantConfig()).validate()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(
+            time_step=config.time_step,
+            contact_model="point",
+            discrete_contact_approximation="sap",
+        ),
+        builder,
+    )
+    parser = Parser(plant)
+    AddExoDrakeModels(parser.package_map())
+    (instance,) = parser.AddModels(url=config.model_url)
+    mu = config.ground_friction
+    # A thick box rather than a half space: Drake warns that half spaces do
+    # not support deformable contact. Its top face is z = 0.
+    ground, X_WG = Box(10.0, 10.0, 1.0), RigidTransform([0.0, 0.0, -0.5])
+    plant.RegisterCollisionGeometry(
+        plant.world_body(), X_WG, ground, "ground", CoulombFriction(mu, mu)
+    )
+    plant.RegisterVisualGeometry(
+        plant.world_body(), X_WG, ground, "ground", [0.7, 0.7, 0.7, 1.0]
+    )
+    payload = None
+    if config.payload_mass > 0:
+        payload = plant.AddRigidBody(
+            "payload",
+            instance,
+            SpatialInertia.SolidSphereWithMass(config.payload_mass, 0.1),
+        )
+        plant.WeldFrames(
+            plant.GetFrameByName("hip"),
+            payload.body_frame(),
+            RigidTransform(np.asarray(config.payload_offset, float)),
+        )
+    plant.Finalize()
+    return ExoskeletonPlant(plant, scene_graph, instance, payload)
+
+
+class FootContactForces(LeafSystem):
+    """Ground reaction force on each foot, summed over its contact points.
+
+    .. pydrake_system::
+
+        name: FootContactForces
+        input_ports:
+        - contact_results
+        output_ports:
+        - foot_contact_forces_W
+
+    [left fx fy fz, right fx fy fz], N, in world: the ground's force on the
+    foot (the simulation's truth, not a sensor).
+    """
+
+    def __init__(self, plant):
+        super().__init__()
+        self._feet = {
+            plant.GetBodyByName(f"{side}_foot").index(): i
+            for i, side in enumerate(SIDES)
+        }
+        self._contacts = self.DeclareAbstractInputPort(
+            "contact_results", plant.get_contact_results_output_port().Allocate()
+        )
+        self.DeclareVectorOutputPort("foot_contact_forces_W", 6, self._Calc)
+
+    def _Calc(self, context, output):
+        results = self._contacts.Eval(context)
+        forces = np.zeros(6)
+        for k in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(k)
+            # contact_force() acts on body B, minus on body A.
+            for body, sign in ((info.bodyB_index(), 1.0), (info.bodyA_index(), -1.0)):
+                if body in self._feet:
+                    i = self._feet[body]
+                    forces[3 * i : 3 * i + 3] += sign * info.contact_force()
+        output.SetFromVector(forces)

@@ -1,0 +1,306 @@
+"""The simulated operator, modelled at the interfaces the paper names.
+
+Backpack: a 6-axis HumanSpring (one complex-stiffness realization per axis,
+[rx, ry, rz, x, y, z], expressed in the hip frame H) pulling the backpack
+interface toward the operator's pelvis reference. Feet: the operator's
+weight on the two foot plates, shared by a centre-of-pressure schedule, and
+foot straps that lift an exoskeleton foot during swing.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X
+from exo_drake.spatial_force import rotation_from_quaternion
+
+__all__ = [
+    "Keyframe",
+    "OperatorSchedule",
+    "BackpackPoseError",
+    "BackpackWrenchToGeneralizedForce",
+    "OperatorFootLoads",
+    "GRAVITY",
+]
+
+GRAVITY = 9.81
+
+
+@dataclass
+class Keyframe:
+    # Time, s; values are interpolated linearly between keyframes.
+    time: float = 0.0
+    # Operator's weight share on the left foot, [0, 1].
+    left_share: float = 0.5
+    # Pelvis reference offset from the standing pose, hip frame, m.
+    pelvis_offset: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Pelvis pitch (about hip y) from the standing pose, rad.
+    pelvis_pitch: float = 0.0
+    # Centre-of-pressure offset along each foot from the sole centre, m.
+    cop_offset: list = field(default_factory=lambda: [0.0, 0.0])
+    # Height the strap lifts each foot to (0: foot on the ground), m.
+    swing_height: list = field(default_factory=lambda: [0.0, 0.0])
+
+
+class OperatorSchedule(LeafSystem):
+    """Time-scheduled operator intent from keyframes.
+
+    .. pydrake_system::
+
+        name: OperatorSchedule
+        output_ports:
+        - pelvis_reference_W
+        - foot_weight_shares
+        - foot_cop_offsets
+        - swing_heights
+
+    pelvis_reference_W is [qw qx qy qz x y z] of the operator's intended
+    backpack pose; the rest are per foot (left, right): weight share,
+    centre-of-pressure offset along the foot (m) and swing height (m).
+    """
+
+    def __init__(self, keyframes, standing_pose_W):
+        super().__init__()
+        keyframes = sorted(keyframes, key=lambda k: k.time)
+        if not keyframes:
+            raise ValueError("keyframes must not be empty")
+        for k in keyframes:
+            if not 0.0 <= k.left_share <= 1.0:
+                raise ValueError(f"left_share must be in [0, 1], got {k.left_share}")
+            if len(k.pelvis_offset) != 3 or len(k.cop_offset) != 2:
+                raise ValueError("pelvis_offset needs 3 values and cop_offset 2")
+            if len(k.swing_height) != 2 or min(k.swing_height) < 0:
+                raise ValueError("swing_height needs 2 values >= 0 (m)")
+        self._times = np.array([k.time for k in keyframes])
+        self._values = np.array(
+            [
+                [
+                    k.left_share,
+                    *k.pelvis_offset,
+                    k.pelvis_pitch,
+                    *k.cop_offset,
+                    *k.swing_height,
+                ]
+                for k in keyframes
+            ]
+        )
+        self._standing = np.asarray(standing_pose_W, float)
+        self.DeclareVectorOutputPort("pelvis_reference_W", 7, self._CalcPelvis)
+        self.DeclareVectorOutputPort("foot_weight_shares", 2, self._CalcShares)
+        self.DeclareVectorOutputPort("foot_cop_offsets", 2, self._CalcCop)
+        self.DeclareVectorOutputPort("swing_heights", 2, self._CalcSwing)
+
+    def values_at(self, t):
+        return np.array(
+            [
+                np.interp(t, self._times, self._values[:, i])
+                for i in range(self._values.shape[1])
+            ]
+        )
+
+    def _CalcPelvis(self, context, output):
+        v = self.values_at(context.get_time())
+        half = 0.5 * v[4]
+        output.SetFromVector(
+            np.concatenate(
+                [[np.cos(half), 0.0, np.sin(half), 0.0], self._standing[4:] + v[1:4]]
+            )
+        )
+
+    def _CalcShares(self, context, output):
+        left = self.values_at(context.get_time())[0]
+        output.SetFromVector([left, 1.0 - left])
+
+    def _CalcCop(self, context, output):
+        output.SetFromVector(self.values_at(context.get_time())[5:7])
+
+    def _CalcSwing(self, context, output):
+        output.SetFromVector(self.values_at(context.get_time())[7:9])
+
+
+@TemplateSystem.define("BackpackPoseError_")
+def BackpackPoseError_(T):
+    class Impl(LeafSystem_[T]):
+        """Pose of the backpack interface relative to the pelvis reference.
+
+        .. pydrake_system::
+
+            name: BackpackPoseError
+            input_ports:
+            - plant_state
+            - pelvis_reference_W
+            output_ports:
+            - pose_error_H
+
+        pose_error_H = [theta (rad, small-angle rotation of H from the
+        reference); p_WH - p_ref expressed in H (m)], torque-first order.
+        """
+
+        def _construct(self, num_states, base_position_start, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._num_states = num_states
+            self._start = base_position_start
+            self._state_port = self.DeclareVectorInputPort("plant_state", num_states)
+            self._ref_port = self.DeclareVectorInputPort("pelvis_reference_W", 7)
+            self.DeclareVectorOutputPort("pose_error_H", 6, self._CalcError)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._num_states, other._start, converter)
+
+        def _CalcError(self, context, output):
+            q = self._state_port.Eval(context)[self._start : self._start + 7]
+            ref = self._ref_port.Eval(context)
+            R_WH = rotation_from_quaternion(q[:4])
+            R_WR = rotation_from_quaternion(ref[:4])
+            R = R_WR.T @ R_WH
+            theta = 0.5 * np.array(
+                [R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]
+            )
+            position = R_WH.T @ (q[4:7] - ref[4:7])
+            output.SetFromVector(np.concatenate([theta, position]))
+
+    return Impl
+
+
+BackpackPoseError = BackpackPoseError_[None]
+
+
+@TemplateSystem.define("BackpackWrenchToGeneralizedForce_")
+def BackpackWrenchToGeneralizedForce_(T):
+    class Impl(LeafSystem_[T]):
+        """The operator's backpack wrench as generalized forces.
+
+        .. pydrake_system::
+
+            name: BackpackWrenchToGeneralizedForce
+            input_ports:
+            - plant_state
+            - wrench_H
+            output_ports:
+            - generalized_force
+
+        For Drake's quaternion floating base the first six generalized forces
+        are [torque_W; force_W] at the base origin (the backpack interface).
+        """
+
+        def _construct(
+            self,
+            num_states,
+            num_velocities,
+            base_position_start,
+            base_velocity_start,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = (
+                num_states,
+                num_velocities,
+                base_position_start,
+                base_velocity_start,
+            )
+            self._state_port = self.DeclareVectorInputPort("plant_state", num_states)
+            self._wrench_port = self.DeclareVectorInputPort("wrench_H", 6)
+            self.DeclareVectorOutputPort(
+                "generalized_force", num_velocities, self._Calc
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter)
+
+        def _Calc(self, context, output):
+            _, nv, q0, v0 = self._args
+            q = self._state_port.Eval(context)[q0 : q0 + 4]
+            R_WH = rotation_from_quaternion(q)
+            w = self._wrench_port.Eval(context)
+            tau = np.full(nv, 0.0 * w[0])  # float or AutoDiffXd zeros
+            tau[v0 : v0 + 3] = R_WH @ w[:3]
+            tau[v0 + 3 : v0 + 6] = R_WH @ w[3:]
+            output.SetFromVector(tau)
+
+    return Impl
+
+
+BackpackWrenchToGeneralizedForce = BackpackWrenchToGeneralizedForce_[None]
+
+
+class OperatorFootLoads(LeafSystem):
+    """The operator's weight on the foot plates, and the swing-foot straps.
+
+    .. pydrake_system::
+
+        name: OperatorFootLoads
+        input_ports:
+        - foot_weight_shares
+        - foot_cop_offsets
+        - swing_heights
+        - body_poses
+        - body_spatial_velocities
+        output_ports:
+        - spatial_forces
+
+    A stance foot (swing height 0) carries share_i * operator weight,
+    vertical, at its centre of pressure on the sole. A swing foot is pulled
+    by its strap (a spring-damper, N/m and N s/m) toward its stance sole
+    centre (`stance_sole_centres_W`, m) raised by the swing height.
+    """
+
+    def __init__(
+        self,
+        plant,
+        operator_mass,
+        stance_sole_centres_W,
+        strap_stiffness=5000.0,
+        strap_damping=200.0,
+    ):
+        super().__init__()
+        self._stance = [np.asarray(p, float) for p in stance_sole_centres_W]
+        self._plant = plant
+        self._weight = operator_mass * GRAVITY
+        self._k, self._d = strap_stiffness, strap_damping
+        self._feet = [plant.GetBodyByName(f"{side}_foot") for side in SIDES]
+        self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
+        self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)
+        self._swing = self.DeclareVectorInputPort("swing_heights", 2)
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate()
+        )
+        self._velocities = self.DeclareAbstractInputPort(
+            "body_spatial_velocities",
+            plant.get_body_spatial_velocities_output_port().Allocate(),
+        )
+        self.DeclareAbstractOutputPort(
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._Calc,
+        )
+
+    def _Calc(self, context, output):
+        poses = self._poses.Eval(context)
+        velocities = self._velocities.Eval(context)
+        shares = self._shares.Eval(context)
+        cops = self._cop.Eval(context)
+        swings = self._swing.Eval(context)
+        sole = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+        forces = []
+        for i, foot in enumerate(self._feet):
+            load = ExternallyAppliedSpatialForce()
+            load.body_index = foot.index()
+            point = sole + [cops[i], 0.0, 0.0]
+            load.p_BoBq_B = point
+            if swings[i] > 0.0:
+                X_WF = poses[foot.index()]
+                p = X_WF.multiply(sole)
+                v = velocities[foot.index()].Shift(X_WF.rotation().multiply(sole))
+                target = self._stance[i] + [0.0, 0.0, swings[i]]
+                force = self._k * (target - p) - self._d * v.translational()
+                load.p_BoBq_B = sole
+            else:
+                force = np.array([0.0, 0.0, -shares[i] * self._weight])
+            load.F_Bq_W = SpatialForce(np.zeros(3), force)
+            forces.append(load)
+        output.set_value(forces)

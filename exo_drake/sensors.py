@@ -1,0 +1,228 @@
+"""Sensors with bias, noise and saturation; the backpack F/T sensor and the
+FSR insoles with the operator's centre-of-pressure estimate."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common import RandomDistribution
+from pydrake.systems.framework import LeafSystem
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    Gain,
+    RandomSource,
+    Saturation,
+)
+
+from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X
+
+__all__ = [
+    "SensorChannelConfig",
+    "AddSensorChannel",
+    "BackpackForceSensor",
+    "FsrInsoles",
+    "CopEstimator",
+    "FSR_LOCATIONS_F",
+]
+
+
+@dataclass
+class SensorChannelConfig:
+    # Constant bias added to every entry (units of the signal).
+    bias: float = 0.0
+    # Standard deviation of white Gaussian noise, sampled every `period`.
+    noise_std: float = 0.0
+    # Symmetric saturation |reading| <= saturation (inf: none).
+    saturation: float = float("inf")
+    # Sample period of the noise, s.
+    period: float = 0.001
+
+    def validate(self, name):
+        for field_name in ("bias", "noise_std", "saturation", "period"):
+            value = getattr(self, field_name)
+            if not isinstance(value, int | float) or np.isnan(value):
+                raise ValueError(f"{name}.{field_name} must be a number, got {value!r}")
+        if self.noise_std < 0:
+            raise ValueError(f"{name}.noise_std must be >= 0, got {self.noise_std}")
+        if self.saturation <= 0:
+            raise ValueError(f"{name}.saturation must be > 0, got {self.saturation}")
+        if self.period <= 0:
+            raise ValueError(f"{name}.period must be > 0, got {self.period}")
+        return self
+
+
+def AddSensorChannel(builder, name, signal, config, seed):
+    """signal + bias + noise, saturated. Returns the reading's output port.
+
+    The noise is a Drake RandomSource with a fixed seed, so the same
+    scenario gives the same readings.
+    """
+    config.validate(name)
+    n = signal.size()
+    terms = [signal]
+    if config.bias:
+        terms.append(
+            builder.AddNamedSystem(
+                f"{name}_bias", ConstantVectorSource(np.full(n, config.bias))
+            ).get_output_port()
+        )
+    if config.noise_std > 0:
+        source = builder.AddNamedSystem(
+            f"{name}_noise_source",
+            RandomSource(RandomDistribution.kGaussian, n, config.period),
+        )
+        source.set_fixed_seed(seed)
+        gain = builder.AddNamedSystem(f"{name}_noise_gain", Gain(config.noise_std, n))
+        builder.Connect(source.get_output_port(), gain.get_input_port())
+        terms.append(gain.get_output_port())
+    if len(terms) > 1:
+        adder = builder.AddNamedSystem(f"{name}_sum", Adder(len(terms), n))
+        for i, term in enumerate(terms):
+            builder.Connect(term, adder.get_input_port(i))
+        signal = adder.get_output_port()
+    if np.isfinite(config.saturation):
+        limit = np.full(n, config.saturation)
+        saturation = builder.AddNamedSystem(
+            f"{name}_saturation", Saturation(-limit, limit)
+        )
+        builder.Connect(signal, saturation.get_input_port())
+        signal = saturation.get_output_port()
+    return signal
+
+
+class BackpackForceSensor(LeafSystem):
+    """The backpack 6-axis force/torque sensor, read in the hip frame.
+
+    .. pydrake_system::
+
+        name: BackpackForceSensor
+        input_ports:
+        - reaction_forces
+        output_ports:
+        - backpack_wrench_H
+        - backpack_wrench_true_H
+
+    The true wrench is the `backpack_sensor` weld's reaction on the hip
+    ([N m x3; N x3] about the hip origin, in the hip frame): the load the
+    operator carries. The reading lets `force_leak` of it (per axis,
+    fractions in [0, 1]; the paper's Sec. VI-E finding) bypass the sensor.
+    """
+
+    def __init__(self, plant, force_leak=(0.0,) * 6):
+        super().__init__()
+        leak = np.asarray(force_leak, float)
+        if (
+            leak.shape != (6,)
+            or np.any(~np.isfinite(leak))
+            or np.any((leak < 0) | (leak > 1))
+        ):
+            raise ValueError("force_leak must be 6 fractions in [0, 1]")
+        self._leak = leak
+        self._joint = plant.GetJointByName("backpack_sensor").index()
+        self._reactions = self.DeclareAbstractInputPort(
+            "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
+        )
+        self.DeclareVectorOutputPort("backpack_wrench_H", 6, self._CalcReading)
+        self.DeclareVectorOutputPort("backpack_wrench_true_H", 6, self._CalcTrue)
+
+    def _true(self, context):
+        return self._reactions.Eval(context)[int(self._joint)].get_coeffs()
+
+    def _CalcTrue(self, context, output):
+        output.SetFromVector(self._true(context))
+
+    def _CalcReading(self, context, output):
+        output.SetFromVector((1.0 - self._leak) * self._true(context))
+
+
+#: 12 FSR locations per foot in the foot frame (4 along x by 3 across), m.
+FSR_LOCATIONS_F = np.array(
+    [
+        [SOLE_CENTRE_X + x, y, -ANKLE_HEIGHT]
+        for x in (-0.09, -0.03, 0.03, 0.09)
+        for y in (-0.035, 0.0, 0.035)
+    ]
+)
+
+
+class FsrInsoles(LeafSystem):
+    """The 24 insole pressure sensors (12 per foot), N.
+
+    .. pydrake_system::
+
+        name: FsrInsoles
+        input_ports:
+        - foot_weight_shares
+        - foot_cop_offsets
+        - swing_heights
+        output_ports:
+        - fsr_forces
+
+    The operator's load on a stance foot is spread over the sensors by a
+    Gaussian pressure kernel (width `spread`, m) centred on their centre of
+    pressure: what each sensor reads sums to the load, but its centroid is
+    only an estimate of the true COP (the kernel is sampled at 12 points).
+    """
+
+    def __init__(self, operator_mass, spread=0.04):
+        super().__init__()
+        from exo_drake.operator import GRAVITY
+
+        self._weight = operator_mass * GRAVITY
+        self._spread = spread
+        self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
+        self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)
+        self._swing = self.DeclareVectorInputPort("swing_heights", 2)
+        self.DeclareVectorOutputPort("fsr_forces", 24, self._Calc)
+
+    def _Calc(self, context, output):
+        shares = self._shares.Eval(context)
+        cops = self._cop.Eval(context)
+        swings = self._swing.Eval(context)
+        readings = []
+        for i in range(2):
+            centre = np.array([SOLE_CENTRE_X + cops[i], 0.0])
+            d2 = np.sum((FSR_LOCATIONS_F[:, :2] - centre) ** 2, axis=1)
+            kernel = np.exp(-0.5 * d2 / self._spread**2)
+            load = 0.0 if swings[i] > 0 else shares[i] * self._weight
+            readings.append(load * kernel / kernel.sum())
+        output.SetFromVector(np.concatenate(readings))
+
+
+class CopEstimator(LeafSystem):
+    """The operator's centre of pressure in world from the 24 FSR forces.
+
+    .. pydrake_system::
+
+        name: CopEstimator
+        input_ports:
+        - fsr_forces
+        - body_poses
+        output_ports:
+        - human_cop_W
+
+    The force-weighted mean of the sensor locations in world (m). With less
+    than `min_load` N on the insoles it holds the midpoint of the soles.
+    """
+
+    def __init__(self, plant, min_load=20.0):
+        super().__init__()
+        self._feet = [plant.GetBodyByName(f"{side}_foot").index() for side in SIDES]
+        self._min_load = min_load
+        self._fsr = self.DeclareVectorInputPort("fsr_forces", 24)
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate()
+        )
+        self.DeclareVectorOutputPort("human_cop_W", 3, self._Calc)
+
+    def _Calc(self, context, output):
+        forces = np.clip(self._fsr.Eval(context), 0.0, None)
+        poses = self._poses.Eval(context)
+        points = np.vstack(
+            [poses[foot].multiply(FSR_LOCATIONS_F.T).T for foot in self._feet]
+        )
+        total = forces.sum()
+        if total < self._min_load:
+            output.SetFromVector(points.mean(axis=0))
+        else:
+            output.SetFromVector(forces @ points / total)
