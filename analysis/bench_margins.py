@@ -1,6 +1,6 @@
 """Benchmark: linearizing the testbed and computing the human phase margin.
 
-Prints, as `name value unit` lines, the median wall time over `--repeat`
+Prints, as `name: value` lines, the median wall time over `--repeat`
 runs of each step: building the open-loop testbed diagram, linearizing it,
 the human phase margin, the three together, and one max_stable_bandwidth
 search (diagram-based and analytic, side by side).
@@ -67,7 +67,7 @@ def run(*, scenario_file=None, repeat=20):
         ),
     }
     for name, value in results.items():
-        print(f"{name} {value:.3f}")
+        print(f"{name}: {value:.3f}")
     return results
 
 

@@ -16,7 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pydrake.common import RandomGenerator
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Saturation
 
@@ -35,6 +37,7 @@ from exo_drake.human import ComplexStiffnessHuman, HumanSpring
 from exo_drake.operator import (
     BackpackPoseError,
     BackpackWrenchToGeneralizedForce,
+    ExternalPush,
     Keyframe,
     OperatorFootLoads,
     OperatorSchedule,
@@ -54,6 +57,7 @@ __all__ = [
     "SensorsConfig",
     "ActuatorsConfig",
     "SimulationConfig",
+    "PushConfig",
     "ExoScenario",
     "ExoDiagram",
     "LoadExoScenario",
@@ -69,7 +73,7 @@ BACKPACK_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
 class BackpackHumanConfig:
     # Complex stiffness magnitude per axis [rx, ry, rz (N m/rad), x, y, z (N/m)]
     # (assumed: a backpack strapped to the operator's pelvis and shoulders).
-    stiffness: list = field(
+    stiffness: list[float] = field(
         default_factory=lambda: [400.0, 400.0, 300.0, 15000.0, 15000.0, 40000.0]
     )
     # Phase lag phi of every axis, degrees, in (-90, 0).
@@ -98,7 +102,7 @@ class SensorsConfig:
     # Backpack F/T sensor [N m or N]; force_leak: fraction of each axis's
     # load that bypasses the sensor (Sec. VI-E), torque first.
     backpack: SensorChannelConfig = field(default_factory=SensorChannelConfig)
-    force_leak: list = field(default_factory=lambda: [0.0] * 6)
+    force_leak: list[float] = field(default_factory=lambda: [0.0] * 6)
     # FSR insole forces, N.
     fsr: SensorChannelConfig = field(default_factory=SensorChannelConfig)
     # Joint encoders, rad.
@@ -116,6 +120,17 @@ class ActuatorsConfig:
     torque_bandwidth: float = 2.0 * np.pi * 20.0
     damping_ratio: float = 0.7
     delay: float = 0.003
+
+
+@dataclass
+class PushConfig:
+    # A disturbance: force_W (N, world) at point_B (m) of `body` for
+    # start <= t < stop (s). An empty body name: no push.
+    body: str = ""
+    force_W: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # noqa: N815
+    point_B: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # noqa: N815
+    start: float = 0.0
+    stop: float = 0.0
 
 
 @dataclass
@@ -140,6 +155,7 @@ class ExoScenario:
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
     actuators: ActuatorsConfig = field(default_factory=ActuatorsConfig)
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    push: PushConfig = field(default_factory=PushConfig)
 
     def validate(self):
         """Raises ValueError naming the first bad field."""
@@ -219,8 +235,12 @@ class ExoDiagram:
         return self.exo.plant
 
     def create_context(self):
-        """A context at the standing posture, at rest, commands at zero."""
+        """A context at the standing posture, at rest, commands at zero,
+        sensor noise seeded from scenario.sensors.seed."""
         context = self.diagram.CreateDefaultContext()
+        self.diagram.SetRandomContext(
+            context, RandomGenerator(self.scenario.sensors.seed)
+        )
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         self.plant.SetPositions(plant_context, self.initial_positions)
         port = self.diagram.GetInputPort("actuator_torque_command")
@@ -254,7 +274,8 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
         "backpack_pose_error", BackpackPoseError(nx, base.position_start())
     )
     spring = builder.AddNamedSystem(
-        "backpack_spring", HumanSpring(scenario.backpack_springs())
+        "backpack_spring",
+        HumanSpring(scenario.backpack_springs(), period=scenario.plant.time_step),
     )
     wrench = builder.AddNamedSystem(
         "backpack_wrench_to_generalized_force",
@@ -294,9 +315,22 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
         plant.get_body_spatial_velocities_output_port(),
         feet.GetInputPort("body_spatial_velocities"),
     )
-    builder.Connect(
-        feet.get_output_port(), plant.get_applied_spatial_force_input_port()
-    )
+    spatial_forces = feet.get_output_port()
+    if scenario.push.body:
+        push = scenario.push
+        pusher = builder.AddNamedSystem(
+            "external_push",
+            ExternalPush(
+                plant, push.body, push.force_W, push.point_B, push.start, push.stop
+            ),
+        )
+        mux = builder.AddNamedSystem(
+            "spatial_force_mux", ExternallyAppliedSpatialForceMultiplexer(2)
+        )
+        builder.Connect(spatial_forces, mux.get_input_port(0))
+        builder.Connect(pusher.get_output_port(), mux.get_input_port(1))
+        spatial_forces = mux.get_output_port()
+    builder.Connect(spatial_forces, plant.get_applied_spatial_force_input_port())
 
     _add_actuators(builder, exo, scenario)
     _add_sensors(builder, exo, scenario, schedule)
@@ -340,7 +374,6 @@ def _add_actuators(builder, exo, scenario):
         "actuator_torque_sensor",
         saturation.get_output_port(),
         scenario.sensors.actuator_torque,
-        scenario.sensors.seed + 3,
     )
     builder.ExportOutput(reading, "actuator_torques")
 
@@ -359,7 +392,6 @@ def _add_sensors(builder, exo, scenario, schedule):
         "backpack_sensor",
         backpack.GetOutputPort("backpack_wrench_H"),
         sensors.backpack,
-        sensors.seed,
     )
     builder.ExportOutput(reading, "backpack_wrench_H")
 
@@ -367,7 +399,7 @@ def _add_sensors(builder, exo, scenario, schedule):
     for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
         builder.Connect(schedule.GetOutputPort(name), fsr.GetInputPort(name))
     fsr_reading = AddSensorChannel(
-        builder, "fsr_sensor", fsr.get_output_port(), sensors.fsr, sensors.seed + 1
+        builder, "fsr_sensor", fsr.get_output_port(), sensors.fsr
     )
     cop = builder.AddNamedSystem("cop_estimator", CopEstimator(plant))
     builder.Connect(fsr_reading, cop.GetInputPort("fsr_forces"))
@@ -381,13 +413,15 @@ def _add_sensors(builder, exo, scenario, schedule):
     encoder = builder.AddNamedSystem("joint_position_selector", MatrixGain(selector))
     builder.Connect(plant.get_state_output_port(), encoder.get_input_port())
     reading = AddSensorChannel(
-        builder,
-        "encoders",
-        encoder.get_output_port(),
-        sensors.encoders,
-        sensors.seed + 2,
+        builder, "encoders", encoder.get_output_port(), sensors.encoders
     )
     builder.ExportOutput(reading, "joint_positions")
+    start = exo.base_joint().position_start()
+    base = np.zeros((7, plant.num_multibody_states()))
+    base[np.arange(7), start + np.arange(7)] = 1.0
+    base_pose = builder.AddNamedSystem("base_pose_selector", MatrixGain(base))
+    builder.Connect(plant.get_state_output_port(), base_pose.get_input_port())
+    builder.ExportOutput(base_pose.get_output_port(), "base_pose_W")
 
 
 JOINT_NAMES = joint_names()

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
+from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
@@ -26,6 +27,15 @@ def _signal_columns():
         "human_cop_W": [f"cop_{a}" for a in axes],
         "foot_weight_shares": [f"share_{s}" for s in SIDES],
         "foot_contact_forces_W": [f"grf_{s}_{a}" for s in SIDES for a in axes],
+        "base_pose_W": [
+            "hip_qw",
+            "hip_qx",
+            "hip_qy",
+            "hip_qz",
+            "hip_x",
+            "hip_y",
+            "hip_z",
+        ],
     }
 
 
@@ -95,6 +105,7 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
         sinks[name] = sink
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
+    diagram.SetRandomContext(context, RandomGenerator(scenario.sensors.seed))
     plant_context = exo_diagram.plant.GetMyMutableContextFromRoot(context)
     exo_diagram.plant.SetPositions(plant_context, exo_diagram.initial_positions)
     diagram.GetInputPort("actuator_torque_command").FixValue(context, np.zeros(8))

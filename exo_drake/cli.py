@@ -4,7 +4,7 @@ Subcommands:
   margins   human phase margin and bandwidth limit of a testbed scenario
   figures   the paper's Fig. 2 (H-K) and Fig. 3 as PNG files
   demo      margins + figures into one output directory (make demo)
-  bench     timing of linearization and margin analysis
+  bench     benchmarks: linearization + margin timing, plant real-time factor
   interfoot inter-foot task figures: worst cond(G), single-support share
   simulate  run an exoskeleton scenario: logs, Fig. 8 rows, Meshcat replay
 """
@@ -38,9 +38,12 @@ def main(argv=None):
     _add_scenario(p)
     p.add_argument("--out", default="out", help="output directory")
 
-    p = sub.add_parser("bench", help="time linearization + margin analysis")
+    p = sub.add_parser("bench", help="benchmarks: margins and plant real-time factor")
     _add_scenario(p)
-    p.add_argument("--repeat", type=int, default=20)
+    p.add_argument(
+        "--repeat", type=int, default=20, help="repeats of the margin timing"
+    )
+    p.add_argument("--suite", choices=("all", "margins", "plant"), default="all")
 
     p = sub.add_parser("interfoot", help="inter-foot task acceptance figures")
     p.add_argument("--samples", type=int, default=2000)
@@ -102,7 +105,12 @@ def _dispatch(args):
             replay=not args.no_replay,
         )
     elif args.command == "bench":
-        bench_margins.run(scenario_file=args.scenario, repeat=args.repeat)
+        if args.suite in ("all", "margins"):
+            bench_margins.run(scenario_file=args.scenario, repeat=args.repeat)
+        if args.suite in ("all", "plant"):
+            from exo_drake.analysis import bench_plant
+
+            bench_plant.run()
     return 0
 
 

@@ -77,7 +77,7 @@ class ExoPlantConfig:
     # Payload behind the backpack (paper Fig. 7), kg; 0: none.
     payload_mass: float = 0.0
     # Payload position in the hip frame, m.
-    payload_offset: list = field(default_factory=lambda: [-0.30, 0.0, -0.10])
+    payload_offset: list[float] = field(default_factory=lambda: [-0.30, 0.0, -0.10])
 
     def validate(self):
         require_in_range("time_step", self.time_step, low=0.0, low_inclusive=False)

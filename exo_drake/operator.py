@@ -25,6 +25,7 @@ __all__ = [
     "BackpackPoseError",
     "BackpackWrenchToGeneralizedForce",
     "OperatorFootLoads",
+    "ExternalPush",
     "GRAVITY",
 ]
 
@@ -38,13 +39,13 @@ class Keyframe:
     # Operator's weight share on the left foot, [0, 1].
     left_share: float = 0.5
     # Pelvis reference offset from the standing pose, hip frame, m.
-    pelvis_offset: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    pelvis_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     # Pelvis pitch (about hip y) from the standing pose, rad.
     pelvis_pitch: float = 0.0
     # Centre-of-pressure offset along each foot from the sole centre, m.
-    cop_offset: list = field(default_factory=lambda: [0.0, 0.0])
+    cop_offset: list[float] = field(default_factory=lambda: [0.0, 0.0])
     # Height the strap lifts each foot to (0: foot on the ground), m.
-    swing_height: list = field(default_factory=lambda: [0.0, 0.0])
+    swing_height: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
 
 class OperatorSchedule(LeafSystem):
@@ -96,12 +97,16 @@ class OperatorSchedule(LeafSystem):
         self.DeclareVectorOutputPort("swing_heights", 2, self._CalcSwing)
 
     def values_at(self, t):
-        return np.array(
-            [
-                np.interp(t, self._times, self._values[:, i])
-                for i in range(self._values.shape[1])
-            ]
-        )
+        """Every scheduled value at time t (held before the first keyframe
+        and after the last), linearly interpolated."""
+        k = np.searchsorted(self._times, t, side="right")
+        if k == 0:
+            return self._values[0]
+        if k == len(self._times):
+            return self._values[-1]
+        t0, t1 = self._times[k - 1], self._times[k]
+        s = (t - t0) / (t1 - t0)
+        return (1.0 - s) * self._values[k - 1] + s * self._values[k]
 
     def _CalcPelvis(self, context, output):
         v = self.values_at(context.get_time())
@@ -246,7 +251,10 @@ class OperatorFootLoads(LeafSystem):
     A stance foot (swing height 0) carries share_i * operator weight,
     vertical, at its centre of pressure on the sole. A swing foot is pulled
     by its strap (a spring-damper, N/m and N s/m) toward its stance sole
-    centre (`stance_sole_centres_W`, m) raised by the swing height.
+    centre (`stance_sole_centres_W`, m) raised by the swing height, and held
+    level (roll and pitch; N m/rad and N m s/rad). These forces are explicit
+    in the discrete plant step, so keep damping * time_step / (foot inertia)
+    well below 2: the defaults give 0.25 at 1 ms.
     """
 
     def __init__(
@@ -256,8 +264,11 @@ class OperatorFootLoads(LeafSystem):
         stance_sole_centres_W,
         strap_stiffness=5000.0,
         strap_damping=200.0,
+        strap_rotational_stiffness=100.0,
+        strap_rotational_damping=0.5,
     ):
         super().__init__()
+        self._k_rot, self._d_rot = strap_rotational_stiffness, strap_rotational_damping
         self._stance = [np.asarray(p, float) for p in stance_sole_centres_W]
         self._plant = plant
         self._weight = operator_mass * GRAVITY
@@ -280,8 +291,6 @@ class OperatorFootLoads(LeafSystem):
         )
 
     def _Calc(self, context, output):
-        poses = self._poses.Eval(context)
-        velocities = self._velocities.Eval(context)
         shares = self._shares.Eval(context)
         cops = self._cop.Eval(context)
         swings = self._swing.Eval(context)
@@ -292,15 +301,60 @@ class OperatorFootLoads(LeafSystem):
             load.body_index = foot.index()
             point = sole + [cops[i], 0.0, 0.0]
             load.p_BoBq_B = point
-            if swings[i] > 0.0:
-                X_WF = poses[foot.index()]
+            if swings[i] > 0.0:  # kinematics only when a strap pulls
+                X_WF = self._poses.Eval(context)[foot.index()]
+                V_WF = self._velocities.Eval(context)[foot.index()]
                 p = X_WF.multiply(sole)
-                v = velocities[foot.index()].Shift(X_WF.rotation().multiply(sole))
+                v = V_WF.Shift(X_WF.rotation().multiply(sole))
                 target = self._stance[i] + [0.0, 0.0, swings[i]]
                 force = self._k * (target - p) - self._d * v.translational()
+                # The strap also keeps the plate on the (level) human sole.
+                R = X_WF.rotation().matrix()
+                tilt = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], 0.0])
+                torque = -self._k_rot * tilt - self._d_rot * v.rotational()
                 load.p_BoBq_B = sole
+                load.F_Bq_W = SpatialForce(torque, force)
+                forces.append(load)
+                continue
             else:
                 force = np.array([0.0, 0.0, -shares[i] * self._weight])
             load.F_Bq_W = SpatialForce(np.zeros(3), force)
             forces.append(load)
         output.set_value(forces)
+
+
+class ExternalPush(LeafSystem):
+    """A constant push on one body during a time window (a disturbance).
+
+    .. pydrake_system::
+
+        name: ExternalPush
+        output_ports:
+        - spatial_forces
+
+    `force_W` (N, world) acts at `point_B` (m, body frame) of `body` for
+    start <= t < stop.
+    """
+
+    def __init__(self, plant, body, force_W, point_B, start, stop):
+        super().__init__()
+        self._body = plant.GetBodyByName(body).index()
+        self._force = np.asarray(force_W, float)
+        self._point = np.asarray(point_B, float)
+        if self._force.shape != (3,) or self._point.shape != (3,):
+            raise ValueError("push force_W and point_B need 3 values each")
+        self._window = (float(start), float(stop))
+        self.DeclareAbstractOutputPort(
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._Calc,
+        )
+
+    def _Calc(self, context, output):
+        push = ExternallyAppliedSpatialForce()
+        push.body_index = self._body
+        push.p_BoBq_B = self._point
+        start, stop = self._window
+        active = start <= context.get_time() < stop
+        push.F_Bq_W = SpatialForce(np.zeros(3), self._force if active else np.zeros(3))
+        output.set_value([push])

@@ -51,11 +51,12 @@ class SensorChannelConfig:
         return self
 
 
-def AddSensorChannel(builder, name, signal, config, seed):
+def AddSensorChannel(builder, name, signal, config):
     """signal + bias + noise, saturated. Returns the reading's output port.
 
-    The noise is a Drake RandomSource with a fixed seed, so the same
-    scenario gives the same readings.
+    The noise is a Drake RandomSource: seed it through the root context
+    (Diagram.SetRandomContext with a seeded RandomGenerator), and the same
+    seed gives the same readings.
     """
     config.validate(name)
     n = signal.size()
@@ -71,7 +72,6 @@ def AddSensorChannel(builder, name, signal, config, seed):
             f"{name}_noise_source",
             RandomSource(RandomDistribution.kGaussian, n, config.period),
         )
-        source.set_fixed_seed(seed)
         gain = builder.AddNamedSystem(f"{name}_noise_gain", Gain(config.noise_std, n))
         builder.Connect(source.get_output_port(), gain.get_input_port())
         terms.append(gain.get_output_port())
