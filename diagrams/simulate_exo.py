@@ -76,10 +76,14 @@ class SimulationLog:
 
 
 def _progress(fraction):
-    bar = "#" * int(40 * fraction)
-    sys.stderr.write(f"\r[{bar:<40}] {100 * fraction:5.1f}%")
-    if fraction >= 1.0:
-        sys.stderr.write("\n")
+    """A bar redrawn in place on a terminal; a line per quarter otherwise."""
+    if sys.stderr.isatty():
+        bar = "#" * int(40 * fraction)
+        sys.stderr.write(f"\r[{bar:<40}] {100 * fraction:5.1f}%")
+        if fraction >= 1.0:
+            sys.stderr.write("\n")
+    elif round(100 * fraction) % 25 == 0:
+        sys.stderr.write(f"simulated {100 * fraction:.0f}%\n")
     sys.stderr.flush()
 
 

@@ -3,7 +3,7 @@
 Subcommands:
   margins   human phase margin and bandwidth limit of a testbed scenario
   figures   the paper's Fig. 2 (H-K) and Fig. 3 as PNG files
-  demo      margins + figures into one output directory (make demo)
+  demo      margins, figures, inter-foot figures and the VI-D.1 run (make demo)
   bench     benchmarks: linearization + margin timing, plant real-time factor
   interfoot inter-foot task figures: worst cond(G), single-support share
   simulate  run an exoskeleton scenario: logs, Fig. 8 rows, Meshcat replay
@@ -91,6 +91,15 @@ def _dispatch(args):
             )
         for module in (fig2_shaping, fig3_tuning):
             print(module.run(scenario_file=args.scenario, out_dir=args.out))
+        if args.command == "demo":
+            from pathlib import Path
+
+            from exo_drake.analysis import interfoot_report, simulate
+
+            interfoot_report.run(json_out=str(Path(args.out) / "interfoot.json"))
+            simulate.run(
+                scenario_file="exo_vi_d1.yaml", out_dir=Path(args.out) / "vi_d1"
+            )
     elif args.command == "interfoot":
         from exo_drake.analysis import interfoot_report
 

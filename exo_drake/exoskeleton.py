@@ -74,8 +74,10 @@ class ExoPlantConfig:
     time_step: float = 0.001
     # Ground friction coefficient (the soles carry theirs in the SDF).
     ground_friction: float = 0.8
-    # Payload behind the backpack (paper Fig. 7), kg; 0: none.
-    payload_mass: float = 0.0
+    # Attach the payload behind the backpack (paper Fig. 7)?
+    payload_attached: bool = False
+    # Its mass, kg (VI-D.3/4: 11 kg, 110 N).
+    payload_mass: float = 11.0
     # Payload position in the hip frame, m.
     payload_offset: list[float] = field(default_factory=lambda: [-0.30, 0.0, -0.10])
 
@@ -163,7 +165,7 @@ def AddExoskeleton(builder, config=None):
         plant.world_body(), X_WG, ground, "ground", [0.7, 0.7, 0.7, 1.0]
     )
     payload = None
-    if config.payload_mass > 0:
+    if config.payload_attached and config.payload_mass > 0:
         payload = plant.AddRigidBody(
             "payload",
             instance,

@@ -69,7 +69,7 @@ def test_model_joints_actuators_and_mass():
     for name in actuated:
         assert plant.GetJointActuatorByName(name).effort_limit() > 0
     np.testing.assert_allclose(exo.exoskeleton_mass(), EXO_MASS, rtol=1e-12)
-    with_payload = _plant(ExoPlantConfig(payload_mass=11.0))
+    with_payload = _plant(ExoPlantConfig(payload_attached=True))
     np.testing.assert_allclose(with_payload.exoskeleton_mass(), EXO_MASS + 11.0)
 
 
@@ -305,3 +305,18 @@ def test_straps_lift_the_swing_foot_and_weight_follows_the_schedule():
     assert np.all(log["grf_right_z"][stance] > operator_weight)
     np.testing.assert_allclose(log["grf_left_z"][swing], 0.0, atol=1e-6)  # lifted
     assert np.all(np.isfinite(log["backpack_true_fz"]))
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "exo_vi_d1.yaml",
+        "exo_squat_zero_torque.yaml",
+        "exo_weight_shift_zero_torque.yaml",
+    ],
+)
+def test_shipped_scenarios_load_and_run(name):
+    scenario = LoadExoScenario(name)  # found among the installed scenarios
+    scenario.simulation.duration = 0.2
+    log, _ = SimulateScenario(scenario)
+    assert all(np.all(np.isfinite(column)) for column in log.columns.values())
