@@ -24,16 +24,20 @@ from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Saturat
 
 from exo_drake._validation import require_in_range
 from exo_drake.actuator import ActuatorDynamics, ActuatorModel
+from exo_drake.amplification import AmplificationFilter, AmplificationShape
 from exo_drake.exoskeleton import (
     ANKLE_HEIGHT,
     SOLE_CENTRE_X,
     AddExoskeleton,
     ExoPlantConfig,
     FootContactForces,
+    FootSolePoses,
     actuated_joint_names,
     joint_names,
 )
 from exo_drake.human import ComplexStiffnessHuman, HumanSpring
+from exo_drake.interfoot import FootSole, InterFootConfig
+from exo_drake.interfoot_system import InterFootTask
 from exo_drake.operator import (
     BackpackPoseError,
     BackpackWrenchToGeneralizedForce,
@@ -43,6 +47,8 @@ from exo_drake.operator import (
     OperatorSchedule,
 )
 from exo_drake.resources import diagrams_path
+from exo_drake.sbc import SbcLimits, SbcWeights
+from exo_drake.sbc_system import SharedBodyController
 from exo_drake.sensors import (
     AddSensorChannel,
     BackpackForceSensor,
@@ -134,6 +140,23 @@ class PushConfig:
 
 
 @dataclass
+class ControllerConfig:
+    # Run the Shared-Body Controller (off: zero torque, experiment VI-D.1).
+    enabled: bool = False
+    # Control period, s (a whole number of plant steps).
+    period: float = 0.001
+    # Amplification shape of the amplified axes (alpha0 = 1: gravity
+    # compensation only, VI-D.2); bandwidth in rad/s (lambda).
+    alpha0: float = 1.0
+    bandwidth: float = 2.0 * np.pi / np.sqrt(3.0)
+    zeta: float = 0.7
+    # Amplified backpack axes (Sec. VI-B: the sagittal ones), of tx ty tz fx fy fz.
+    amplified_axes: list[str] = field(default_factory=lambda: ["ty", "fx", "fz"])
+    weights: SbcWeights = field(default_factory=SbcWeights)
+    limits: SbcLimits = field(default_factory=SbcLimits)
+
+
+@dataclass
 class SimulationConfig:
     # Simulated time, s.
     duration: float = 5.0
@@ -156,6 +179,7 @@ class ExoScenario:
     actuators: ActuatorsConfig = field(default_factory=ActuatorsConfig)
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
     push: PushConfig = field(default_factory=PushConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
 
     def validate(self):
         """Raises ValueError naming the first bad field."""
@@ -243,8 +267,8 @@ class ExoDiagram:
         )
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         self.plant.SetPositions(plant_context, self.initial_positions)
-        port = self.diagram.GetInputPort("actuator_torque_command")
-        if not port.HasValue(context):
+        if self.diagram.HasInputPort("actuator_torque_command"):
+            port = self.diagram.GetInputPort("actuator_torque_command")
             port.FixValue(context, np.zeros(port.size()))
         return context
 
@@ -332,8 +356,12 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
         spatial_forces = mux.get_output_port()
     builder.Connect(spatial_forces, plant.get_applied_spatial_force_input_port())
 
-    _add_actuators(builder, exo, scenario)
-    _add_sensors(builder, exo, scenario, schedule)
+    actuators = _add_actuators(builder, exo, scenario)
+    sensors = _add_sensors(builder, exo, scenario, schedule)
+    if scenario.controller.enabled:
+        _add_controller(builder, exo, scenario, actuators, sensors)
+    else:
+        builder.ExportInput(actuators.get_input_port(), "actuator_torque_command")
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     grf = builder.AddNamedSystem("foot_contact_forces", FootContactForces(plant))
@@ -365,7 +393,6 @@ def _add_actuators(builder, exo, scenario):
         [plant.GetJointActuatorByName(n).effort_limit() for n in names], float
     )
     saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
-    builder.ExportInput(actuators.get_input_port(), "actuator_torque_command")
     builder.Connect(actuators.get_output_port(), saturation.get_input_port())
     builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
     builder.ExportOutput(saturation.get_output_port(), "actuator_torque_applied")
@@ -376,6 +403,7 @@ def _add_actuators(builder, exo, scenario):
         scenario.sensors.actuator_torque,
     )
     builder.ExportOutput(reading, "actuator_torques")
+    return actuators
 
 
 def _add_sensors(builder, exo, scenario, schedule):
@@ -387,13 +415,13 @@ def _add_sensors(builder, exo, scenario, schedule):
     builder.ExportOutput(
         backpack.GetOutputPort("backpack_wrench_true_H"), "backpack_wrench_true_H"
     )
-    reading = AddSensorChannel(
+    backpack_reading = AddSensorChannel(
         builder,
         "backpack_sensor",
         backpack.GetOutputPort("backpack_wrench_H"),
         sensors.backpack,
     )
-    builder.ExportOutput(reading, "backpack_wrench_H")
+    builder.ExportOutput(backpack_reading, "backpack_wrench_H")
 
     fsr = builder.AddNamedSystem("fsr_insoles", FsrInsoles(scenario.operator.mass))
     for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
@@ -422,6 +450,49 @@ def _add_sensors(builder, exo, scenario, schedule):
     base_pose = builder.AddNamedSystem("base_pose_selector", MatrixGain(base))
     builder.Connect(plant.get_state_output_port(), base_pose.get_input_port())
     builder.ExportOutput(base_pose.get_output_port(), "base_pose_W")
+    return dict(backpack=backpack_reading, cop=cop.get_output_port())
+
+
+def _add_controller(builder, exo, scenario, actuators, sensors):
+    """Amplification filter -> Shared-Body Controller <- InterFootTask."""
+    plant, c = exo.plant, scenario.controller
+    shapes = [
+        AmplificationShape(c.alpha0, c.bandwidth, c.zeta)
+        if axis in c.amplified_axes
+        else None
+        for axis in BACKPACK_AXES
+    ]
+    amplification = builder.AddNamedSystem(
+        "amplification_filter", AmplificationFilter(shapes, period=c.period)
+    )
+    builder.Connect(sensors["backpack"], amplification.get_input_port())
+    soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant))
+    builder.Connect(plant.get_body_poses_output_port(), soles.get_input_port())
+    interfoot = builder.AddNamedSystem(
+        "inter_foot_task",
+        InterFootTask(FootSole(half_length=0.13, half_width=0.055), InterFootConfig()),
+    )
+    builder.Connect(soles.GetOutputPort("pose_WF1"), interfoot.GetInputPort("pose_WF1"))
+    builder.Connect(soles.GetOutputPort("pose_WF2"), interfoot.GetInputPort("pose_WF2"))
+    builder.Connect(sensors["cop"], interfoot.GetInputPort("human_cop_W"))
+    sbc = builder.AddNamedSystem(
+        "shared_body_controller",
+        SharedBodyController(
+            plant, weights=c.weights, limits=c.limits, period=c.period
+        ),
+    )
+    builder.Connect(plant.get_state_output_port(), sbc.GetInputPort("plant_state"))
+    builder.Connect(
+        amplification.get_output_port(), sbc.GetInputPort("desired_task_wrench")
+    )
+    for name in ("foot_force_to_task_map", "dead_zone_widths", "loaded_feet"):
+        builder.Connect(interfoot.GetOutputPort(name), sbc.GetInputPort(name))
+    builder.Connect(
+        sbc.GetOutputPort("actuator_torque_command"), actuators.get_input_port()
+    )
+    for name in ("predicted_reaction_forces", "task_errors", "status"):
+        builder.ExportOutput(sbc.GetOutputPort(name), f"sbc_{name}")
+    builder.ExportOutput(interfoot.GetOutputPort("status"), "inter_foot_status")
 
 
 JOINT_NAMES = joint_names()

@@ -96,9 +96,11 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
     exo_diagram = MakeExoskeletonDiagram(scenario, meshcat=meshcat)
     builder = DiagramBuilder()
     inner = builder.AddNamedSystem("exoskeleton", exo_diagram.diagram)
-    builder.ExportInput(
-        inner.GetInputPort("actuator_torque_command"), "actuator_torque_command"
-    )
+    open_loop = inner.HasInputPort("actuator_torque_command")
+    if open_loop:  # no controller: the command is an input, held at zero
+        builder.ExportInput(
+            inner.GetInputPort("actuator_torque_command"), "actuator_torque_command"
+        )
     period = scenario.simulation.log_period
     sinks = {}
     for name, columns in LOGGED_SIGNALS.items():
@@ -112,7 +114,8 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
     diagram.SetRandomContext(context, RandomGenerator(scenario.sensors.seed))
     plant_context = exo_diagram.plant.GetMyMutableContextFromRoot(context)
     exo_diagram.plant.SetPositions(plant_context, exo_diagram.initial_positions)
-    diagram.GetInputPort("actuator_torque_command").FixValue(context, np.zeros(8))
+    if open_loop:
+        diagram.GetInputPort("actuator_torque_command").FixValue(context, np.zeros(8))
 
     visualizer = exo_diagram.visualizer if scenario.simulation.meshcat_replay else None
     if visualizer is not None:

@@ -34,6 +34,7 @@ __all__ = [
     "ExoskeletonPlant",
     "AddExoskeleton",
     "FootContactForces",
+    "FootSolePoses",
 ]
 
 SIDES = ("left", "right")
@@ -217,3 +218,38 @@ class FootContactForces(LeafSystem):
                     i = self._feet[body]
                     forces[3 * i : 3 * i + 3] += sign * info.contact_force()
         output.SetFromVector(forces)
+
+
+class FootSolePoses(LeafSystem):
+    """Both sole frames (at the sole centre, foot orientation) in world.
+
+    .. pydrake_system::
+
+        name: FootSolePoses
+        input_ports:
+        - body_poses
+        output_ports:
+        - pose_WF1
+        - pose_WF2
+
+    Each as [qw qx qy qz x y z] (m), the InterFootTask's input layout.
+    """
+
+    def __init__(self, plant):
+        super().__init__()
+        self._feet = [plant.GetBodyByName(f"{side}_foot").index() for side in SIDES]
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate()
+        )
+        for i, name in enumerate(("pose_WF1", "pose_WF2")):
+            self.DeclareVectorOutputPort(name, 7, self._make_calc(i))
+
+    def _make_calc(self, i):
+        sole = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+
+        def calc(context, output):
+            X_WF = self._poses.Eval(context)[self._feet[i]]
+            q = X_WF.rotation().ToQuaternion()
+            output.SetFromVector(np.concatenate([q.wxyz(), X_WF.multiply(sole)]))
+
+        return calc
