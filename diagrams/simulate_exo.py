@@ -13,7 +13,7 @@ from pydrake.systems.primitives import VectorLogSink
 
 from exo_drake.exoskeleton import SIDES, actuated_joint_names, joint_names
 
-__all__ = ["SimulationLog", "LOGGED_SIGNALS", "SimulateScenario"]
+__all__ = ["SimulationLog", "LOGGED_SIGNALS", "CONTROLLER_SIGNALS", "SimulateScenario"]
 
 
 def _signal_columns():
@@ -41,6 +41,19 @@ def _signal_columns():
 
 #: Exported output -> the named columns it fills in the log.
 LOGGED_SIGNALS = _signal_columns()
+
+#: Logged as well when the scenario runs the Shared-Body Controller.
+CONTROLLER_SIGNALS = {
+    "sbc_status": ["sbc_status"],
+    "sbc_predicted_reaction_forces": [
+        f"sbc_f_{where}_{a}" for where in ("backpack", *SIDES) for a in BACKPACK_AXES
+    ],
+    "sbc_task_errors": [
+        f"sbc_e_{task}_{a}"
+        for task in ("interfoot", "amplification", "limit")
+        for a in BACKPACK_AXES
+    ],
+}
 
 
 @dataclass
@@ -103,7 +116,10 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
         )
     period = scenario.simulation.log_period
     sinks = {}
-    for name, columns in LOGGED_SIGNALS.items():
+    signals = dict(LOGGED_SIGNALS)
+    if not open_loop:
+        signals |= CONTROLLER_SIGNALS
+    for name, columns in signals.items():
         sink = builder.AddNamedSystem(
             f"log_{name}", VectorLogSink(len(columns), period)
         )
@@ -133,7 +149,7 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
     for name, sink in sinks.items():
         log = sink.FindLog(context)
         time = log.sample_times()
-        for i, column in enumerate(LOGGED_SIGNALS[name]):
+        for i, column in enumerate(signals[name]):
             columns[column] = log.data()[i].copy()
     result = SimulationLog(time.copy(), columns)
     if out_dir is not None:

@@ -43,7 +43,7 @@ def main(argv=None):
     p.add_argument(
         "--repeat", type=int, default=20, help="repeats of the margin timing"
     )
-    p.add_argument("--suite", choices=("all", "margins", "plant"), default="all")
+    p.add_argument("--suite", choices=("all", "margins", "plant", "sbc"), default="all")
 
     p = sub.add_parser("interfoot", help="inter-foot task acceptance figures")
     p.add_argument("--samples", type=int, default=2000)
@@ -120,6 +120,10 @@ def _dispatch(args):
             from exo_drake.analysis import bench_plant
 
             bench_plant.run()
+        if args.suite in ("all", "sbc"):
+            from exo_drake.analysis import bench_sbc
+
+            bench_sbc.run()
     return 0
 
 

@@ -1,0 +1,141 @@
+"""Benchmark: one Shared-Body Controller tick, measured side by side.
+
+Samples standing and weight-shift states (knee bend 0.05-0.6 rad, hip
+offsets +-3 cm, weight share 0-1, desired wrenches up to 50 N / 10 N m) and
+prints `name: value` lines: the tick (reaction map + LP update + solve)
+median and 99th percentile in ms, the speed-up over building the program
+every tick and over scipy's HiGHS (linprog) on the same LPs.
+"""
+
+import argparse
+import time
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from scipy.optimize import linprog
+
+from exo_drake.exoskeleton import AddExoskeleton
+from exo_drake.interfoot import (
+    FootPose,
+    InterFootConfig,
+    MakeInterFootDecomposition,
+    dead_zone_widths,
+)
+from exo_drake.sbc import SharedBodyLP
+from exo_drake.sbc_model import SOLE_POINT_F, ExoControllerModel
+
+
+def sample_states(n, seed=0):
+    """(q, G_inv, target, widths, loaded) for n sampled operating points."""
+    rng = np.random.default_rng(seed)
+    exo = AddExoskeleton(DiagramBuilder())
+    model = ExoControllerModel()
+    plant, context = model.plant, model.context
+    config = InterFootConfig()
+    states = []
+    for _ in range(n):
+        q = exo.standing_positions(rng.uniform(0.05, 0.6))
+        q[4:6] += rng.uniform(-0.03, 0.03, 2)
+        plant.SetPositions(context, q)
+        poses = []
+        for side in ("left", "right"):
+            X = plant.CalcRelativeTransform(
+                context, plant.world_frame(), plant.GetFrameByName(f"{side}_foot")
+            )
+            poses.append(
+                FootPose(X.rotation().ToQuaternion().wxyz(), X.multiply(SOLE_POINT_F))
+            )
+        w1 = float(rng.choice([0.0, 1.0, rng.uniform()]))
+        d = MakeInterFootDecomposition(*poses, w1, 1 - w1, config)
+        target = rng.uniform(-1, 1, 6) * [10, 10, 10, 50, 50, 50]
+        states.append(
+            (
+                q,
+                d.G_inv,
+                target,
+                dead_zone_widths(w1, 1 - w1, config),
+                [w1 > 0.02, w1 < 0.98],
+            )
+        )
+    return model, states
+
+
+def _linprog(lp):
+    """Solve the LP currently held in `lp` with HiGHS (same rows and bounds)."""
+    prog = lp.prog
+    A_rows, lower = [], []
+    for binding in prog.linear_constraints():
+        A = binding.evaluator().GetDenseA()
+        index = [prog.FindDecisionVariableIndex(v) for v in binding.variables()]
+        full = np.zeros((A.shape[0], prog.num_vars()))
+        full[:, index] = A
+        finite = np.isfinite(binding.evaluator().lower_bound())
+        A_rows.append(-full[finite])
+        lower.append(-binding.evaluator().lower_bound()[finite])
+    bounds = [(-np.inf, np.inf)] * prog.num_vars()
+    for binding in prog.bounding_box_constraints():
+        for v, lo, hi in zip(
+            binding.variables(),
+            binding.evaluator().lower_bound(),
+            binding.evaluator().upper_bound(),
+            strict=True,
+        ):
+            bounds[prog.FindDecisionVariableIndex(v)] = (
+                lo,
+                None if np.isinf(hi) else hi,
+            )
+    c = np.zeros(prog.num_vars())
+    for binding in prog.linear_costs():
+        index = [prog.FindDecisionVariableIndex(v) for v in binding.variables()]
+        c[index] += binding.evaluator().a()
+    return linprog(
+        c,
+        A_ub=np.vstack(A_rows),
+        b_ub=np.concatenate(lower),
+        bounds=bounds,
+        method="highs",
+    )
+
+
+def run(*, samples=300):
+    model, states = sample_states(samples)
+    lp = SharedBodyLP()
+    ticks, rebuilds, highs = [], [], []
+    for q, G_inv, target, widths, loaded in states:
+        start = time.perf_counter()
+        reaction = model.reaction_map(q)
+        lp.update(reaction, G_inv, target, widths, loaded)
+        lp.solve()
+        ticks.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        fresh = SharedBodyLP()
+        fresh.update(model.reaction_map(q), G_inv, target, widths, loaded)
+        fresh.solve()
+        rebuilds.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        reaction = model.reaction_map(q)
+        lp.update(reaction, G_inv, target, widths, loaded)
+        _linprog(lp)
+        highs.append(time.perf_counter() - start)
+    ticks = np.array(ticks)
+    results = {
+        "lp_tick_median_ms": 1e3 * np.median(ticks),
+        "lp_tick_p99_ms": 1e3 * np.percentile(ticks, 99),
+        "speedup_vs_rebuild": np.median(rebuilds) / np.median(ticks),
+        "speedup_vs_linprog": np.median(highs) / np.median(ticks),
+        "lp_samples": samples,
+    }
+    for name, value in results.items():
+        print(f"{name}: {value:.3f}")
+    return results
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--samples", type=int, default=300)
+    args = parser.parse_args(argv)
+    run(samples=args.samples)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,243 @@
+"""The Shared-Body Controller LP against a second solver and re-checks."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from pydrake.systems.framework import DiagramBuilder
+from scipy.optimize import linprog
+
+from exo_drake.exoskeleton import AddExoskeleton, joint_names
+from exo_drake.interfoot import (
+    FootPose,
+    InterFootConfig,
+    MakeInterFootDecomposition,
+    dead_zone_widths,
+)
+from exo_drake.sbc import SbcLimits, SharedBodyLP
+from exo_drake.sbc_model import SOLE_POINT_F, ExoControllerModel
+
+MODEL = ExoControllerModel()
+EXO = AddExoskeleton(DiagramBuilder())
+LIMITS = SbcLimits()
+EXO_JOINTS = joint_names()
+
+
+def _problem(knee_bend, w1, target, hip_offset=(0.0, 0.0)):
+    q = EXO.standing_positions(knee_bend)
+    q[4:6] += hip_offset  # shift the hip over the feet (feet stay put: IK-free)
+    plant, context = MODEL.plant, MODEL.context
+    plant.SetPositions(context, q)
+    poses = []
+    for side in ("left", "right"):
+        X = plant.CalcRelativeTransform(
+            context, plant.world_frame(), plant.GetFrameByName(f"{side}_foot")
+        )
+        poses.append(
+            FootPose(X.rotation().ToQuaternion().wxyz(), X.multiply(SOLE_POINT_F))
+        )
+    config = InterFootConfig()
+    d = MakeInterFootDecomposition(*poses, w1, 1 - w1, config)
+    reaction = MODEL.reaction_map(q)
+    widths = dead_zone_widths(w1, 1 - w1, config)
+    loaded = [w1 > 0.02, 1 - w1 > 0.02]
+    return reaction, d.G_inv, np.asarray(target, float), widths, loaded, q
+
+
+def _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded):
+    """The same LP, assembled independently, solved by HiGHS."""
+    A, b = lp.task_map(reaction, G_inv, target)
+    bias = np.concatenate([np.zeros(12), widths])
+    w = lp.weights
+    # x = [tau (12), t (18)]; t >= A tau + b - bias, t >= -(A tau + b) - bias.
+    A_ub = [np.hstack([A, -np.eye(18)]), np.hstack([-A, -np.eye(18)])]
+    b_ub = [bias - b, bias + b]
+    mu, mt = LIMITS.friction, LIMITS.torsional_friction
+    for i in range(2):
+        if not loaded[i]:
+            continue
+        gain = reaction.gain[6 + 6 * i : 12 + 6 * i]
+        off = reaction.offset[6 + 6 * i : 12 + 6 * i]
+        tx, ty, tz, fx, fy, fz = range(6)
+        for row in (
+            [(fx, 1), (fz, -mu)],
+            [(fx, -1), (fz, -mu)],
+            [(fy, 1), (fz, -mu)],
+            [(fy, -1), (fz, -mu)],
+            [(tx, 1), (fz, -LIMITS.half_width)],
+            [(tx, -1), (fz, -LIMITS.half_width)],
+            [(ty, 1), (fz, -LIMITS.half_length)],
+            [(ty, -1), (fz, -LIMITS.half_length)],
+            [(tz, 1), (fz, -mt)],
+            [(tz, -1), (fz, -mt)],
+        ):
+            coef = sum(c * gain[k] for k, c in row)
+            const = sum(c * off[k] for k, c in row)
+            A_ub.append(np.hstack([coef, np.zeros(18)])[None])
+            b_ub.append(np.array([-const]))
+        A_ub.append(np.hstack([-gain[5], np.zeros(18)])[None])
+        b_ub.append(np.array([off[5] - LIMITS.min_normal_force]))
+    bounds = [(-t, t) for t in LIMITS.torque] + [(0, None)] * 18
+    result = linprog(
+        np.concatenate([np.zeros(12), w]),
+        A_ub=np.vstack(A_ub),
+        b_ub=np.concatenate(b_ub),
+        bounds=bounds,
+        method="highs",
+    )
+    return result
+
+
+CASES = [
+    (0.2, 0.5, np.zeros(6), (0.0, 0.0)),
+    (0.4, 0.8, np.zeros(6), (0.02, 0.0)),
+    (0.3, 1.0, np.array([0, 5.0, 0, 10.0, 0, 20.0]), (0.0, 0.03)),
+    (0.6, 0.0, np.array([0, -5.0, 0, 0, 0, -40.0]), (-0.02, -0.02)),
+    (0.1, 0.3, np.array([0, 10.0, 0, -20.0, 0, 50.0]), (0.0, 0.0)),
+]
+
+
+@pytest.mark.parametrize("knee, w1, target, offset", CASES)
+def test_lp_optimum_matches_highs(knee, w1, target, offset):
+    reaction, G_inv, target, widths, loaded, _ = _problem(knee, w1, target, offset)
+    lp = SharedBodyLP(limits=LIMITS)
+    lp.update(reaction, G_inv, target, widths, loaded)
+    ours = lp.solve()
+    theirs = _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded)
+    assert ours.success and theirs.status == 0
+    np.testing.assert_allclose(ours.cost, theirs.fun, rtol=1e-6, atol=1e-9)
+
+
+def _check_solution(solution, reaction, loaded, q):
+    tau = solution.tau
+    limits = np.asarray(LIMITS.torque)
+    assert np.all(np.abs(tau) <= limits + 1e-7)
+    # f recomputed from the plant's own statics: J^T f = g_e - S tau.
+    plant, context = MODEL.plant, MODEL.context
+    plant.SetPositions(context, q)
+    g_e = -plant.CalcGravityGeneralizedForces(context)
+    S_tau = np.zeros(plant.num_velocities())
+    for j, name in enumerate(EXO_JOINTS):
+        S_tau[plant.GetJointByName(name).velocity_start()] = tau[j]
+    np.testing.assert_allclose(reaction.J.T @ solution.forces, g_e - S_tau, atol=1e-6)
+    tol = 1e-6
+    for i in range(2):
+        if not loaded[i]:
+            continue
+        tx, ty, tz, fx, fy, fz = solution.forces[6 + 6 * i : 12 + 6 * i]
+        assert fz >= LIMITS.min_normal_force - tol
+        assert (
+            abs(fx) <= LIMITS.friction * fz + tol
+            and abs(fy) <= LIMITS.friction * fz + tol
+        )
+        assert abs(tx) <= LIMITS.half_width * fz + tol
+        assert abs(ty) <= LIMITS.half_length * fz + tol
+        assert abs(tz) <= LIMITS.torsional_friction * fz + tol
+
+
+@pytest.mark.parametrize("knee, w1, target, offset", CASES)
+def test_solution_satisfies_every_constraint_rechecked(knee, w1, target, offset):
+    reaction, G_inv, target, widths, loaded, q = _problem(knee, w1, target, offset)
+    lp = SharedBodyLP(limits=LIMITS)
+    lp.update(reaction, G_inv, target, widths, loaded)
+    solution = lp.solve()
+    assert solution.success
+    _check_solution(solution, reaction, loaded, q)
+
+
+def test_gravity_compensation_unloads_the_backpack_in_the_model():
+    reaction, G_inv, target, widths, loaded, _ = _problem(0.2, 0.5, np.zeros(6))
+    lp = SharedBodyLP(limits=LIMITS)
+    lp.update(reaction, G_inv, target, widths, loaded)
+    f_a = lp.solve().forces[:6]
+    zero_torque = reaction.offset[:6]  # VI-D.1 in the model
+    assert abs(f_a[5]) <= 0.1 * abs(zero_torque[5])
+    assert abs(f_a[1]) <= 0.1 * abs(zero_torque[1])
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    knee=st.floats(0.05, 0.8),
+    w1=st.floats(0.0, 1.0),
+    wrench=st.lists(st.floats(-60.0, 60.0), min_size=6, max_size=6),
+    left=st.booleans(),
+    right=st.booleans(),
+)
+def test_property_no_limit_violation_and_finite(knee, w1, wrench, left, right):
+    reaction, G_inv, target, widths, _, q = _problem(knee, w1, wrench)
+    loaded = [left, right]
+    lp = SharedBodyLP(limits=LIMITS)
+    for contacts in (True, False):
+        lp.update(reaction, G_inv, target, widths, loaded, contacts=contacts)
+        solution = lp.solve()
+        if solution.success:
+            break
+    assert solution.success  # without contact rows the LP is always feasible
+    assert np.all(np.isfinite(solution.tau)) and np.all(np.isfinite(solution.forces))
+    assert np.all(np.abs(solution.tau) <= np.asarray(LIMITS.torque) + 1e-7)
+    if contacts:
+        _check_solution(solution, reaction, loaded, q)
+
+
+def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
+    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
+
+    from exo_drake.sbc_system import SbcStatus, SharedBodyController
+
+    scenario = ExoScenario()
+    exo = MakeExoskeletonDiagram(scenario)
+    plant = exo.plant
+    # Zero torque limits: the feet cannot hold the exoskeleton within the
+    # contact constraints, so the LP is infeasible and the relaxed one acts.
+    tight = SbcLimits(torque=[0.0] * 12, min_normal_force=500.0)
+    controller = SharedBodyController(plant, limits=tight)
+    context = controller.CreateDefaultContext()
+    x = np.concatenate([exo.initial_positions, np.zeros(plant.num_velocities())])
+    reaction, G_inv, _, widths, _, _ = _problem(0.2, 0.5, np.zeros(6))
+    controller.GetInputPort("plant_state").FixValue(context, x)
+    controller.GetInputPort("desired_task_wrench").FixValue(context, np.zeros(6))
+    controller.GetInputPort("foot_force_to_task_map").FixValue(context, G_inv.ravel())
+    controller.GetInputPort("dead_zone_widths").FixValue(context, widths)
+    controller.GetInputPort("loaded_feet").FixValue(context, [1.0, 1.0])
+    state = controller.EvalUniquePeriodicDiscreteUpdate(context)
+    assert state.value()[44] == SbcStatus.RELAXED
+    np.testing.assert_allclose(state.value()[:8], 0.0, atol=1e-9)  # within limits
+    # A good command is held and decays when an input goes non-finite.
+    controller = SharedBodyController(plant, limits=LIMITS, decay_time=0.1)
+    context = controller.CreateDefaultContext()
+    for name, value in (
+        ("plant_state", x),
+        ("desired_task_wrench", np.zeros(6)),
+        ("foot_force_to_task_map", G_inv.ravel()),
+        ("dead_zone_widths", widths),
+        ("loaded_feet", [1.0, 1.0]),
+    ):
+        controller.GetInputPort(name).FixValue(context, value)
+    good = controller.EvalUniquePeriodicDiscreteUpdate(context).value().copy()
+    assert good[44] == SbcStatus.OPTIMAL
+    context.SetDiscreteState(good)
+    bad = x.copy()
+    bad[10] = math.nan
+    controller.GetInputPort("plant_state").FixValue(context, bad)
+    held = controller.EvalUniquePeriodicDiscreteUpdate(context).value()
+    assert held[44] == SbcStatus.HOLD_AND_DECAY
+    np.testing.assert_allclose(held[:8], math.exp(-0.001 / 0.1) * good[:8], rtol=1e-12)
+    assert np.all(np.isfinite(held))
+
+
+def test_vi_d2_gravity_compensation_unloads_the_backpack_in_simulation():
+    from exo_drake.diagrams.exoskeleton import LoadExoScenario
+    from exo_drake.diagrams.simulate_exo import SimulateScenario
+
+    means = {}
+    for name in ("exo_vi_d1.yaml", "exo_vi_d2.yaml"):
+        scenario = LoadExoScenario(name)
+        scenario.simulation.duration = 3.0
+        log, _ = SimulateScenario(scenario)
+        means[name] = [log.mean(f"backpack_{a}", 2.0) for a in ("fz", "ty")]
+        if name == "exo_vi_d2.yaml":
+            assert np.all(log["sbc_status"] == 0)  # the LP solved every tick
+    d1, d2 = means["exo_vi_d1.yaml"], means["exo_vi_d2.yaml"]
+    assert abs(d2[0]) <= 0.1 * abs(d1[0]) and abs(d2[1]) <= 0.1 * abs(d1[1]), means
