@@ -4,7 +4,9 @@ Samples standing and weight-shift states (knee bend 0.05-0.6 rad, hip
 offsets +-3 cm, weight share 0-1, desired wrenches up to 50 N / 10 N m) and
 prints `name: value` lines: the tick (reaction map + LP update + solve)
 median and 99th percentile in ms, the speed-up over building the program
-every tick and over scipy's HiGHS (linprog) on the same LPs.
+every tick, over the lexicographic reference (one LP per priority level)
+and over scipy's HiGHS (linprog) on the same LPs, and how often the
+weighted LP reaches the lexicographic optimum at every level.
 """
 
 import argparse
@@ -22,6 +24,7 @@ from exo_drake.interfoot import (
     dead_zone_widths,
 )
 from exo_drake.sbc import SharedBodyLP
+from exo_drake.sbc_lexicographic import CompareWithLexicographic, SolveLexicographic
 from exo_drake.sbc_model import SOLE_POINT_F, ExoControllerModel
 
 
@@ -97,10 +100,11 @@ def _linprog(lp):
     )
 
 
-def run(*, samples=300):
+def run(*, samples=1000):
     model, states = sample_states(samples)
     lp = SharedBodyLP()
-    ticks, rebuilds, highs = [], [], []
+    ticks, rebuilds, highs, lexicographic = [], [], [], []
+    agree = inversions = reference_failures = 0
     for q, G_inv, target, widths, loaded in states:
         start = time.perf_counter()
         reaction = model.reaction_map(q)
@@ -117,12 +121,28 @@ def run(*, samples=300):
         lp.update(reaction, G_inv, target, widths, loaded)
         _linprog(lp)
         highs.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        reaction = model.reaction_map(q)
+        lp.update(reaction, G_inv, target, widths, loaded)
+        SolveLexicographic(lp)
+        lexicographic.append(time.perf_counter() - start)
+        try:
+            comparison = CompareWithLexicographic(lp, lp.solve())
+            agree += comparison.agree
+            inversions += comparison.inversion
+        except RuntimeError:
+            reference_failures += 1
     ticks = np.array(ticks)
     results = {
         "lp_tick_median_ms": 1e3 * np.median(ticks),
         "lp_tick_p99_ms": 1e3 * np.percentile(ticks, 99),
         "speedup_vs_rebuild": np.median(rebuilds) / np.median(ticks),
+        "speedup_vs_lexicographic": np.median(lexicographic) / np.median(ticks),
         "speedup_vs_linprog": np.median(highs) / np.median(ticks),
+        # Over the samples where the lexicographic reference solved.
+        "lexicographic_agreement": agree / max(samples - reference_failures, 1),
+        "priority_inversions": inversions,
+        "lexicographic_reference_failures": reference_failures,
         "lp_samples": samples,
     }
     for name, value in results.items():
@@ -132,7 +152,7 @@ def run(*, samples=300):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--samples", type=int, default=300)
+    parser.add_argument("--samples", type=int, default=1000)
     args = parser.parse_args(argv)
     run(samples=args.samples)
 

@@ -170,6 +170,7 @@ class SharedBodyLP:
             rows, lower, np.full(2 * n, np.inf)
         )
         self._A, self._b, self._reaction = A, b, reaction
+        self.last_dead_zone = np.asarray(dead_zone, float)
 
     def solve(self):
         result = self._solver.Solve(self.prog)

@@ -241,3 +241,30 @@ def test_vi_d2_gravity_compensation_unloads_the_backpack_in_simulation():
             assert np.all(log["sbc_status"] == 0)  # the LP solved every tick
     d1, d2 = means["exo_vi_d1.yaml"], means["exo_vi_d2.yaml"]
     assert abs(d2[0]) <= 0.1 * abs(d1[0]) and abs(d2[1]) <= 0.1 * abs(d1[1]), means
+
+
+def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
+    from exo_drake.sbc_lexicographic import (
+        CompareWithLexicographic,
+        SolveLexicographic,
+        priority_levels,
+    )
+
+    lp = SharedBodyLP(limits=LIMITS)
+    levels = priority_levels(lp.weights)
+    assert [len(level) for level in levels] == [1, 9, 1, 2, 2, 3]
+    solved = 0
+    for knee, w1, target, offset in CASES:
+        reaction, G_inv, target, widths, loaded, _ = _problem(knee, w1, target, offset)
+        lp.update(reaction, G_inv, target, widths, loaded)
+        weighted = lp.solve()
+        lex = SolveLexicographic(lp)
+        if not lex.success:
+            continue
+        solved += 1
+        comparison = CompareWithLexicographic(lp, weighted)
+        # Level one is the lexicographic optimum: no feasible point beats it.
+        assert comparison.weighted_level_costs[0] >= lex.level_costs[0] - 1e-6
+        assert np.all(lex.level_costs >= -1e-9)
+        assert np.all(np.abs(lex.tau) <= np.asarray(LIMITS.torque) + 1e-7)
+    assert solved >= 3

@@ -1,0 +1,120 @@
+"""The reference lexicographic solver and the weighted-LP comparison (Sec. V-B/C).
+
+Strict prioritization: components of equal weight share a priority level
+(Table V gives six); level 1 is minimized first within the constraints,
+then each next level with every level above held at its optimum (plus a
+small tolerance). The weighted 1-norm LP approximates this; where it is
+worse than the lexicographic optimum at some level while no higher level
+is better, the weights have let a lower priority win: a priority-inversion
+event.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.solvers import ClpSolver
+
+__all__ = [
+    "priority_levels",
+    "LexicographicSolution",
+    "SolveLexicographic",
+    "PriorityComparison",
+    "CompareWithLexicographic",
+]
+
+
+def priority_levels(weights):
+    """Index sets of equal weight, highest weight first."""
+    weights = np.asarray(weights, float)
+    return [np.flatnonzero(weights == w) for w in sorted(set(weights), reverse=True)]
+
+
+@dataclass(frozen=True)
+class LexicographicSolution:
+    success: bool
+    tau: np.ndarray
+    level_costs: np.ndarray  # sum of |e| (dead zone applied) per level
+
+
+def SolveLexicographic(lp, *, holds=(1e-7, 1e-6, 1e-5)):
+    """Solves the lexicographic problem for the data currently in `lp`
+    (a SharedBodyLP after update()); one LP per priority level, each level
+    above held at its optimum + hold. Clp can call a held problem infeasible
+    at its 1e-7 feasibility tolerance; the solve is retried with the next,
+    looser hold."""
+    for hold in holds:
+        solution = _solve_lexicographic(lp, hold)
+        if solution.success:
+            return solution
+    return solution
+
+
+def _solve_lexicographic(lp, hold):
+    solver = ClpSolver()
+    prog = lp.prog.Clone()
+    for cost in list(prog.linear_costs()):
+        prog.RemoveCost(cost)
+    t = np.array(
+        [prog.decision_variable(lp.prog.FindDecisionVariableIndex(v)) for v in lp.t]
+    )
+    level_costs = []
+    tau = np.zeros(12)
+    cost = None
+    for level in priority_levels(lp.weights):
+        if cost is not None:
+            prog.RemoveCost(cost)
+        cost = prog.AddLinearCost(np.ones(len(level)), 0.0, t[level])
+        result = solver.Solve(prog)
+        if not result.is_success():
+            return LexicographicSolution(False, tau, np.array(level_costs))
+        optimum = result.get_optimal_cost()
+        level_costs.append(optimum)
+        prog.AddLinearConstraint(
+            np.ones((1, len(level))),
+            [-np.inf],
+            [optimum + 1e-9 * abs(optimum) + hold],
+            t[level],
+        )
+        tau = result.GetSolution(_tau_vars(lp, prog))
+    return LexicographicSolution(True, tau, np.array(level_costs))
+
+
+def _tau_vars(lp, prog):
+    return np.array(
+        [prog.decision_variable(lp.prog.FindDecisionVariableIndex(v)) for v in lp.tau]
+    )
+
+
+@dataclass(frozen=True)
+class PriorityComparison:
+    agree: bool  # the weighted LP reaches the lexicographic optimum at every level
+    inversion: bool  # a lower level was bought with a higher one
+    weighted_level_costs: np.ndarray
+    lexicographic_level_costs: np.ndarray
+
+
+def CompareWithLexicographic(lp, weighted_solution, *, rtol=1e-4, atol=2e-3):
+    """Level-by-level comparison of a weighted LP solution with the
+    lexicographic optimum of the same data.
+
+    The tolerances absorb the reference's own: each level is held at its
+    optimum + 1e-7, and Table V's steep exchange rates (up to ~1e4 between
+    adjacent levels here) turn that into up to ~1e-3 at the next level.
+    """
+    lex = SolveLexicographic(lp)
+    levels = priority_levels(lp.weights)
+    if not lex.success:
+        raise RuntimeError("the lexicographic reference failed on this problem")
+    e = weighted_solution.errors
+    bias = np.concatenate([np.zeros(12), lp.last_dead_zone])
+    slack = np.maximum(np.abs(e) - bias, 0.0)
+    ours = np.array([slack[level].sum() for level in levels])
+    theirs = lex.level_costs
+    worse = ours > theirs + atol + rtol * np.abs(theirs)
+    better = ours < theirs - atol - rtol * np.abs(theirs)
+    agree = not np.any(worse)
+    inversion = False
+    if np.any(worse):
+        first = int(np.argmax(worse))
+        inversion = not np.any(better[:first])  # worse first, at a higher level
+    return PriorityComparison(agree, inversion, ours, theirs)
