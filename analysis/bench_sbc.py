@@ -1,7 +1,8 @@
 """Benchmark: one Shared-Body Controller tick, measured side by side.
 
-Samples standing and weight-shift states (knee bend 0.05-0.6 rad, hip
-offsets +-3 cm, weight share 0-1, desired wrenches up to 50 N / 10 N m) and
+Samples standing and weight-shift states (knee bend 0.05-0.6 rad, every
+joint perturbed by up to 0.05 rad, weight share single-support or uniform,
+desired wrenches up to 50 N / 10 N m) and
 prints `name: value` lines: the tick (reaction map + LP update + solve)
 median and 99th percentile in ms, the speed-up over building the program
 every tick, over the lexicographic reference (one LP per priority level)
@@ -18,14 +19,17 @@ from scipy.optimize import linprog
 
 from exo_drake.exoskeleton import AddExoskeleton
 from exo_drake.interfoot import (
-    FootPose,
     InterFootConfig,
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
 from exo_drake.sbc import SharedBodyLP
-from exo_drake.sbc_lexicographic import CompareWithLexicographic, SolveLexicographic
-from exo_drake.sbc_model import SOLE_POINT_F, ExoControllerModel
+from exo_drake.sbc_lexicographic import (
+    CompareWithLexicographic,
+    SolveLexicographic,
+    program_to_dense,
+)
+from exo_drake.sbc_model import ExoControllerModel
 
 
 def sample_states(n, seed=0):
@@ -33,21 +37,12 @@ def sample_states(n, seed=0):
     rng = np.random.default_rng(seed)
     exo = AddExoskeleton(DiagramBuilder())
     model = ExoControllerModel()
-    plant, context = model.plant, model.context
     config = InterFootConfig()
     states = []
     for _ in range(n):
         q = exo.standing_positions(rng.uniform(0.05, 0.6))
-        q[4:6] += rng.uniform(-0.03, 0.03, 2)
-        plant.SetPositions(context, q)
-        poses = []
-        for side in ("left", "right"):
-            X = plant.CalcRelativeTransform(
-                context, plant.world_frame(), plant.GetFrameByName(f"{side}_foot")
-            )
-            poses.append(
-                FootPose(X.rotation().ToQuaternion().wxyz(), X.multiply(SOLE_POINT_F))
-            )
+        q[7:19] += rng.uniform(-0.05, 0.05, 12)  # an uneven, leaning stance
+        poses = model.sole_poses(q)
         w1 = float(rng.choice([0.0, 1.0, rng.uniform()]))
         d = MakeInterFootDecomposition(*poses, w1, 1 - w1, config)
         target = rng.uniform(-1, 1, 6) * [10, 10, 10, 50, 50, 50]
@@ -65,39 +60,8 @@ def sample_states(n, seed=0):
 
 def _linprog(lp):
     """Solve the LP currently held in `lp` with HiGHS (same rows and bounds)."""
-    prog = lp.prog
-    A_rows, lower = [], []
-    for binding in prog.linear_constraints():
-        A = binding.evaluator().GetDenseA()
-        index = [prog.FindDecisionVariableIndex(v) for v in binding.variables()]
-        full = np.zeros((A.shape[0], prog.num_vars()))
-        full[:, index] = A
-        finite = np.isfinite(binding.evaluator().lower_bound())
-        A_rows.append(-full[finite])
-        lower.append(-binding.evaluator().lower_bound()[finite])
-    bounds = [(-np.inf, np.inf)] * prog.num_vars()
-    for binding in prog.bounding_box_constraints():
-        for v, lo, hi in zip(
-            binding.variables(),
-            binding.evaluator().lower_bound(),
-            binding.evaluator().upper_bound(),
-            strict=True,
-        ):
-            bounds[prog.FindDecisionVariableIndex(v)] = (
-                lo,
-                None if np.isinf(hi) else hi,
-            )
-    c = np.zeros(prog.num_vars())
-    for binding in prog.linear_costs():
-        index = [prog.FindDecisionVariableIndex(v) for v in binding.variables()]
-        c[index] += binding.evaluator().a()
-    return linprog(
-        c,
-        A_ub=np.vstack(A_rows),
-        b_ub=np.concatenate(lower),
-        bounds=bounds,
-        method="highs",
-    )
+    c, A_ub, b_ub, bounds = program_to_dense(lp.prog)
+    return linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
 
 
 def run(*, samples=1000):

@@ -36,17 +36,73 @@ class LexicographicSolution:
     level_costs: np.ndarray  # sum of |e| (dead zone applied) per level
 
 
-def SolveLexicographic(lp, *, holds=(1e-7, 1e-6, 1e-5)):
+def SolveLexicographic(lp, *, holds=(1e-7, 1e-6)):
     """Solves the lexicographic problem for the data currently in `lp`
     (a SharedBodyLP after update()); one LP per priority level, each level
-    above held at its optimum + hold. Clp can call a held problem infeasible
-    at its 1e-7 feasibility tolerance; the solve is retried with the next,
-    looser hold."""
+    above held at its optimum + hold. Clp sometimes calls a held level
+    infeasible (at its 1e-7 feasibility tolerance, on these degenerate
+    problems); the solve is then retried with a looser hold, and last with
+    scipy's HiGHS on the same rows."""
     for hold in holds:
         solution = _solve_lexicographic(lp, hold)
         if solution.success:
             return solution
-    return solution
+    return _solve_lexicographic_highs(lp, holds[-1])
+
+
+def program_to_dense(prog):
+    """(c, A_ub, b_ub, bounds) of an LP in MathematicalProgram form, as
+    scipy.optimize.linprog takes it (rows A x >= lb become -A x <= -lb)."""
+    n = prog.num_vars()
+    rows, rhs = [], []
+    for binding in prog.linear_constraints():
+        evaluator = binding.evaluator()
+        index = [prog.FindDecisionVariableIndex(v) for v in binding.variables()]
+        A = np.zeros((evaluator.num_constraints(), n))
+        A[:, index] = evaluator.GetDenseA()
+        lower, upper = evaluator.lower_bound(), evaluator.upper_bound()
+        rows += [-A[np.isfinite(lower)], A[np.isfinite(upper)]]
+        rhs += [-lower[np.isfinite(lower)], upper[np.isfinite(upper)]]
+    bounds = [[-np.inf, np.inf] for _ in range(n)]
+    for binding in prog.bounding_box_constraints():
+        evaluator = binding.evaluator()
+        for v, lo, hi in zip(
+            binding.variables(),
+            evaluator.lower_bound(),
+            evaluator.upper_bound(),
+            strict=True,
+        ):
+            i = prog.FindDecisionVariableIndex(v)
+            bounds[i] = [max(bounds[i][0], lo), min(bounds[i][1], hi)]
+    c = np.zeros(n)
+    for binding in prog.linear_costs():
+        index = [prog.FindDecisionVariableIndex(v) for v in binding.variables()]
+        c[index] += binding.evaluator().a()
+    bounds = [
+        (None if np.isinf(lo) else lo, None if np.isinf(hi) else hi)
+        for lo, hi in bounds
+    ]
+    return c, np.vstack(rows), np.concatenate(rhs), bounds
+
+
+def _solve_lexicographic_highs(lp, hold):
+    from scipy.optimize import linprog
+
+    _, A_ub, b_ub, bounds = program_to_dense(lp.prog)
+    t_index = np.array([lp.prog.FindDecisionVariableIndex(v) for v in lp.t])
+    tau_index = [lp.prog.FindDecisionVariableIndex(v) for v in lp.tau]
+    level_costs, x = [], None
+    for level in priority_levels(lp.weights):
+        c = np.zeros(A_ub.shape[1])
+        c[t_index[level]] = 1.0
+        result = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
+        if result.status != 0:
+            return LexicographicSolution(False, np.zeros(12), np.array(level_costs))
+        level_costs.append(result.fun)
+        A_ub = np.vstack([A_ub, c])
+        b_ub = np.append(b_ub, result.fun + 1e-9 * abs(result.fun) + hold)
+        x = result.x
+    return LexicographicSolution(True, x[tau_index], np.array(level_costs))
 
 
 def _solve_lexicographic(lp, hold):

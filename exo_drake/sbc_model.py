@@ -80,3 +80,17 @@ class ExoControllerModel:
         offset = np.linalg.solve(JT, g_e)
         gain = -np.linalg.solve(JT, self._S)
         return ReactionMap(offset, gain, J)
+
+    def sole_poses(self, q):
+        """Both sole frames in world as FootPose (InterFootTask's inputs)."""
+        from exo_drake.interfoot import FootPose
+
+        plant, context = self.plant, self.context
+        plant.SetPositions(context, q)
+        poses = []
+        for foot in self._feet:
+            X = plant.CalcRelativeTransform(context, plant.world_frame(), foot)
+            poses.append(
+                FootPose(X.rotation().ToQuaternion().wxyz(), X.multiply(SOLE_POINT_F))
+            )
+        return poses

@@ -11,13 +11,12 @@ from scipy.optimize import linprog
 
 from exo_drake.exoskeleton import AddExoskeleton, joint_names
 from exo_drake.interfoot import (
-    FootPose,
     InterFootConfig,
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
 from exo_drake.sbc import SbcLimits, SharedBodyLP
-from exo_drake.sbc_model import SOLE_POINT_F, ExoControllerModel
+from exo_drake.sbc_model import ExoControllerModel
 
 MODEL = ExoControllerModel()
 EXO = AddExoskeleton(DiagramBuilder())
@@ -25,19 +24,11 @@ LIMITS = SbcLimits()
 EXO_JOINTS = joint_names()
 
 
-def _problem(knee_bend, w1, target, hip_offset=(0.0, 0.0)):
+def _problem(knee_bend, w1, target, lean=(0.0, 0.0)):
     q = EXO.standing_positions(knee_bend)
-    q[4:6] += hip_offset  # shift the hip over the feet (feet stay put: IK-free)
-    plant, context = MODEL.plant, MODEL.context
-    plant.SetPositions(context, q)
-    poses = []
-    for side in ("left", "right"):
-        X = plant.CalcRelativeTransform(
-            context, plant.world_frame(), plant.GetFrameByName(f"{side}_foot")
-        )
-        poses.append(
-            FootPose(X.rotation().ToQuaternion().wxyz(), X.multiply(SOLE_POINT_F))
-        )
+    q[[8, 14]] += lean[0]  # hip flexion, both legs
+    q[[11, 17]] += lean[1]  # ankle flexion, both legs
+    poses = MODEL.sole_poses(q)
     config = InterFootConfig()
     d = MakeInterFootDecomposition(*poses, w1, 1 - w1, config)
     reaction = MODEL.reaction_map(q)
@@ -107,7 +98,8 @@ def test_lp_optimum_matches_highs(knee, w1, target, offset):
     ours = lp.solve()
     theirs = _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded)
     assert ours.success and theirs.status == 0
-    np.testing.assert_allclose(ours.cost, theirs.fun, rtol=1e-6, atol=1e-9)
+    # 1e-6 relative; near a zero optimum, 1e-6 absolute (Clp returns -7e-8).
+    np.testing.assert_allclose(ours.cost, theirs.fun, rtol=1e-6, atol=1e-6)
 
 
 def _check_solution(solution, reaction, loaded, q):
