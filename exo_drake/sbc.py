@@ -158,6 +158,7 @@ class SharedBodyLP:
         M = np.vstack([np.hstack([-A, eye]), np.hstack([A, eye])])
         lower = np.concatenate([b - bias, -b - bias])
         self._slack.evaluator().UpdateCoefficients(M, lower, np.full(36, np.inf))
+        slack_lower = lower
         n = CONTACT_ROWS
         rows = np.zeros((2 * n, 12))
         lower = np.full(2 * n, -np.inf)
@@ -170,7 +171,26 @@ class SharedBodyLP:
             rows, lower, np.full(2 * n, np.inf)
         )
         self._A, self._b, self._reaction = A, b, reaction
+        self._rows = (M, slack_lower, rows, lower)
         self.last_dead_zone = np.asarray(dead_zone, float)
+
+    def constraint_rows(self):
+        """Every constraint of the current LP as G x >= h, x = (tau, t)."""
+        M, lower, contact, contact_lower = self._rows
+        finite = np.isfinite(contact_lower)
+        limit = np.asarray(self.limits.torque, float)
+        eye12, eye18 = np.eye(12), np.eye(18)
+        G = np.vstack(
+            [
+                M,
+                np.hstack([contact[finite], np.zeros((finite.sum(), 18))]),
+                np.hstack([eye12, np.zeros((12, 18))]),
+                np.hstack([-eye12, np.zeros((12, 18))]),
+                np.hstack([np.zeros((18, 12)), eye18]),
+            ]
+        )
+        h = np.concatenate([lower, contact_lower[finite], -limit, -limit, np.zeros(18)])
+        return G, h
 
     def solve(self):
         result = self._solver.Solve(self.prog)
@@ -179,6 +199,7 @@ class SharedBodyLP:
                 False, np.zeros(12), np.inf, np.full(18, np.nan), np.full(18, np.nan)
             )
         tau = result.GetSolution(self.tau)
+        self.last_x = np.concatenate([tau, result.GetSolution(self.t)])
         forces = self._reaction.offset + self._reaction.gain @ tau
         return LPSolution(
             True, tau, result.get_optimal_cost(), self._A @ tau + self._b, forces

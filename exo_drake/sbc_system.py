@@ -3,13 +3,16 @@
 import enum
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from exo_drake.exoskeleton import PASSIVE_LEG_JOINTS, joint_names
 from exo_drake.sbc import SharedBodyLP
+from exo_drake.sbc_jacobian import active_basis, solution_on_basis
 from exo_drake.sbc_model import ExoControllerModel
 
-__all__ = ["SbcStatus", "SharedBodyController"]
+__all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
 
 
 class SbcStatus(enum.IntEnum):
@@ -21,130 +24,257 @@ class SbcStatus(enum.IntEnum):
     # command, decaying toward zero with time constant decay_time
 
 
-class SharedBodyController(LeafSystem):
-    """The Shared-Body Controller (paper Sec. V) at the control rate.
+_LAYOUT = {
+    "command": slice(0, 8),
+    "forces": slice(8, 26),
+    "errors": slice(26, 44),
+    "status": slice(44, 45),
+}
+_OUTPUTS = (
+    ("actuator_torque_command", "command"),
+    ("predicted_reaction_forces", "forces"),
+    ("task_errors", "errors"),
+    ("status", "status"),
+)
 
-    .. pydrake_system::
 
-        name: SharedBodyController
-        input_ports:
-        - plant_state
-        - desired_task_wrench
-        - foot_force_to_task_map
-        - dead_zone_widths
-        - loaded_feet
-        output_ports:
-        - actuator_torque_command
-        - predicted_reaction_forces
-        - task_errors
-        - status
+class _ControllerCore:
+    """The double-precision tick, shared by the float and AutoDiff forms."""
 
-    Every `period` s it updates and solves the LP for the measured state
-    (q from `plant_state`), the amplification filter's desired task wrench
-    (hip frame, [N m x3; N x3]), the InterFootTask's G^-1, dead zones and
-    loaded feet. Outputs are held in discrete state (one tick of delay):
-    torques of the 8 actuated joints (N m), the predicted reaction forces
-    f(tau) on the exoskeleton (backpack, left sole, right sole; 18), the
-    task errors e(tau) (18) and an SbcStatus. Torques never exceed the
-    limits (they are LP bounds; the fallback only shrinks a command).
-    """
-
-    def __init__(
-        self,
-        plant,
-        *,
-        weights=None,
-        limits=None,
-        period=0.001,
-        decay_time=0.2,
-        model_url="package://exo_drake_models/exo_p5.sdf",
-    ):
-        super().__init__()
-        self._model = ExoControllerModel(model_url)
-        self._lp = SharedBodyLP(weights, limits)
-        names = joint_names()
-        self._active = np.array(
-            [i for i, n in enumerate(names) if not n.endswith(PASSIVE_LEG_JOINTS)]
+    def __init__(self, nq, weights, limits, period, decay_time, model_url):
+        self.model = ExoControllerModel(model_url)
+        self.lp = SharedBodyLP(weights, limits)
+        self.active = np.array(
+            [
+                i
+                for i, n in enumerate(joint_names())
+                if not n.endswith(PASSIVE_LEG_JOINTS)
+            ]
         )
-        self._nq = plant.num_positions()
-        self._decay = float(np.exp(-period / decay_time))
-        self._state_port = self.DeclareVectorInputPort(
-            "plant_state", plant.num_multibody_states()
-        )
-        self._wrench_port = self.DeclareVectorInputPort("desired_task_wrench", 6)
-        self._map_port = self.DeclareVectorInputPort("foot_force_to_task_map", 144)
-        self._dead_zone_port = self.DeclareVectorInputPort("dead_zone_widths", 6)
-        self._loaded_port = self.DeclareVectorInputPort("loaded_feet", 2)
-        # Held: command (8), forces (18), errors (18), status (1).
-        self._layout = {
-            "command": slice(0, 8),
-            "forces": slice(8, 26),
-            "errors": slice(26, 44),
-            "status": slice(44, 45),
-        }
-        self.DeclareDiscreteState(BasicVector(np.zeros(45)))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
-        for name, key in (
-            ("actuator_torque_command", "command"),
-            ("predicted_reaction_forces", "forces"),
-            ("task_errors", "errors"),
-            ("status", "status"),
-        ):
-            size = self._layout[key].stop - self._layout[key].start
-            self.DeclareVectorOutputPort(
-                name,
-                size,
-                self._make_output(key),
-                prerequisites_of_calc={self.xd_ticket()},
+        self.nq = nq
+        self.decay = float(np.exp(-period / decay_time))
+
+    def solve(self, x, wrench, g_inv, dead_zone, loaded):
+        """(status, outputs (44) or None): the LP, then the relaxed LP."""
+        reaction = self.model.reaction_map(x[: self.nq])
+        for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
+            self.lp.update(
+                reaction,
+                g_inv.reshape(12, 12),
+                -wrench,
+                dead_zone,
+                loaded,
+                contacts=contacts,
             )
-
-    def _make_output(self, key):
-        def calc(context, output):
-            output.SetFromVector(
-                context.get_discrete_state_vector().value()[self._layout[key]]
-            )
-
-        return calc
-
-    def _Update(self, context, discrete_state):
-        held = context.get_discrete_state_vector().value()
-        x = self._state_port.Eval(context)
-        inputs = [
-            self._wrench_port.Eval(context),
-            self._map_port.Eval(context),
-            self._dead_zone_port.Eval(context),
-            self._loaded_port.Eval(context),
-        ]
-        new = held.copy()
-        finite = np.all(np.isfinite(x)) and all(np.all(np.isfinite(v)) for v in inputs)
-        status = SbcStatus.HOLD_AND_DECAY
-        if finite:
-            wrench, g_inv, dead_zone, loaded = inputs
-            reaction = self._model.reaction_map(x[: self._nq])
-            for level, contacts in (
-                (SbcStatus.OPTIMAL, True),
-                (SbcStatus.RELAXED, False),
-            ):
-                self._lp.update(
-                    reaction,
-                    g_inv.reshape(12, 12),
-                    -wrench,
-                    dead_zone,
-                    loaded > 0.5,
-                    contacts=contacts,
+            solution = self.lp.solve()
+            if solution.success:
+                out = np.concatenate(
+                    [solution.tau[self.active], solution.forces, solution.errors]
                 )
-                solution = self._lp.solve()
-                if solution.success:
-                    status = level
-                    new[self._layout["command"]] = solution.tau[self._active]
-                    new[self._layout["forces"]] = solution.forces
-                    new[self._layout["errors"]] = solution.errors
-                    break
-        if status == SbcStatus.HOLD_AND_DECAY:
-            new[self._layout["command"]] = self._decay * held[self._layout["command"]]
-        new[self._layout["status"]] = float(status)
-        discrete_state.get_mutable_vector().SetFromVector(new)
+                return level, out
+        return SbcStatus.HOLD_AND_DECAY, None
 
-    @property
-    def lp(self):
-        return self._lp
+    def outputs_on_basis(self, theta, basis, loaded, contacts):
+        """The 44 outputs with the LP's basis held fixed (see sbc_jacobian)."""
+        nx = theta.size - 156
+        x, wrench = theta[:nx], theta[nx : nx + 6]
+        g_inv, dead_zone = theta[nx + 6 : nx + 150], theta[nx + 150 :]
+        reaction = self.model.reaction_map(x[: self.nq])
+        self.lp.update(
+            reaction,
+            g_inv.reshape(12, 12),
+            -wrench,
+            dead_zone,
+            loaded,
+            contacts=contacts,
+        )
+        G, h = self.lp.constraint_rows()
+        sol = solution_on_basis(G, h, basis)
+        tau = sol[:12]
+        A, b = self.lp.task_map(reaction, g_inv.reshape(12, 12), -wrench)
+        forces = reaction.offset + reaction.gain @ tau
+        return np.concatenate([tau[self.active], forces, A @ tau + b])
+
+
+@TemplateSystem.define("SharedBodyController_")
+def SharedBodyController_(T):
+    class Impl(LeafSystem_[T]):
+        """The Shared-Body Controller (paper Sec. V) at the control rate.
+
+        .. pydrake_system::
+
+            name: SharedBodyController
+            input_ports:
+            - plant_state
+            - desired_task_wrench
+            - foot_force_to_task_map
+            - dead_zone_widths
+            - loaded_feet
+            output_ports:
+            - actuator_torque_command
+            - predicted_reaction_forces
+            - task_errors
+            - status
+
+        Every `period` s it updates and solves the LP for the measured state
+        (q from `plant_state`), the amplification filter's desired task
+        wrench (hip frame, [N m x3; N x3]), the InterFootTask's G^-1, dead
+        zones and loaded feet. Outputs are held in discrete state (one tick
+        of delay): torques of the 8 actuated joints (N m), the predicted
+        reaction forces f(tau) on the exoskeleton (backpack, left sole,
+        right sole; 18), the task errors e(tau) (18) and an SbcStatus.
+        Torques never exceed the limits (they are LP bounds; the fallback
+        only shrinks a command).
+
+        AutoDiffXd form (for linearization): the tick is solved in double
+        and the derivatives are those of the LP's local linear piece (its
+        optimal basis held fixed, exo_drake.sbc_jacobian); at a non-vertex
+        optimum the derivatives of the command are set to zero.
+        """
+
+        def _construct(
+            self,
+            plant,
+            *,
+            weights=None,
+            limits=None,
+            period=0.001,
+            decay_time=0.2,
+            model_url="package://exo_drake_models/exo_p5.sdf",
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = dict(
+                weights=weights,
+                limits=limits,
+                period=period,
+                decay_time=decay_time,
+                model_url=model_url,
+            )
+            self._plant = plant
+            self._core = _ControllerCore(
+                plant.num_positions(), weights, limits, period, decay_time, model_url
+            )
+            nx = plant.num_multibody_states()
+            self._state_port = self.DeclareVectorInputPort("plant_state", nx)
+            self._wrench_port = self.DeclareVectorInputPort("desired_task_wrench", 6)
+            self._map_port = self.DeclareVectorInputPort("foot_force_to_task_map", 144)
+            self._dead_zone_port = self.DeclareVectorInputPort("dead_zone_widths", 6)
+            self._loaded_port = self.DeclareVectorInputPort("loaded_feet", 2)
+            self.DeclareDiscreteState(45)
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
+            for name, key in _OUTPUTS:
+                size = _LAYOUT[key].stop - _LAYOUT[key].start
+                self.DeclareVectorOutputPort(
+                    name,
+                    size,
+                    self._make_output(key),
+                    prerequisites_of_calc={self.xd_ticket()},
+                )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._plant, **other._args, converter=converter)
+
+        def _make_output(self, key):
+            def calc(context, output):
+                output.SetFromVector(
+                    context.get_discrete_state_vector().value()[_LAYOUT[key]]
+                )
+
+            return calc
+
+        def _inputs(self, context):
+            return [
+                self._state_port.Eval(context),
+                self._wrench_port.Eval(context),
+                self._map_port.Eval(context),
+                self._dead_zone_port.Eval(context),
+                self._loaded_port.Eval(context),
+            ]
+
+        def _tick(self, held, inputs):
+            """(new state values, status, basis or None) in double."""
+            new = held.copy()
+            status, out = SbcStatus.HOLD_AND_DECAY, None
+            if all(np.all(np.isfinite(v)) for v in inputs):
+                x, wrench, g_inv, dead_zone, loaded = inputs
+                status, out = self._core.solve(
+                    x, wrench, g_inv, dead_zone, loaded > 0.5
+                )
+            if out is None:
+                new[_LAYOUT["command"]] = self._core.decay * held[_LAYOUT["command"]]
+            else:
+                new[:44] = out
+            new[44] = float(status)
+            return new, status
+
+        def _Update(self, context, discrete_state):
+            held = context.get_discrete_state_vector().CopyToVector()
+            inputs = self._inputs(context)
+            if T is float:
+                new, _ = self._tick(held, inputs)
+                discrete_state.get_mutable_vector().SetFromVector(new)
+                return
+            discrete_state.get_mutable_vector().SetFromVector(
+                self._autodiff_tick(held, inputs)
+            )
+
+        def _autodiff_tick(self, held, inputs):
+            values = [ExtractValue(v).ravel() for v in inputs]
+            gradients = [ExtractGradient(v) for v in inputs]
+            held_value = ExtractValue(held).ravel()
+            held_gradient = ExtractGradient(held)
+            width = max([g.shape[1] for g in gradients] + [held_gradient.shape[1]])
+
+            def grad(g, n):
+                return g if g.shape[1] == width else np.zeros((n, width))
+
+            new, status = self._tick(held_value, values)
+            gradient = np.zeros((45, width))
+            if status == SbcStatus.HOLD_AND_DECAY:
+                gradient[_LAYOUT["command"]] = (
+                    self._core.decay * grad(held_gradient, 45)[_LAYOUT["command"]]
+                )
+            else:
+                theta = np.concatenate(values[:4])
+                theta_gradient = np.vstack(
+                    [
+                        grad(g, v.size)
+                        for g, v in zip(gradients[:4], values[:4], strict=True)
+                    ]
+                )
+                gradient[:44] = (
+                    self._lp_jacobian(theta, values[4] > 0.5, status) @ theta_gradient
+                )
+            return InitializeAutoDiff(new, gradient).ravel()
+
+        def _lp_jacobian(self, theta, loaded, status, step=1e-6):
+            """d outputs / d theta on the LP's current optimal basis."""
+            core = self._core
+            contacts = status == SbcStatus.OPTIMAL
+            G, h = core.lp.constraint_rows()
+            basis = active_basis(G, h, core.lp.last_x)
+            jacobian = np.zeros((44, theta.size))
+            if basis is None:
+                return jacobian
+            nx = theta.size - 156
+            directions = list(range(core.nq)) + list(range(nx, theta.size))
+            for k in directions:
+                dk = step * max(1.0, abs(theta[k]))
+                plus, minus = theta.copy(), theta.copy()
+                plus[k] += dk
+                minus[k] -= dk
+                jacobian[:, k] = (
+                    core.outputs_on_basis(plus, basis, loaded, contacts)
+                    - core.outputs_on_basis(minus, basis, loaded, contacts)
+                ) / (2 * dk)
+            return jacobian
+
+        @property
+        def lp(self):
+            return self._core.lp
+
+    return Impl
+
+
+SharedBodyController = SharedBodyController_[None]

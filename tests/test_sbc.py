@@ -260,3 +260,70 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
         assert np.all(lex.level_costs >= -1e-9)
         assert np.all(np.abs(lex.tau) <= np.asarray(LIMITS.torque) + 1e-7)
     assert solved >= 3
+
+
+def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
+    """AutoDiff derivatives vs central differences of re-solved LPs, at
+    operating points where the re-solve stays on one linear piece (its
+    difference quotients agree for two step sizes)."""
+    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
+    from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
+
+    from exo_drake.sbc_system import SharedBodyController
+
+    plant = MakeExoskeletonDiagram(ExoScenario()).plant
+    controller = SharedBodyController(plant, limits=LIMITS)
+    ad = controller.ToAutoDiffXd()
+    seeds = [
+        ("desired_task_wrench", 5),
+        ("desired_task_wrench", 1),
+        ("plant_state", 10),
+    ]
+
+    def tick(values):
+        context = controller.CreateDefaultContext()
+        for name, value in values.items():
+            controller.GetInputPort(name).FixValue(context, value)
+        return controller.EvalUniquePeriodicDiscreteUpdate(context).value().copy()
+
+    def quotient(inputs, name, i, h):
+        plus = {k: v.copy() for k, v in inputs.items()}
+        minus = {k: v.copy() for k, v in inputs.items()}
+        plus[name][i] += h
+        minus[name][i] -= h
+        return (tick(plus)[:8] - tick(minus)[:8]) / (2 * h)
+
+    checked = 0
+    for knee, w1 in ((0.3, 0.6), (0.2, 0.5), (0.45, 0.3), (0.15, 0.8), (0.35, 0.5)):
+        _, G_inv, _, widths, loaded, q = _problem(knee, w1, np.zeros(6))
+        inputs = {
+            "plant_state": np.concatenate([q, np.zeros(plant.num_velocities())]),
+            "desired_task_wrench": np.array([0.0, 4.0, 0.0, 10.0, 0.0, 30.0]),
+            "foot_force_to_task_map": G_inv.ravel(),
+            "dead_zone_widths": widths,
+            "loaded_feet": np.array(loaded, float),
+        }
+        context = ad.CreateDefaultContext()
+        for name, value in inputs.items():
+            entries = []
+            for i, v in enumerate(value):
+                derivative = np.zeros(len(seeds))
+                if (name, i) in seeds:
+                    derivative[seeds.index((name, i))] = 1.0
+                entries.append(AutoDiffXd(float(v), derivative))
+            ad.GetInputPort(name).FixValue(context, entries)
+        state = ad.EvalUniquePeriodicDiscreteUpdate(context).value()
+        np.testing.assert_allclose(ExtractValue(state).ravel(), tick(inputs), atol=1e-9)
+        gradient = ExtractGradient(state)
+        for column, (name, i) in enumerate(seeds):
+            h = 1e-5 * max(1.0, abs(inputs[name][i]))
+            numeric = quotient(inputs, name, i, h)
+            if not np.allclose(
+                numeric, quotient(inputs, name, i, h / 4), rtol=1e-4, atol=1e-4
+            ):
+                continue  # the re-solve left the linear piece: no reference here
+            np.testing.assert_allclose(
+                gradient[:8, column], numeric, rtol=1e-4, atol=1e-4
+            )
+            checked += 1
+    assert checked >= 8, checked  # most (point, direction) pairs are smooth
