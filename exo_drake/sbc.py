@@ -200,7 +200,12 @@ class SharedBodyLP:
             )
         tau = result.GetSolution(self.tau)
         self.last_x = np.concatenate([tau, result.GetSolution(self.t)])
-        forces = self._reaction.offset + self._reaction.gain @ tau
-        return LPSolution(
-            True, tau, result.get_optimal_cost(), self._A @ tau + self._b, forces
+        forces, errors = self.evaluate(tau)
+        return LPSolution(True, tau, result.get_optimal_cost(), errors, forces)
+
+    def evaluate(self, tau):
+        """(f(tau), e(tau)) for the data of the last update()."""
+        return (
+            self._reaction.offset + self._reaction.gain @ tau,
+            self._A @ tau + self._b,
         )

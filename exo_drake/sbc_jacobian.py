@@ -12,7 +12,12 @@ piece (no re-solve).
 import numpy as np
 from scipy.linalg import qr
 
-__all__ = ["active_basis", "solution_on_basis", "BasisJacobian"]
+__all__ = [
+    "active_basis",
+    "solution_on_basis",
+    "central_difference_jacobian",
+    "BasisJacobian",
+]
 
 
 def active_basis(G, h, x, *, tolerance=1e-7):
@@ -34,6 +39,23 @@ def solution_on_basis(G, h, basis):
     return np.linalg.solve(G[basis], h[basis])
 
 
+def central_difference_jacobian(function, theta, *, step=1e-6, directions=None):
+    """d function / d theta by central differences, steps relative to
+    max(1, |theta_k|); columns outside `directions` are zero."""
+    theta = np.asarray(theta, float)
+    value = np.asarray(function(theta))
+    jacobian = np.zeros((value.size, theta.size))
+    for k in range(theta.size) if directions is None else directions:
+        dk = step * max(1.0, abs(theta[k]))
+        plus, minus = theta.copy(), theta.copy()
+        plus[k] += dk
+        minus[k] -= dk
+        jacobian[:, k] = (np.asarray(function(plus)) - np.asarray(function(minus))) / (
+            2 * dk
+        )
+    return value, jacobian
+
+
 def BasisJacobian(rows_of, theta, basis, *, step=1e-6, directions=None):
     """d x / d theta of x(theta) = G_B(theta)^-1 h_B(theta), basis fixed.
 
@@ -41,20 +63,11 @@ def BasisJacobian(rows_of, theta, basis, *, step=1e-6, directions=None):
         rows_of: theta -> (G, h), the LP's constraints at data theta.
         theta: the data (1-D).
         basis: from active_basis at theta.
-        step: central-difference step, relative to max(1, |theta_k|).
-        directions: indices k to differentiate (others get zero columns).
+        step, directions: as for central_difference_jacobian.
     """
-    theta = np.asarray(theta, float)
-    G0, h0 = rows_of(theta)
-    x0 = solution_on_basis(G0, h0, basis)
-    jacobian = np.zeros((x0.size, theta.size))
-    for k in range(theta.size) if directions is None else directions:
-        dk = step * max(1.0, abs(theta[k]))
-        plus, minus = theta.copy(), theta.copy()
-        plus[k] += dk
-        minus[k] -= dk
-        jacobian[:, k] = (
-            solution_on_basis(*rows_of(plus), basis)
-            - solution_on_basis(*rows_of(minus), basis)
-        ) / (2 * dk)
-    return x0, jacobian
+    return central_difference_jacobian(
+        lambda t: solution_on_basis(*rows_of(t), basis),
+        theta,
+        step=step,
+        directions=directions,
+    )

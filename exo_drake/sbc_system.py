@@ -9,7 +9,11 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from exo_drake.exoskeleton import PASSIVE_LEG_JOINTS, joint_names
 from exo_drake.sbc import SharedBodyLP
-from exo_drake.sbc_jacobian import active_basis, solution_on_basis
+from exo_drake.sbc_jacobian import (
+    active_basis,
+    central_difference_jacobian,
+    solution_on_basis,
+)
 from exo_drake.sbc_model import ExoControllerModel
 
 __all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
@@ -54,18 +58,23 @@ class _ControllerCore:
         self.nq = nq
         self.decay = float(np.exp(-period / decay_time))
 
+    def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts):
+        reaction = self.model.reaction_map(x[: self.nq])
+        target = -wrench  # see exo_drake.sbc: the force on the exoskeleton
+        self.lp.update(
+            reaction,
+            g_inv.reshape(12, 12),
+            target,
+            dead_zone,
+            loaded,
+            contacts=contacts,
+        )
+        return reaction, target
+
     def solve(self, x, wrench, g_inv, dead_zone, loaded):
         """(status, outputs (44) or None): the LP, then the relaxed LP."""
-        reaction = self.model.reaction_map(x[: self.nq])
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
-            self.lp.update(
-                reaction,
-                g_inv.reshape(12, 12),
-                -wrench,
-                dead_zone,
-                loaded,
-                contacts=contacts,
-            )
+            self._update(x, wrench, g_inv, dead_zone, loaded, contacts)
             solution = self.lp.solve()
             if solution.success:
                 out = np.concatenate(
@@ -79,21 +88,10 @@ class _ControllerCore:
         nx = theta.size - 156
         x, wrench = theta[:nx], theta[nx : nx + 6]
         g_inv, dead_zone = theta[nx + 6 : nx + 150], theta[nx + 150 :]
-        reaction = self.model.reaction_map(x[: self.nq])
-        self.lp.update(
-            reaction,
-            g_inv.reshape(12, 12),
-            -wrench,
-            dead_zone,
-            loaded,
-            contacts=contacts,
-        )
-        G, h = self.lp.constraint_rows()
-        sol = solution_on_basis(G, h, basis)
-        tau = sol[:12]
-        A, b = self.lp.task_map(reaction, g_inv.reshape(12, 12), -wrench)
-        forces = reaction.offset + reaction.gain @ tau
-        return np.concatenate([tau[self.active], forces, A @ tau + b])
+        self._update(x, wrench, g_inv, dead_zone, loaded, contacts)
+        tau = solution_on_basis(*self.lp.constraint_rows(), basis)[:12]
+        forces, errors = self.lp.evaluate(tau)
+        return np.concatenate([tau[self.active], forces, errors])
 
 
 @TemplateSystem.define("SharedBodyController_")
@@ -254,20 +252,15 @@ def SharedBodyController_(T):
             contacts = status == SbcStatus.OPTIMAL
             G, h = core.lp.constraint_rows()
             basis = active_basis(G, h, core.lp.last_x)
-            jacobian = np.zeros((44, theta.size))
             if basis is None:
-                return jacobian
+                return np.zeros((44, theta.size))
             nx = theta.size - 156
-            directions = list(range(core.nq)) + list(range(nx, theta.size))
-            for k in directions:
-                dk = step * max(1.0, abs(theta[k]))
-                plus, minus = theta.copy(), theta.copy()
-                plus[k] += dk
-                minus[k] -= dk
-                jacobian[:, k] = (
-                    core.outputs_on_basis(plus, basis, loaded, contacts)
-                    - core.outputs_on_basis(minus, basis, loaded, contacts)
-                ) / (2 * dk)
+            _, jacobian = central_difference_jacobian(
+                lambda t: core.outputs_on_basis(t, basis, loaded, contacts),
+                theta,
+                step=step,
+                directions=list(range(core.nq)) + list(range(nx, theta.size)),
+            )
             return jacobian
 
         @property

@@ -15,6 +15,7 @@ from pydrake.systems.primitives import (
 )
 
 from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X
+from exo_drake.operator import GRAVITY
 
 __all__ = [
     "SensorChannelConfig",
@@ -166,8 +167,6 @@ class FsrInsoles(LeafSystem):
 
     def __init__(self, operator_mass, spread=0.04):
         super().__init__()
-        from exo_drake.operator import GRAVITY
-
         self._weight = operator_mass * GRAVITY
         self._spread = spread
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
