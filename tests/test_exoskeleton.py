@@ -311,6 +311,9 @@ def test_straps_lift_the_swing_foot_and_weight_follows_the_schedule():
     "name",
     [
         "exo_vi_d1.yaml",
+        "exo_vi_d2.yaml",
+        "exo_vi_d3.yaml",
+        "exo_vi_d4.yaml",
         "exo_squat_zero_torque.yaml",
         "exo_weight_shift_zero_torque.yaml",
     ],
