@@ -115,6 +115,13 @@ def _contact_rows(limits):
 CONTACT_ROWS = 11
 
 
+def _scale_rows(rows, lower):
+    """Each row of rows x >= lower divided by its largest |coefficient|."""
+    scale = np.abs(rows).max(axis=1)
+    scale[scale == 0.0] = 1.0
+    return rows / scale[:, None], lower / scale
+
+
 class SharedBodyLP:
     """Builds the LP once; each solve updates coefficients and bounds."""
 
@@ -157,6 +164,10 @@ class SharedBodyLP:
         # t - e >= -bias  and  t + e >= -bias.
         M = np.vstack([np.hstack([-A, eye]), np.hstack([A, eye])])
         lower = np.concatenate([b - bias, -b - bias])
+        # Row scaling (it changes no row's solution set): near a straight
+        # knee J is nearly singular, J^-T has entries ~1e6, and unscaled Clp
+        # then reports feasible problems infeasible.
+        M, lower = _scale_rows(M, lower)
         self._slack.evaluator().UpdateCoefficients(M, lower, np.full(36, np.inf))
         slack_lower = lower
         n = CONTACT_ROWS
@@ -165,8 +176,10 @@ class SharedBodyLP:
         for i in range(2):
             if contacts and loaded[i]:
                 foot = slice(6 + 6 * i, 12 + 6 * i)
-                rows[n * i : n * i + n] = self._C @ reaction.gain[foot]
-                lower[n * i : n * i + n] = self._c - self._C @ reaction.offset[foot]
+                rows[n * i : n * i + n], lower[n * i : n * i + n] = _scale_rows(
+                    self._C @ reaction.gain[foot],
+                    self._c - self._C @ reaction.offset[foot],
+                )
         self._contact.evaluator().UpdateCoefficients(
             rows, lower, np.full(2 * n, np.inf)
         )

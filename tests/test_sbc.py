@@ -327,3 +327,14 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
             )
             checked += 1
     assert checked >= 8, checked  # most (point, direction) pairs are smooth
+
+
+@pytest.mark.parametrize("knee", [0.02, 0.005, 0.001])
+def test_nearly_straight_knees_still_solve(knee):
+    # cond(J) reaches 3e4 at 0.001 rad; the LP's rows are scaled for Clp.
+    reaction, G_inv, target, widths, loaded, q = _problem(knee, 0.5, np.zeros(6))
+    lp = SharedBodyLP(limits=LIMITS)
+    lp.update(reaction, G_inv, target, widths, loaded)
+    solution = lp.solve()
+    assert solution.success
+    _check_solution(solution, reaction, loaded, q)
