@@ -338,3 +338,34 @@ def test_nearly_straight_knees_still_solve(knee):
     solution = lp.solve()
     assert solution.success
     _check_solution(solution, reaction, loaded, q)
+
+
+def test_row_scaling_lets_clp_solve_an_ill_conditioned_tick():
+    """A tick recorded from an oscillating VI-D.4 run (knees nearly
+    straight, cond(J) = 5.7e5) whose relaxed LP unscaled Clp called
+    infeasible; HiGHS agrees it is feasible and on its optimum."""
+    import json
+    from pathlib import Path
+
+    from exo_drake.sbc_lexicographic import program_to_dense
+
+    data = json.loads(
+        (Path(__file__).parent / "data" / "sbc_ill_conditioned_tick.json").read_text()
+    )
+    x = np.array(data["plant_state"])
+    reaction = MODEL.reaction_map(x[:19])
+    lp = SharedBodyLP()
+    lp.update(
+        reaction,
+        np.array(data["foot_force_to_task_map"]).reshape(12, 12),
+        -np.array(data["desired_task_wrench"]),
+        np.array(data["dead_zone_widths"]),
+        np.array(data["loaded_feet"]) > 0.5,
+        contacts=False,
+    )
+    solution = lp.solve()
+    assert solution.success
+    c, A_ub, b_ub, bounds = program_to_dense(lp.prog)
+    reference = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
+    assert reference.status == 0
+    np.testing.assert_allclose(solution.cost, reference.fun, rtol=1e-4, atol=1e-4)
