@@ -36,7 +36,6 @@ weight, linear in between).
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from exo_drake._validation import require_in_range
 from exo_drake.spatial_force import (
@@ -45,6 +44,7 @@ from exo_drake.spatial_force import (
     relative_pose,
     rotation_from_quaternion,
     scalar_value,
+    values_of,
 )
 
 __all__ = [
@@ -175,27 +175,42 @@ class WeightDistribution:
 
 
 def _support_hull(pose1, pose2, sole):
+    """The 8 sole corners in world (x, y), as floats."""
+    corners = sole.corners_F()
     points = [
-        (
-            np.vectorize(scalar_value)(pose.rotation()) @ c
-            + np.vectorize(scalar_value)(pose.position)
-        )[:2]
+        (corners @ values_of(pose.rotation()).T + values_of(pose.position))[:, :2]
         for pose in (pose1, pose2)
-        for c in sole.corners_F()
     ]
-    return np.array(points)
+    return np.vstack(points)
+
+
+def _convex_hull(points):
+    """Counter-clockwise hull vertices of 2-D points (Andrew's monotone chain)."""
+    pts = sorted(map(tuple, points))
+
+    def half(sequence):
+        chain = []
+        for q in sequence:
+            while len(chain) >= 2 and _cross(chain[-2], chain[-1], q) <= 0:
+                chain.pop()
+            chain.append(q)
+        return chain[:-1]
+
+    return np.array(half(pts) + half(reversed(pts)))
+
+
+def _cross(o, a, b):
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
 def _distance_outside(hull_points, p):
-    hull = ConvexHull(hull_points)
-    if np.all(hull.equations[:, :2] @ p + hull.equations[:, 2] <= 1e-12):
+    """0 inside the convex hull of the points, else the distance to it, m."""
+    vertices = _convex_hull(hull_points)
+    edges = list(zip(vertices, np.roll(vertices, -1, axis=0), strict=True))
+    if all(_cross(a, b, p) >= -1e-12 for a, b in edges):
         return 0.0
     best = np.inf
-    for a, b in zip(
-        hull.points[hull.vertices],
-        np.roll(hull.points[hull.vertices], -1, 0),
-        strict=True,
-    ):
+    for a, b in edges:
         t = np.clip((p - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
         best = min(best, float(np.linalg.norm(a + t * (b - a) - p)))
     return best
@@ -215,7 +230,7 @@ def weight_distribution(cop_W, pose1, pose2, sole, config, *, strict=True):
     the shares are those of the COP's projection on the segment between the
     sole centres and `cop_inside` reports the fault.
     """
-    values = np.vectorize(scalar_value)(
+    values = values_of(
         np.concatenate(
             [
                 np.asarray(cop_W)[:2],
@@ -240,9 +255,7 @@ def weight_distribution(cop_W, pose1, pose2, sole, config, *, strict=True):
             w2 = 0.0 * w2
         elif scalar_value(w2) >= 1.0:
             w2 = 0.0 * w2 + 1.0
-    outside = _distance_outside(
-        _support_hull(pose1, pose2, sole), np.vectorize(scalar_value)(p)
-    )
+    outside = _distance_outside(_support_hull(pose1, pose2, sole), values_of(p))
     inside = outside <= config.cop_tolerance
     if strict and not inside:
         raise ValueError(
@@ -318,9 +331,13 @@ def MakeInterFootDecomposition(pose1, pose2, w1, w2, config, projection="paper")
     pose_s = FootPose(q_s, w1 * pose1.position + w2 * pose2.position)
     pose_d = FootPose(q_d, w2 * pose1.position + w1 * pose2.position)
 
+    rotations = {id(p): p.rotation() for p in (pose1, pose2, pose_s, pose_d)}
+
     def transform(to, frm):  # ^to X_frm^*
         return force_transform(
-            *relative_pose(frm.rotation(), frm.position, to.rotation(), to.position)
+            *relative_pose(
+                rotations[id(frm)], frm.position, rotations[id(to)], to.position
+            )
         )
 
     Q1, Q2 = config.foot_costs(w1, w2)

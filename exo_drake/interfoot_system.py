@@ -16,7 +16,7 @@ from exo_drake.interfoot import (
     dead_zone_widths,
     weight_distribution,
 )
-from exo_drake.spatial_force import scalar_value
+from exo_drake.spatial_force import scalar_value, values_of
 
 __all__ = ["InterFootStatus", "InterFootTask", "InterFootTask_"]
 
@@ -147,7 +147,7 @@ def InterFootTask_(T):
             q1 = self._pose1_port.Eval(context)
             q2 = self._pose2_port.Eval(context)
             cop = self._cop_port.Eval(context)
-            values = np.vectorize(scalar_value)(np.concatenate([q1, q2, cop]))
+            values = values_of(np.concatenate([q1, q2, cop]))
             status = InterFootStatus.OK
             if not np.all(np.isfinite(values)):
                 status = InterFootStatus.NON_FINITE_INPUT

@@ -22,12 +22,21 @@ __all__ = [
     "relative_pose",
     "matrix_inverse",
     "scalar_value",
+    "values_of",
 ]
 
 
 def scalar_value(x):
     """The double value of a float or an AutoDiffXd."""
     return float(x.value()) if hasattr(x, "value") else float(x)
+
+
+def values_of(a):
+    """A float array of the values of a float or AutoDiffXd array."""
+    a = np.asarray(a)
+    if a.dtype == object:
+        return np.vectorize(scalar_value, otypes=[float])(a)
+    return a.astype(float, copy=False)
 
 
 def matrix_inverse(M):
@@ -61,9 +70,14 @@ def rotation_from_quaternion(q_wxyz):
 def force_transform(R_BA, p_BA):
     """^B X_A^*, the 6x6 map from [tau; f] in A to [tau; f] in B."""
     R_BA = np.asarray(R_BA)
-    top_right = skew(p_BA) @ R_BA
-    zero = 0.0 * R_BA
-    return np.block([[R_BA, top_right], [zero, R_BA]])
+    if R_BA.dtype == object:
+        X = np.full((6, 6), 0.0 * R_BA[0, 0], dtype=object)
+    else:
+        X = np.zeros((6, 6))
+    X[:3, :3] = R_BA
+    X[3:, 3:] = R_BA
+    X[:3, 3:] = skew(p_BA) @ R_BA
+    return X
 
 
 def inverse_force_transform(R_BA, p_BA):
