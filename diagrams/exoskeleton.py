@@ -33,7 +33,6 @@ from exo_drake.exoskeleton import (
     FootContactForces,
     FootSolePoses,
     actuated_joint_names,
-    joint_names,
 )
 from exo_drake.human import ComplexStiffnessHuman, HumanSpring
 from exo_drake.interfoot import FootSole, InterFootConfig
@@ -493,6 +492,3 @@ def _add_controller(builder, exo, scenario, actuators, sensors):
     for name in ("predicted_reaction_forces", "task_errors", "status"):
         builder.ExportOutput(sbc.GetOutputPort(name), f"sbc_{name}")
     builder.ExportOutput(interfoot.GetOutputPort("status"), "inter_foot_status")
-
-
-JOINT_NAMES = joint_names()

@@ -270,7 +270,6 @@ class OperatorFootLoads(LeafSystem):
         super().__init__()
         self._k_rot, self._d_rot = strap_rotational_stiffness, strap_rotational_damping
         self._stance = [np.asarray(p, float) for p in stance_sole_centres_W]
-        self._plant = plant
         self._weight = operator_mass * GRAVITY
         self._k, self._d = strap_stiffness, strap_damping
         self._feet = [plant.GetBodyByName(f"{side}_foot") for side in SIDES]
