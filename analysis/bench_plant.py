@@ -10,9 +10,10 @@ import argparse
 import statistics
 import time
 
+from pydrake.systems.analysis import Simulator
+
 from exo_drake.diagrams.exoskeleton import LoadExoScenario, MakeExoskeletonDiagram
 from exo_drake.diagrams.simulate_exo import SimulateScenario
-from pydrake.systems.analysis import Simulator
 
 
 def _rtf(fn, duration, repeat):

@@ -36,6 +36,7 @@ def plot_fig8_rows(log, axes, *, title=None):
 
 def save_fig8_rows(log, path, *, title=None):
     import matplotlib.pyplot as plt
+
     from exo_drake.analysis._common import save_figure
 
     fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)

@@ -10,9 +10,9 @@ K: C_E, the reflected human alpha^-1 H and the total X/F_E (eq. 14).
 from dataclasses import dataclass
 
 import numpy as np
+
 from exo_drake.analysis._common import figure_main, save_figure
 from exo_drake.diagrams.testbed_1dof import LoadTestbedScenario, MakeTestbedDiagram
-
 from exo_drake.margins import human_side_compliance, unwrapped_phase_deg
 
 

@@ -9,13 +9,13 @@ phase margin marked at the human crossover.
 from dataclasses import dataclass
 
 import numpy as np
+
 from exo_drake.analysis._common import figure_main, save_figure
 from exo_drake.diagrams.testbed_1dof import (
     LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
 )
-
 from exo_drake.margins import (
     human_phase_margin,
     human_side_compliance,

@@ -16,7 +16,6 @@ from exo_drake.diagrams.testbed_1dof import (
     MakeTestbedDiagram,
     TestbedCompliance,
 )
-
 from exo_drake.margins import (
     human_phase_margin,
     human_side_compliance,

@@ -5,12 +5,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
+from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
 from exo_drake.exoskeleton import SIDES, actuated_joint_names, joint_names
 
 __all__ = ["SimulationLog", "LOGGED_SIGNALS", "CONTROLLER_SIGNALS", "SimulateScenario"]

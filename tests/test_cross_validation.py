@@ -11,6 +11,8 @@ simulation at 0.9 x the maximum stable bandwidth decays, at 1.1 x grows.
 import math
 
 import numpy as np
+from pydrake.systems.analysis import Simulator
+
 from exo_drake.diagrams.testbed_1dof import (
     ActuatorConfig,
     AmplificationConfig,
@@ -20,8 +22,6 @@ from exo_drake.diagrams.testbed_1dof import (
     TestbedCompliance,
     TestbedScenario,
 )
-from pydrake.systems.analysis import Simulator
-
 from exo_drake.linearization import LinearizePorts
 from exo_drake.margins import (
     human_phase_margin,

@@ -6,6 +6,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pydrake.geometry import Role
+from pydrake.systems.framework import DiagramBuilder
+
 from exo_drake.diagrams.exoskeleton import (
     ExoScenario,
     LoadExoScenario,
@@ -13,9 +16,6 @@ from exo_drake.diagrams.exoskeleton import (
     PushConfig,
 )
 from exo_drake.diagrams.simulate_exo import SimulateScenario
-from pydrake.geometry import Role
-from pydrake.systems.framework import DiagramBuilder
-
 from exo_drake.exoskeleton import (
     AddExoskeleton,
     ExoPlantConfig,

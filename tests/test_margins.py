@@ -5,13 +5,13 @@ import math
 import control
 import numpy as np
 import pytest
+
+from exo_drake.actuator import ActuatorModel
 from exo_drake.diagrams.testbed_1dof import (
     LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
 )
-
-from exo_drake.actuator import ActuatorModel
 from exo_drake.human import ComplexStiffnessHuman
 from exo_drake.margins import (
     OneDofCompliance,

@@ -175,7 +175,6 @@ def test_property_no_limit_violation_and_finite(knee, w1, wrench, left, right):
 
 def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
     from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
-
     from exo_drake.sbc_system import SbcStatus, SharedBodyController
 
     scenario = ExoScenario()
@@ -266,9 +265,9 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
     """AutoDiff derivatives vs central differences of re-solved LPs, at
     operating points where the re-solve stays on one linear piece (its
     difference quotients agree for two step sizes)."""
-    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
     from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 
+    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
     from exo_drake.sbc_system import SharedBodyController
 
     plant = MakeExoskeletonDiagram(ExoScenario()).plant

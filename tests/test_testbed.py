@@ -4,15 +4,15 @@ import textwrap
 
 import numpy as np
 import pytest
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
+
 from exo_drake.diagrams.testbed_1dof import (
     LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedScenario,
 )
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.analysis import Simulator
-
 from exo_drake.resources import AddExoDrakeModels
 
 
