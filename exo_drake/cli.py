@@ -7,6 +7,7 @@ Subcommands:
   bench     benchmarks: linearization + margin timing, plant real-time factor
   interfoot inter-foot task figures: worst cond(G), single-support share
   simulate  run an exoskeleton scenario: logs, Fig. 8 rows, Meshcat replay
+  reproduce Table VI experiments VI-D.1..4: report.md, results.json, fig8.png
 """
 
 import argparse
@@ -54,6 +55,11 @@ def main(argv=None):
     p.add_argument("--out", default="out/simulation", help="output directory")
     p.add_argument("--duration", type=float, help="override the duration, s")
     p.add_argument("--no-replay", action="store_true", help="skip replay.html")
+
+    p = sub.add_parser("reproduce", help="re-run Table VI (VI-D.1..4) and report")
+    p.add_argument("--out", default="out/reproduce", help="output directory")
+    p.add_argument("--duration", type=float, help="override every run's duration, s")
+    p.add_argument("--no-replay", action="store_true", help="skip replay.html files")
 
     args = parser.parse_args(argv)
     try:
@@ -112,6 +118,12 @@ def _dispatch(args):
             out_dir=args.out,
             duration=args.duration,
             replay=not args.no_replay,
+        )
+    elif args.command == "reproduce":
+        from exo_drake.analysis import reproduce
+
+        reproduce.run(
+            out_dir=args.out, duration=args.duration, replay=not args.no_replay
         )
     elif args.command == "bench":
         if args.suite in ("all", "margins"):
