@@ -58,6 +58,7 @@ from exo_drake.sensors import (
     BackpackForceSensor,
     CopEstimator,
     FsrInsoles,
+    OperatorFootWrenches,
 )
 
 __all__ = [
@@ -282,7 +283,7 @@ def _add_sensors(builder, exo, scenario, schedule):
     base_pose = builder.AddNamedSystem("base_pose_selector", MatrixGain(base))
     builder.Connect(plant.get_state_output_port(), base_pose.get_input_port())
     builder.ExportOutput(base_pose.get_output_port(), "base_pose_W")
-    return dict(backpack=backpack_reading, cop=cop.get_output_port())
+    return dict(backpack=backpack_reading, cop=cop.get_output_port(), fsr=fsr_reading)
 
 
 def _add_controller(builder, exo, scenario, actuators, sensors):
@@ -319,6 +320,11 @@ def _add_controller(builder, exo, scenario, actuators, sensors):
     )
     for name in ("foot_force_to_task_map", "dead_zone_widths", "loaded_feet"):
         builder.Connect(interfoot.GetOutputPort(name), sbc.GetInputPort(name))
+    operator = builder.AddNamedSystem("operator_foot_wrenches", OperatorFootWrenches())
+    builder.Connect(sensors["fsr"], operator.get_input_port())
+    builder.Connect(
+        operator.get_output_port(), sbc.GetInputPort("operator_foot_wrenches")
+    )
     builder.Connect(
         sbc.GetOutputPort("actuator_torque_command"), actuators.get_input_port()
     )

@@ -75,6 +75,11 @@ class SbcLimits:
     half_length: float = 0.11  # COP limits about the sole centre, m
     half_width: float = 0.045
     min_normal_force: float = 5.0  # N on a loaded foot
+    # The shared-body contact model (Sec. V-E): False, conservative, puts
+    # the limits on the exoskeleton's own reactions; True, optimistic, on
+    # the exoskeleton's plus the operator's weight on the plate (from the
+    # insoles), which lets the exoskeleton lean on the operator's load.
+    count_operator_weight: bool = False
 
     def validate(self):
         t = np.asarray(self.torque, float)
@@ -157,7 +162,21 @@ class SharedBodyLP:
         b = np.concatenate([b_d, reaction.offset[0:6] - target_a, b_d])
         return A, b
 
-    def update(self, reaction, G_inv, target_a, dead_zone, loaded, *, contacts=True):
+    def update(
+        self,
+        reaction,
+        G_inv,
+        target_a,
+        dead_zone,
+        loaded,
+        *,
+        contacts=True,
+        operator_foot_wrenches=None,
+    ):
+        """Loads one tick's data. `operator_foot_wrenches` (12: the ground's
+        extra reaction for the operator's weight on each plate, sole frame,
+        [N m x3; N x3]) enters the contact rows when
+        limits.count_operator_weight."""
         A, b = self.task_map(reaction, G_inv, target_a)
         bias = np.concatenate([np.zeros(12), np.asarray(dead_zone, float)])
         eye = np.eye(18)
@@ -173,12 +192,15 @@ class SharedBodyLP:
         n = CONTACT_ROWS
         rows = np.zeros((2 * n, 12))
         lower = np.full(2 * n, -np.inf)
+        shared = np.zeros(12)
+        if self.limits.count_operator_weight and operator_foot_wrenches is not None:
+            shared = np.asarray(operator_foot_wrenches, float)
         for i in range(2):
             if contacts and loaded[i]:
                 foot = slice(6 + 6 * i, 12 + 6 * i)
+                total_offset = reaction.offset[foot] + shared[6 * i : 6 * i + 6]
                 rows[n * i : n * i + n], lower[n * i : n * i + n] = _scale_rows(
-                    self._C @ reaction.gain[foot],
-                    self._c - self._C @ reaction.offset[foot],
+                    self._C @ reaction.gain[foot], self._c - self._C @ total_offset
                 )
         self._contact.evaluator().UpdateCoefficients(
             rows, lower, np.full(2 * n, np.inf)

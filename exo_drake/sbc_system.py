@@ -15,6 +15,7 @@ from exo_drake.sbc_jacobian import (
     solution_on_basis,
 )
 from exo_drake.sbc_model import ExoControllerModel
+from exo_drake.spatial_force import values_of
 
 __all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
 
@@ -57,6 +58,7 @@ class _ControllerCore:
         )
         self.nq = nq
         self.decay = float(np.exp(-period / decay_time))
+        self.operator_foot_wrenches = None  # set per tick from the input port
 
     def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts):
         reaction = self.model.reaction_map(x[: self.nq])
@@ -68,6 +70,7 @@ class _ControllerCore:
             dead_zone,
             loaded,
             contacts=contacts,
+            operator_foot_wrenches=self.operator_foot_wrenches,
         )
         return reaction, target
 
@@ -108,6 +111,7 @@ def SharedBodyController_(T):
             - foot_force_to_task_map
             - dead_zone_widths
             - loaded_feet
+            - operator_foot_wrenches (optional)
             output_ports:
             - actuator_torque_command
             - predicted_reaction_forces
@@ -159,6 +163,10 @@ def SharedBodyController_(T):
             self._map_port = self.DeclareVectorInputPort("foot_force_to_task_map", 144)
             self._dead_zone_port = self.DeclareVectorInputPort("dead_zone_widths", 6)
             self._loaded_port = self.DeclareVectorInputPort("loaded_feet", 2)
+            # Optional: used with limits.count_operator_weight; unconnected = 0.
+            self._operator_port = self.DeclareVectorInputPort(
+                "operator_foot_wrenches", 12
+            )
             self.DeclareDiscreteState(45)
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
             for name, key in _OUTPUTS:
@@ -209,6 +217,12 @@ def SharedBodyController_(T):
         def _Update(self, context, discrete_state):
             held = context.get_discrete_state_vector().CopyToVector()
             inputs = self._inputs(context)
+            operator = None
+            if self._operator_port.HasValue(context):
+                operator = values_of(self._operator_port.Eval(context))
+                if not np.all(np.isfinite(operator)):
+                    operator = None  # conservative model: never trust bad data
+            self._core.operator_foot_wrenches = operator
             if T is float:
                 new, _ = self._tick(held, inputs)
                 discrete_state.get_mutable_vector().SetFromVector(new)

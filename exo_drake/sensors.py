@@ -23,6 +23,7 @@ __all__ = [
     "BackpackForceSensor",
     "FsrInsoles",
     "CopEstimator",
+    "OperatorFootWrenches",
     "FSR_LOCATIONS_F",
 ]
 
@@ -225,3 +226,37 @@ class CopEstimator(LeafSystem):
             output.SetFromVector(points.mean(axis=0))
         else:
             output.SetFromVector(forces @ points / total)
+
+
+class OperatorFootWrenches(LeafSystem):
+    """The ground's extra reaction for the operator's weight on each plate.
+
+    .. pydrake_system::
+
+        name: OperatorFootWrenches
+        input_ports:
+        - fsr_forces
+        output_ports:
+        - operator_foot_wrenches
+
+    From the 24 insole forces: per foot, in its sole frame (at the sole
+    centre), [N m x3; N x3], the upward reaction sum_j F_j e_z at the FSR
+    points (the operator pushes the plate down with the same). For the
+    Shared-Body Controller's optimistic contact model.
+    """
+
+    def __init__(self):
+        super().__init__()
+        r = FSR_LOCATIONS_F - np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+        # [r x (0, 0, F); (0, 0, F)] = F [r_y, -r_x, 0, 0, 0, 1] per sensor.
+        per_sensor = np.column_stack(
+            [r[:, 1], -r[:, 0], np.zeros(12), np.zeros(12), np.zeros(12), np.ones(12)]
+        ).T  # (6, 12)
+        self._map = np.zeros((12, 24))
+        self._map[:6, :12] = per_sensor
+        self._map[6:, 12:] = per_sensor
+        self._fsr = self.DeclareVectorInputPort("fsr_forces", 24)
+        self.DeclareVectorOutputPort("operator_foot_wrenches", 12, self._Calc)
+
+    def _Calc(self, context, output):
+        output.SetFromVector(self._map @ np.clip(self._fsr.Eval(context), 0.0, None))

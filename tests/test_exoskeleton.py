@@ -314,6 +314,7 @@ def test_straps_lift_the_swing_foot_and_weight_follows_the_schedule():
         "exo_vi_d2.yaml",
         "exo_vi_d3.yaml",
         "exo_vi_d4.yaml",
+        "exo_vi_d4_shared_slow.yaml",
         "exo_squat_zero_torque.yaml",
         "exo_weight_shift_zero_torque.yaml",
     ],

@@ -368,3 +368,48 @@ def test_row_scaling_lets_clp_solve_an_ill_conditioned_tick():
     reference = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
     assert reference.status == 0
     np.testing.assert_allclose(solution.cost, reference.fun, rtol=1e-4, atol=1e-4)
+
+
+def test_counting_the_operators_weight_relaxes_the_cop_limit():
+    # A 60 N m pitching target at the backpack needs ankle moments beyond the
+    # exoskeleton's own COP limit (0.11 m x ~200 N); with the operator's
+    # 368 N per plate counted (the optimistic shared-body model) it is met.
+    reaction, G_inv, target, widths, loaded, q = _problem(
+        0.26, 0.5, np.array([0, -60.0, 0, 0, 0, 0])
+    )
+    operator = np.zeros(12)
+    operator[5] = operator[11] = 368.0
+    conservative = SharedBodyLP(limits=LIMITS)
+    conservative.update(
+        reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
+    )
+    shared = SharedBodyLP(limits=SbcLimits(count_operator_weight=True))
+    shared.update(
+        reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
+    )
+    f_conservative, f_shared = conservative.solve().forces, shared.solve().forces
+    assert f_conservative[1] > -10.0  # the COP limit binds: little pitching moment
+    np.testing.assert_allclose(f_shared[1], -60.0, atol=1e-6)
+    for i in range(2):  # the total (exoskeleton + operator) COP stays in the sole
+        ty, fz = f_shared[7 + 6 * i], f_shared[11 + 6 * i] + operator[5 + 6 * i]
+        assert abs(ty) <= LIMITS.half_length * fz + 1e-6
+
+
+def test_operator_foot_wrenches_from_the_insoles():
+    from exo_drake.exoskeleton import SOLE_CENTRE_X
+    from exo_drake.sensors import FSR_LOCATIONS_F, OperatorFootWrenches
+
+    system = OperatorFootWrenches()
+    context = system.CreateDefaultContext()
+    rng = np.random.default_rng(9)
+    forces = rng.uniform(0.0, 40.0, 24)
+    system.get_input_port().FixValue(context, forces)
+    wrench = system.get_output_port().Eval(context)
+    for i in range(2):
+        f = forces[12 * i : 12 * i + 12]
+        np.testing.assert_allclose(wrench[6 * i + 5], f.sum(), rtol=1e-12)
+        # Moment of vertical forces about the sole centre: (sum y F, -sum (x - cx) F).
+        np.testing.assert_allclose(wrench[6 * i], f @ FSR_LOCATIONS_F[:, 1], atol=1e-9)
+        np.testing.assert_allclose(
+            wrench[6 * i + 1], -f @ (FSR_LOCATIONS_F[:, 0] - SOLE_CENTRE_X), atol=1e-9
+        )
