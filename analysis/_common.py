@@ -15,6 +15,22 @@ def save_figure(fig, out_dir, filename, dpi=110):
     return path
 
 
+def print_figures(results):
+    """Prints a benchmark's figures as `name: value` lines."""
+    for name, value in results.items():
+        print(f"{name}: {value:.3f}")
+
+
+def write_json(data, path):
+    """Writes a dict (or dataclass) as indented JSON, if `path` is given."""
+    import json
+    from dataclasses import asdict, is_dataclass
+
+    if path:
+        with open(path, "w") as f:
+            json.dump(asdict(data) if is_dataclass(data) else data, f, indent=2)
+
+
 def figure_main(description, run, argv=None):
     """`--scenario FILE --out DIR` front end for a figure program's run()."""
     parser = argparse.ArgumentParser(description=description)

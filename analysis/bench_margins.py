@@ -10,6 +10,7 @@ import argparse
 import statistics
 import time
 
+from exo_drake.analysis._common import print_figures
 from exo_drake.diagrams.testbed_1dof import (
     LoadTestbedScenario,
     MakeTestbedDiagram,
@@ -65,8 +66,7 @@ def run(*, scenario_file=None, repeat=20):
             lambda: max_stable_bandwidth(scenario.one_dof_compliance(), human), 1
         ),
     }
-    for name, value in results.items():
-        print(f"{name}: {value:.3f}")
+    print_figures(results)
     return results
 
 

@@ -12,6 +12,7 @@ import time
 
 from pydrake.systems.analysis import Simulator
 
+from exo_drake.analysis._common import print_figures
 from exo_drake.diagrams.exoskeleton import LoadExoScenario, MakeExoskeletonDiagram
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 
@@ -40,8 +41,7 @@ def run(*, duration=5.0, repeat=3):
         ),
         "simulated_seconds": duration,
     }
-    for name, value in results.items():
-        print(f"{name}: {value:.3f}")
+    print_figures(results)
     return results
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from scipy.optimize import linprog
 
+from exo_drake.analysis._common import print_figures
 from exo_drake.exoskeleton import AddExoskeleton
 from exo_drake.interfoot import (
     InterFootConfig,
@@ -109,8 +110,7 @@ def run(*, samples=1000):
         "lexicographic_reference_failures": reference_failures,
         "lp_samples": samples,
     }
-    for name, value in results.items():
-        print(f"{name}: {value:.3f}")
+    print_figures(results)
     return results
 
 

@@ -9,12 +9,12 @@ projections, and the unloaded foot's share of f_s in single support.
 """
 
 import argparse
-import json
 from dataclasses import asdict, dataclass
 
 import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
 
+from exo_drake.analysis._common import write_json
 from exo_drake.interfoot import FootPose, InterFootConfig, MakeInterFootDecomposition
 
 _SCALE = np.diag([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])  # torque at a 0.1 m lever
@@ -72,9 +72,7 @@ def run(*, samples=2000, json_out=None):
     report = compute_report(samples)
     for name, value in asdict(report).items():
         print(f"{name} {value:.6g}")
-    if json_out:
-        with open(json_out, "w") as f:
-            json.dump(asdict(report), f, indent=2)
+    write_json(report, json_out)
     return report
 
 

@@ -7,10 +7,10 @@ from the analytic eqs. 7-9 with the exact delay).
 """
 
 import argparse
-import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
+from exo_drake.analysis._common import write_json
 from exo_drake.diagrams.testbed_1dof import (
     LoadTestbedScenario,
     MakeTestbedDiagram,
@@ -86,9 +86,7 @@ def run(*, scenario_file=None, target_margin_deg=10.0, json_out=None):
         LoadTestbedScenario(scenario_file), target_margin_deg=target_margin_deg
     )
     print(format_report(report))
-    if json_out:
-        with open(json_out, "w") as f:
-            json.dump(asdict(report), f, indent=2)
+    write_json(report, json_out)
     return report
 
 

@@ -150,10 +150,7 @@ def plot_fig8(out_dir):
 
     fig, axes = plt.subplots(3, 4, figsize=(20, 10), sharex=True)
     for column, experiment in enumerate(EXPERIMENTS):
-        data = np.load(Path(out_dir) / experiment / "log.npz")
-        log = SimulationLog(
-            data["time"], {k: data[k] for k in data.files if k != "time"}
-        )
+        log = SimulationLog.load(Path(out_dir) / experiment / "log.npz")
         plot_fig8_rows(log, axes[:, column], title=f"{'ABCD'[column]}: {experiment}")
     fig.tight_layout()
     return save_figure(fig, out_dir, "fig8.png")

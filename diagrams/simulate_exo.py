@@ -83,6 +83,14 @@ class SimulationLog:
         )
         return out / "log.npz", out / "log.csv"
 
+    @staticmethod
+    def load(path):
+        """A SimulationLog from a log.npz written by save()."""
+        data = np.load(path)
+        return SimulationLog(
+            data["time"], {k: data[k] for k in data.files if k != "time"}
+        )
+
     def mean(self, name, since=0.0):
         """Mean of a column over t >= since."""
         return float(np.mean(self.columns[name][self.time >= since]))

@@ -274,13 +274,20 @@ class TestbedCompliance:
     """lambda -> C_H(s) linearized from the open-loop testbed diagram.
 
     A callable for exo_drake.margins.max_stable_bandwidth: each call builds
-    the scenario's diagram at that bandwidth and linearizes it.
+    the scenario's diagram at that bandwidth and linearizes it. The human
+    spring is off the C_H path (the loop is open), so one realization,
+    made once, serves every bandwidth.
     """
 
     scenario: TestbedScenario
 
+    def __post_init__(self):
+        object.__setattr__(self, "_human", self.scenario.realized_human())
+
     def __call__(self, bandwidth):
         testbed = MakeTestbedDiagram(
-            self.scenario.with_bandwidth(bandwidth), open_human_loop=True
+            self.scenario.with_bandwidth(bandwidth),
+            open_human_loop=True,
+            human_stiffness=self._human,
         )
         return human_side_compliance(testbed.diagram, testbed.create_context())

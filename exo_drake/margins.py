@@ -19,6 +19,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from exo_drake._validation import require_in_range
+from exo_drake.amplification import AmplificationShape
 
 __all__ = [
     "Crossover",
@@ -246,8 +247,6 @@ class OneDofCompliance:
         return control.tf([1.0], [self.mass, 0.0, 0.0])
 
     def shape(self, bandwidth):
-        from exo_drake.amplification import AmplificationShape
-
         return AmplificationShape(self.alpha0, bandwidth, self.zeta)
 
     def response(self, bandwidth, omega):

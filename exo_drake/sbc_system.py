@@ -218,7 +218,8 @@ def SharedBodyController_(T):
             held = context.get_discrete_state_vector().CopyToVector()
             inputs = self._inputs(context)
             operator = None
-            if self._operator_port.HasValue(context):
+            use = self._core.lp.limits.count_operator_weight
+            if use and self._operator_port.HasValue(context):
                 operator = values_of(self._operator_port.Eval(context))
                 if not np.all(np.isfinite(operator)):
                     operator = None  # conservative model: never trust bad data
