@@ -65,45 +65,76 @@ def _linprog(lp):
     return linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
 
 
+def _tick(model, lp, state):
+    q, G_inv, target, widths, loaded = state
+    lp.update(model.reaction_map(q), G_inv, target, widths, loaded)
+    return lp.solve()
+
+
+def _rebuild(model, lp, state):
+    return _tick(model, SharedBodyLP(), state)
+
+
+def _highs(model, lp, state):
+    q, G_inv, target, widths, loaded = state
+    lp.update(model.reaction_map(q), G_inv, target, widths, loaded)
+    return _linprog(lp)
+
+
+def _lexicographic(model, lp, state):
+    q, G_inv, target, widths, loaded = state
+    lp.update(model.reaction_map(q), G_inv, target, widths, loaded)
+    return SolveLexicographic(lp)
+
+
+METHODS = dict(
+    tick=_tick, rebuild=_rebuild, linprog=_highs, lexicographic=_lexicographic
+)
+
+
+def time_methods(model, states, *, rounds=2):
+    """Seconds per call of each method over every state. Each method runs
+    over all states in turn (as a controller runs ticks back to back), and
+    the passes alternate `rounds` times so drift hits all methods alike."""
+    times = {name: [] for name in METHODS}
+    lp = SharedBodyLP()
+    for _ in range(rounds):
+        for name, method in METHODS.items():
+            for state in states:
+                start = time.perf_counter()
+                method(model, lp, state)
+                times[name].append(time.perf_counter() - start)
+    return {name: np.array(t) for name, t in times.items()}
+
+
+def agreement(model, states):
+    """(agreements, inversions, reference failures) over the states."""
+    lp = SharedBodyLP()
+    agree = inversions = failures = 0
+    for state in states:
+        solution = _tick(model, lp, state)
+        try:
+            comparison = CompareWithLexicographic(lp, solution)
+        except RuntimeError:
+            failures += 1
+            continue
+        agree += comparison.agree
+        inversions += comparison.inversion
+    return agree, inversions, failures
+
+
 def run(*, samples=1000):
     model, states = sample_states(samples)
-    lp = SharedBodyLP()
-    ticks, rebuilds, highs, lexicographic = [], [], [], []
-    agree = inversions = reference_failures = 0
-    for q, G_inv, target, widths, loaded in states:
-        start = time.perf_counter()
-        reaction = model.reaction_map(q)
-        lp.update(reaction, G_inv, target, widths, loaded)
-        lp.solve()
-        ticks.append(time.perf_counter() - start)
-        start = time.perf_counter()
-        fresh = SharedBodyLP()
-        fresh.update(model.reaction_map(q), G_inv, target, widths, loaded)
-        fresh.solve()
-        rebuilds.append(time.perf_counter() - start)
-        start = time.perf_counter()
-        reaction = model.reaction_map(q)
-        lp.update(reaction, G_inv, target, widths, loaded)
-        _linprog(lp)
-        highs.append(time.perf_counter() - start)
-        start = time.perf_counter()
-        reaction = model.reaction_map(q)
-        lp.update(reaction, G_inv, target, widths, loaded)
-        SolveLexicographic(lp)
-        lexicographic.append(time.perf_counter() - start)
-        try:
-            comparison = CompareWithLexicographic(lp, lp.solve())
-            agree += comparison.agree
-            inversions += comparison.inversion
-        except RuntimeError:
-            reference_failures += 1
-    ticks = np.array(ticks)
+    times = time_methods(model, states)
+    agree, inversions, reference_failures = agreement(model, states)
+    ticks = times["tick"]
     results = {
         "lp_tick_median_ms": 1e3 * np.median(ticks),
         "lp_tick_p99_ms": 1e3 * np.percentile(ticks, 99),
-        "speedup_vs_rebuild": np.median(rebuilds) / np.median(ticks),
-        "speedup_vs_lexicographic": np.median(lexicographic) / np.median(ticks),
-        "speedup_vs_linprog": np.median(highs) / np.median(ticks),
+        "speedup_vs_rebuild": np.median(times["rebuild"]) / np.median(ticks),
+        "speedup_vs_lexicographic": np.median(times["lexicographic"])
+        / np.median(ticks),
+        "speedup_vs_linprog": np.median(times["linprog"]) / np.median(ticks),
         # Over the samples where the lexicographic reference solved.
         "lexicographic_agreement": agree / max(samples - reference_failures, 1),
         "priority_inversions": inversions,

@@ -1,27 +1,45 @@
 """The Shared-Body Controller's weighted 1-norm LP (paper Sec. V, eqs. 40-41).
 
-Decision variables: the 12 joint torques tau and one slack t_k >= |e_k| per
-task error (eqs. 33-34 use s+ and s-; with strictly positive weights the
-single-slack form t >= e, t >= -e has the same optimum, t = |e|, with half
-the slack variables). Task errors, all affine in tau through the reaction
-map f(tau) of eq. 43 and G^-1 of eq. 42:
+The problem (eqs. 40-41): choose the 12 joint torques tau minimizing
+sum_k w_k |e_k(tau)| (with the dead-zone copy, Sec. VI-C) subject to the
+torque bounds and the contact limits, where the task errors are affine in
+tau through the reaction map f(tau) of eq. 43 and G^-1 of eq. 42:
 
     e = ( f_d(tau);                        inter-foot error, frame d
           f_a(tau) - f_a_target;           amplification task, hip frame
           f_d(tau) with a dead zone )      the Limit Penalty of Sec. VI-C
 
-where f_a is the force ON the exoskeleton at the backpack and the target is
+f_a is the force ON the exoskeleton at the backpack and the target is
 -desired_task_wrench: the amplification filter's output K f_c is the effort
 the exoskeleton adds in the direction of the operator's push, which the
 static model sees as the backpack grounding holding back that much. With
-alpha0 = 1 the target is 0: gravity compensation. For the dead-zone copy,
-t >= |e| - w (w: the scheduled half width), t >= 0.
+alpha0 = 1 the target is 0: gravity compensation.
 
-Constraints: |tau_j| <= limit_j (actuated: the actuator limits; passive:
-what the operator can be expected to supply); for each loaded foot, in its
-sole frame, f_z >= f_z_min, |f_x|, |f_y| <= mu f_z (friction pyramid),
-|tau_x| <= half_width f_z, |tau_y| <= half_length f_z (centre of pressure
-in the sole), |tau_z| <= mu_torsion f_z.
+Solved form (the same optimum, fewer rows). With J and G invertible the
+map tau -> (f_a, f_d) is a bijection: f_a and f_d fix the foot forces
+through G (eq. 42) and the floating base's equilibrium rows of eq. 39,
+and f fixes tau = S^T (g_e - J^T f) through its joint rows. So the LP is
+posed in the task errors themselves, each split into nonnegative parts
+(the s+ / s- of eqs. 33-34):
+
+    e_a = p_a - n_a,   e_d = (p1 - n1) + (p2 - n2),  0 <= p1, n1 <= width,
+
+with cost w_a (p_a + n_a) + w_d (p1 + n1) + (w_d + w_lim) (p2 + n2): the
+split of e_d is the epigraph of the convex w_d |e| + w_lim max(|e| - width,
+0), reached because w_lim > 0. The 1-norm needs no slack rows; what is
+left as rows is what the problem constrains: the 12 torque bounds (ranged
+rows) and 11 contact rows per loaded foot. 36 bounded columns and 34 rows,
+against 30 columns and 58 rows (plus bounds) in tau; and J is never
+inverted (near a straight knee cond(J) reaches ~1e6, whose J^-T made
+unscaled Clp call feasible ticks infeasible). tests/test_sbc.py solves the
+tau form of eqs. 40-41, assembled independently, with HiGHS and checks
+the optima agree.
+
+Contact limits, for each loaded foot in its sole frame: f_z >= f_z_min,
+|f_x|, |f_y| <= mu f_z (friction pyramid), |tau_x| <= half_width f_z,
+|tau_y| <= half_length f_z (centre of pressure in the sole), |tau_z| <=
+mu_torsion f_z. Torque limits |tau_j| <= limit_j (actuated: the actuator
+limits; passive: what the operator can be expected to supply).
 
 Weights: Table V (its 1e-6 ... 1e6 span), per component, configurable.
 """
@@ -120,11 +138,40 @@ def _contact_rows(limits):
 CONTACT_ROWS = 11
 
 
-def _scale_rows(rows, lower):
-    """Each row of rows x >= lower divided by its largest |coefficient|."""
+def _scale_rows(rows, *bounds):
+    """Rows and their bounds divided by each row's largest |coefficient|
+    (Clp's tolerances are absolute; this changes no row's solution set)."""
     scale = np.abs(rows).max(axis=1)
     scale[scale == 0.0] = 1.0
-    return rows / scale[:, None], lower / scale
+    return (rows / scale[:, None], *(b / scale for b in bounds))
+
+
+# Columns of the solved form: six blocks of 6, one entry per component.
+_P_A, _N_A, _P1, _N1, _P2, _N2 = (slice(6 * k, 6 * k + 6) for k in range(6))
+NUM_COLUMNS = 36
+
+
+def _error_maps():
+    """(D_a, D_d): e_a = D_a x and e_d = D_d x for the 36 columns x."""
+    eye = np.eye(6)
+    D_a, D_d = np.zeros((6, NUM_COLUMNS)), np.zeros((6, NUM_COLUMNS))
+    D_a[:, _P_A], D_a[:, _N_A] = eye, -eye
+    for block, sign in ((_P1, 1), (_N1, -1), (_P2, 1), (_N2, -1)):
+        D_d[:, block] = sign * eye
+    return D_a, D_d
+
+
+def component_costs():
+    """U (18 x 36): component k's unweighted cost is U[k] @ x; the LP's cost
+    is weights @ U @ x. Rows in the order of e: inter-foot, amplification,
+    limit penalty."""
+    U = np.zeros((18, NUM_COLUMNS))
+    eye = np.eye(6)
+    for block in (_P1, _N1, _P2, _N2):
+        U[0:6, block] = eye
+    U[6:12, _P_A] = U[6:12, _N_A] = eye
+    U[12:18, _P2] = U[12:18, _N2] = eye
+    return U
 
 
 class SharedBodyLP:
@@ -134,33 +181,23 @@ class SharedBodyLP:
         self.weights = (weights or SbcWeights()).vector()
         self.limits = (limits or SbcLimits()).validate()
         self._C, self._c = _contact_rows(self.limits)
+        self._D_a, self._D_d = _error_maps()
+        self.component_costs = component_costs()
         prog = MathematicalProgram()
-        self.tau = prog.NewContinuousVariables(12, "tau")
-        self.t = prog.NewContinuousVariables(18, "t")
-        self._x = np.concatenate([self.tau, self.t])
-        prog.AddLinearCost(np.concatenate([np.zeros(12), self.weights]), 0.0, self._x)
-        # t + A tau >= -b + ... : rows [A  I] x >= -b (t >= -e), [-A I] x >= b.
-        self._slack = prog.AddLinearConstraint(
-            np.zeros((36, 30)), -np.inf * np.ones(36), np.inf * np.ones(36), self._x
+        self.x = prog.NewContinuousVariables(NUM_COLUMNS, "x")
+        prog.AddLinearCost(self.weights @ self.component_costs, 0.0, self.x)
+        self._torque = prog.AddLinearConstraint(
+            np.zeros((12, NUM_COLUMNS)), -np.ones(12), np.ones(12), self.x
         )
         n = 2 * CONTACT_ROWS
         self._contact = prog.AddLinearConstraint(
-            np.zeros((n, 12)), -np.inf * np.ones(n), np.inf * np.ones(n), self.tau
+            np.zeros((n, NUM_COLUMNS)), np.full(n, -np.inf), np.full(n, np.inf), self.x
         )
-        limit = np.asarray(self.limits.torque, float)
-        self._tau_bounds = prog.AddBoundingBoxConstraint(-limit, limit, self.tau)
-        prog.AddBoundingBoxConstraint(0.0, np.inf, self.t)
+        self._bounds = prog.AddBoundingBoxConstraint(
+            np.zeros(NUM_COLUMNS), np.full(NUM_COLUMNS, np.inf), self.x
+        )
         self.prog = prog
         self._solver = ClpSolver()
-
-    def task_map(self, reaction, G_inv, target_a):
-        """(A, b) with e(tau) = A tau + b (18 x 12, 18)."""
-        Gd = G_inv[6:12, :]
-        A_d = Gd @ reaction.gain[6:18]
-        b_d = Gd @ reaction.offset[6:18]
-        A = np.vstack([A_d, reaction.gain[0:6], A_d])
-        b = np.concatenate([b_d, reaction.offset[0:6] - target_a, b_d])
-        return A, b
 
     def update(
         self,
@@ -173,24 +210,49 @@ class SharedBodyLP:
         contacts=True,
         operator_foot_wrenches=None,
     ):
-        """Loads one tick's data. `operator_foot_wrenches` (12: the ground's
-        extra reaction for the operator's weight on each plate, sole frame,
-        [N m x3; N x3]) enters the contact rows when
-        limits.count_operator_weight."""
-        A, b = self.task_map(reaction, G_inv, target_a)
-        bias = np.concatenate([np.zeros(12), np.asarray(dead_zone, float)])
-        eye = np.eye(18)
-        # t - e >= -bias  and  t + e >= -bias.
-        M = np.vstack([np.hstack([-A, eye]), np.hstack([A, eye])])
-        lower = np.concatenate([b - bias, -b - bias])
-        # Row scaling (it changes no row's solution set): near a straight
-        # knee J is nearly singular, J^-T has entries ~1e6, and unscaled Clp
-        # then reports feasible problems infeasible.
-        M, lower = _scale_rows(M, lower)
-        self._slack.evaluator().UpdateCoefficients(M, lower, np.full(36, np.inf))
-        slack_lower = lower
+        """Loads one tick's data: the statics `reaction` (a ReactionMap),
+        G^-1 (eq. 42), the amplification target (force on the exoskeleton),
+        the dead-zone widths (6) and which feet are loaded (2).
+        `operator_foot_wrenches` (12: the ground's extra reaction for the
+        operator's weight on each plate, sole frame, [N m x3; N x3]) enters
+        the contact rows when limits.count_operator_weight."""
+        self._affine_maps(reaction, G_inv, np.asarray(target_a, float))
+        limit = np.asarray(self.limits.torque, float)
+        rows, lower, upper = _scale_rows(
+            self._tau_x, -limit - self._tau_0, limit - self._tau_0
+        )
+        self._torque.evaluator().UpdateCoefficients(rows, lower, upper)
+        self._torque_rows = (rows, lower, upper)
+        self._update_contact_rows(loaded, contacts, operator_foot_wrenches)
+        width = np.asarray(dead_zone, float)
+        upper = np.full(NUM_COLUMNS, np.inf)
+        upper[_P1] = upper[_N1] = width
+        self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), upper)
+        self._upper = upper
+        self.last_dead_zone = width
+
+    def _affine_maps(self, reaction, G_inv, target_a):
+        """f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42)."""
+        JT = reaction.J.T
+        base, g_e, S = reaction.base, reaction.g_e, reaction.S
+        # Foot forces f_ft from [G^-1 rows of f_d; base equilibrium]:
+        #   G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a.
+        N = np.vstack([G_inv[6:12, :], JT[base, 6:18]])
+        rhs_0 = np.concatenate([np.zeros(6), g_e[base] - JT[base, 0:6] @ target_a])
+        rhs_x = np.vstack([self._D_d, -JT[base, 0:6] @ self._D_a])
+        feet = np.linalg.solve(N, np.column_stack([rhs_0, rhs_x]))
+        self._f_0 = np.concatenate([target_a, feet[:, 0]])
+        self._f_x = np.vstack([self._D_a, feet[:, 1:]])
+        # Joint rows of eq. 39: tau = S^T (g_e - J^T f).
+        self._tau_0 = S.T @ (g_e - JT @ self._f_0)
+        self._tau_x = -S.T @ JT @ self._f_x
+        self._G_d = G_inv[6:12, :]
+        self._target = target_a
+        self._reaction = reaction
+
+    def _update_contact_rows(self, loaded, contacts, operator_foot_wrenches):
         n = CONTACT_ROWS
-        rows = np.zeros((2 * n, 12))
+        rows = np.zeros((2 * n, NUM_COLUMNS))
         lower = np.full(2 * n, -np.inf)
         shared = np.zeros(12)
         if self.limits.count_operator_weight and operator_foot_wrenches is not None:
@@ -198,33 +260,32 @@ class SharedBodyLP:
         for i in range(2):
             if contacts and loaded[i]:
                 foot = slice(6 + 6 * i, 12 + 6 * i)
-                total_offset = reaction.offset[foot] + shared[6 * i : 6 * i + 6]
+                total_0 = self._f_0[foot] + shared[6 * i : 6 * i + 6]
                 rows[n * i : n * i + n], lower[n * i : n * i + n] = _scale_rows(
-                    self._C @ reaction.gain[foot], self._c - self._C @ total_offset
+                    self._C @ self._f_x[foot], self._c - self._C @ total_0
                 )
         self._contact.evaluator().UpdateCoefficients(
             rows, lower, np.full(2 * n, np.inf)
         )
-        self._A, self._b, self._reaction = A, b, reaction
-        self._rows = (M, slack_lower, rows, lower)
-        self.last_dead_zone = np.asarray(dead_zone, float)
+        self._contact_rows = (rows, lower)
 
     def constraint_rows(self):
-        """Every constraint of the current LP as G x >= h, x = (tau, t)."""
-        M, lower, contact, contact_lower = self._rows
+        """Every constraint of the current LP as G x >= h."""
+        rows, lower, upper = self._torque_rows
+        contact, contact_lower = self._contact_rows
         finite = np.isfinite(contact_lower)
-        limit = np.asarray(self.limits.torque, float)
-        eye12, eye18 = np.eye(12), np.eye(18)
-        G = np.vstack(
+        bounded = np.isfinite(self._upper)
+        eye = np.eye(NUM_COLUMNS)
+        G = np.vstack([rows, -rows, contact[finite], eye, -eye[bounded]])
+        h = np.concatenate(
             [
-                M,
-                np.hstack([contact[finite], np.zeros((finite.sum(), 18))]),
-                np.hstack([eye12, np.zeros((12, 18))]),
-                np.hstack([-eye12, np.zeros((12, 18))]),
-                np.hstack([np.zeros((18, 12)), eye18]),
+                lower,
+                -upper,
+                contact_lower[finite],
+                np.zeros(NUM_COLUMNS),
+                -self._upper[bounded],
             ]
         )
-        h = np.concatenate([lower, contact_lower[finite], -limit, -limit, np.zeros(18)])
         return G, h
 
     def solve(self):
@@ -233,14 +294,21 @@ class SharedBodyLP:
             return LPSolution(
                 False, np.zeros(12), np.inf, np.full(18, np.nan), np.full(18, np.nan)
             )
-        tau = result.GetSolution(self.tau)
-        self.last_x = np.concatenate([tau, result.GetSolution(self.t)])
-        forces, errors = self.evaluate(tau)
+        self.last_x = result.GetSolution(self.x)
+        tau, forces, errors = self.outputs(self.last_x)
         return LPSolution(True, tau, result.get_optimal_cost(), errors, forces)
 
+    def outputs(self, x):
+        """(tau, f, e) at columns x, for the data of the last update()."""
+        forces = self._f_0 + self._f_x @ x
+        return self._tau_0 + self._tau_x @ x, forces, self._errors(forces)
+
+    def _errors(self, forces):
+        f_d = self._G_d @ forces[6:18]
+        return np.concatenate([f_d, forces[0:6] - self._target, f_d])
+
     def evaluate(self, tau):
-        """(f(tau), e(tau)) for the data of the last update()."""
-        return (
-            self._reaction.offset + self._reaction.gain @ tau,
-            self._A @ tau + self._b,
-        )
+        """(f(tau), e(tau)) through eq. 43 for the data of the last update()
+        (for checks: the LP itself never inverts J)."""
+        forces = self._reaction.offset + self._reaction.gain @ tau
+        return forces, self._errors(forces)

@@ -85,16 +85,22 @@ def program_to_dense(prog):
     return c, np.vstack(rows), np.concatenate(rhs), bounds
 
 
+def _level_costs(lp):
+    """One unweighted cost vector over the LP's columns per priority level."""
+    return [
+        lp.component_costs[level].sum(axis=0) for level in priority_levels(lp.weights)
+    ]
+
+
 def _solve_lexicographic_highs(lp, hold):
     from scipy.optimize import linprog
 
     _, A_ub, b_ub, bounds = program_to_dense(lp.prog)
-    t_index = np.array([lp.prog.FindDecisionVariableIndex(v) for v in lp.t])
-    tau_index = [lp.prog.FindDecisionVariableIndex(v) for v in lp.tau]
+    index = [lp.prog.FindDecisionVariableIndex(v) for v in lp.x]
     level_costs, x = [], None
-    for level in priority_levels(lp.weights):
+    for level_cost in _level_costs(lp):
         c = np.zeros(A_ub.shape[1])
-        c[t_index[level]] = 1.0
+        c[index] = level_cost
         result = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
         if result.status != 0:
             return LexicographicSolution(False, np.zeros(12), np.array(level_costs))
@@ -102,7 +108,7 @@ def _solve_lexicographic_highs(lp, hold):
         A_ub = np.vstack([A_ub, c])
         b_ub = np.append(b_ub, result.fun + 1e-9 * abs(result.fun) + hold)
         x = result.x
-    return LexicographicSolution(True, x[tau_index], np.array(level_costs))
+    return LexicographicSolution(True, lp.outputs(x[index])[0], np.array(level_costs))
 
 
 def _solve_lexicographic(lp, hold):
@@ -110,35 +116,29 @@ def _solve_lexicographic(lp, hold):
     prog = lp.prog.Clone()
     for cost in list(prog.linear_costs()):
         prog.RemoveCost(cost)
-    t = np.array(
-        [prog.decision_variable(lp.prog.FindDecisionVariableIndex(v)) for v in lp.t]
+    x = np.array(
+        [prog.decision_variable(lp.prog.FindDecisionVariableIndex(v)) for v in lp.x]
     )
     level_costs = []
     tau = np.zeros(12)
     cost = None
-    for level in priority_levels(lp.weights):
+    for level_cost in _level_costs(lp):
         if cost is not None:
             prog.RemoveCost(cost)
-        cost = prog.AddLinearCost(np.ones(len(level)), 0.0, t[level])
+        cost = prog.AddLinearCost(level_cost, 0.0, x)
         result = solver.Solve(prog)
         if not result.is_success():
             return LexicographicSolution(False, tau, np.array(level_costs))
         optimum = result.get_optimal_cost()
         level_costs.append(optimum)
         prog.AddLinearConstraint(
-            np.ones((1, len(level))),
+            level_cost[None, :],
             [-np.inf],
             [optimum + 1e-9 * abs(optimum) + hold],
-            t[level],
+            x,
         )
-        tau = result.GetSolution(_tau_vars(lp, prog))
+        tau = lp.outputs(result.GetSolution(x))[0]
     return LexicographicSolution(True, tau, np.array(level_costs))
-
-
-def _tau_vars(lp, prog):
-    return np.array(
-        [prog.decision_variable(lp.prog.FindDecisionVariableIndex(v)) for v in lp.tau]
-    )
 
 
 @dataclass(frozen=True)

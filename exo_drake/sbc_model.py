@@ -12,6 +12,7 @@ generalized gravity force (Drake's -CalcGravityGeneralizedForces).
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from pydrake.multibody.parsing import Parser
@@ -28,11 +29,26 @@ SOLE_POINT_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
 
 @dataclass(frozen=True)
 class ReactionMap:
-    """f(tau) = offset + gain @ tau (18 forces, 12 joint torques)."""
+    """The statics J^T f = g_e - S tau at one pose (eq. 39), and its
+    solution f(tau) = offset + gain @ tau (eq. 43), formed on first use
+    (the LP itself never inverts J: see exo_drake.sbc)."""
 
-    offset: np.ndarray  # (18,)
-    gain: np.ndarray  # (18, 12)
     J: np.ndarray  # (18, 18), rows: hip, left sole, right sole
+    g_e: np.ndarray  # (18,) generalized gravity force, -tau_g
+    S: np.ndarray  # (18, 12) joint torques -> generalized forces
+
+    @cached_property
+    def offset(self):  # (18,)
+        return np.linalg.solve(self.J.T, self.g_e)
+
+    @cached_property
+    def gain(self):  # (18, 12)
+        return -np.linalg.solve(self.J.T, self.S)
+
+    @cached_property
+    def base(self):
+        """The floating base's velocity indices (the rows of S that are 0)."""
+        return np.flatnonzero(~self.S.any(axis=1))
 
 
 class ExoControllerModel:
@@ -76,10 +92,7 @@ class ExoControllerModel:
             )
         J = np.vstack(rows)
         g_e = -plant.CalcGravityGeneralizedForces(context)
-        JT = J.T
-        offset = np.linalg.solve(JT, g_e)
-        gain = -np.linalg.solve(JT, self._S)
-        return ReactionMap(offset, gain, J)
+        return ReactionMap(J, g_e, self._S)
 
     def sole_poses(self, q):
         """Both sole frames in world as FootPose (InterFootTask's inputs)."""

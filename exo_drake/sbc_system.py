@@ -92,8 +92,9 @@ class _ControllerCore:
         x, wrench = theta[:nx], theta[nx : nx + 6]
         g_inv, dead_zone = theta[nx + 6 : nx + 150], theta[nx + 150 :]
         self._update(x, wrench, g_inv, dead_zone, loaded, contacts)
-        tau = solution_on_basis(*self.lp.constraint_rows(), basis)[:12]
-        forces, errors = self.lp.evaluate(tau)
+        tau, forces, errors = self.lp.outputs(
+            solution_on_basis(*self.lp.constraint_rows(), basis)
+        )
         return np.concatenate([tau[self.active], forces, errors])
 
 

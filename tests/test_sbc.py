@@ -37,9 +37,20 @@ def _problem(knee_bend, w1, target, lean=(0.0, 0.0)):
     return reaction, d.G_inv, np.asarray(target, float), widths, loaded, q
 
 
+def _task_map(reaction, G_inv, target):
+    """(A, b) with e(tau) = A tau + b, through eq. 43's f(tau) (eq. 41)."""
+    Gd = G_inv[6:12, :]
+    A_d = Gd @ reaction.gain[6:18]
+    b_d = Gd @ reaction.offset[6:18]
+    A = np.vstack([A_d, reaction.gain[0:6], A_d])
+    b = np.concatenate([b_d, reaction.offset[0:6] - target, b_d])
+    return A, b
+
+
 def _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded):
-    """The same LP, assembled independently, solved by HiGHS."""
-    A, b = lp.task_map(reaction, G_inv, target)
+    """Eqs. 40-41 in the torques tau and one slack per error (not the
+    solved form of exo_drake.sbc), assembled independently, by HiGHS."""
+    A, b = _task_map(reaction, G_inv, target)
     bias = np.concatenate([np.zeros(12), widths])
     w = lp.weights
     # x = [tau (12), t (18)]; t >= A tau + b - bias, t >= -(A tau + b) - bias.
@@ -256,7 +267,10 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
         comparison = CompareWithLexicographic(lp, weighted)
         # Level one is the lexicographic optimum: no feasible point beats it.
         assert comparison.weighted_level_costs[0] >= lex.level_costs[0] - 1e-6
-        assert np.all(lex.level_costs >= -1e-9)
+        # Sums of nonnegative columns: negative only by Clp's bound
+        # tolerance (1e-7 per column after its internal scaling, up to 12
+        # columns per level).
+        assert np.all(lex.level_costs >= -1e-5)
         assert np.all(np.abs(lex.tau) <= np.asarray(LIMITS.torque) + 1e-7)
     assert solved >= 3
 
