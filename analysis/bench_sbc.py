@@ -7,7 +7,9 @@ prints `name: value` lines: the tick (reaction map + LP update + solve)
 median and 99th percentile in ms, the speed-up over building the program
 every tick, over the lexicographic reference (one LP per priority level)
 and over scipy's HiGHS (linprog) on the same LPs, and how often the
-weighted LP reaches the lexicographic optimum at every level.
+weighted LP reaches the lexicographic optimum at every level, with Table
+V's weights and (a diagnostic of the weights, not of the solver) with the
+same priority order at level ratios of 1e2 and 1e3.
 """
 
 import argparse
@@ -24,10 +26,11 @@ from exo_drake.interfoot import (
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
-from exo_drake.sbc import SharedBodyLP
+from exo_drake.sbc import SbcWeights, SharedBodyLP
 from exo_drake.sbc_lexicographic import (
     CompareWithLexicographic,
     SolveLexicographic,
+    priority_levels,
     program_to_dense,
 )
 from exo_drake.sbc_model import ExoControllerModel
@@ -107,9 +110,9 @@ def time_methods(model, states, *, rounds=2):
     return {name: np.array(t) for name, t in times.items()}
 
 
-def agreement(model, states):
+def agreement(model, states, weights=None):
     """(agreements, inversions, reference failures) over the states."""
-    lp = SharedBodyLP()
+    lp = SharedBodyLP(weights)
     agree = inversions = failures = 0
     for state in states:
         solution = _tick(model, lp, state)
@@ -121,6 +124,21 @@ def agreement(model, states):
         agree += comparison.agree
         inversions += comparison.inversion
     return agree, inversions, failures
+
+
+def separated_weights(ratio, base=None):
+    """Table V's priority order with every level `ratio` times the next
+    (the paper, Sec. V-C: the weighted LP tends to the lexicographic
+    optimum as the ratios grow)."""
+    w = (base or SbcWeights()).vector()
+    levels = priority_levels(w)
+    for k, level in enumerate(levels):
+        w[level] = float(ratio) ** (len(levels) - 1 - k)
+    return SbcWeights(
+        inter_foot=list(w[0:6]),
+        amplification=list(w[6:12]),
+        limit_penalty=list(w[12:18]),
+    )
 
 
 def run(*, samples=1000):
@@ -141,6 +159,10 @@ def run(*, samples=1000):
         "lexicographic_reference_failures": reference_failures,
         "lp_samples": samples,
     }
+    for ratio in (1e2, 1e3):
+        agree, _, failures = agreement(model, states, separated_weights(ratio))
+        key = f"lexicographic_agreement_level_ratio_{ratio:.0e}".replace("+0", "")
+        results[key] = agree / max(samples - failures, 1)
     print_figures(results)
     return results
 

@@ -427,3 +427,26 @@ def test_operator_foot_wrenches_from_the_insoles():
         np.testing.assert_allclose(
             wrench[6 * i + 1], -f @ (FSR_LOCATIONS_F[:, 0] - SOLE_CENTRE_X), atol=1e-9
         )
+
+
+def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
+    from exo_drake.analysis import bench_sbc
+    from exo_drake.sbc_lexicographic import priority_levels
+
+    results = bench_sbc.run(samples=20)
+    printed = capsys.readouterr().out
+    for key in (
+        "lp_tick_median_ms",
+        "lp_tick_p99_ms",
+        "speedup_vs_rebuild",
+        "speedup_vs_lexicographic",
+        "speedup_vs_linprog",
+        "lexicographic_agreement",
+    ):
+        assert f"{key}: " in printed and np.isfinite(results[key])
+    assert 0.0 <= results["lexicographic_agreement"] <= 1.0
+    table_v = priority_levels(SharedBodyLP().weights)
+    separated = bench_sbc.separated_weights(1e3).vector()
+    for a, b in zip(table_v, priority_levels(separated), strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_allclose(separated[table_v[0]], 1e15)
