@@ -1,46 +1,231 @@
-"""Reproduce the paper's Table VI experiments (VI-D.1 to VI-D.4) in simulation.
+"""Reproduce the paper's experiments (Table VI, Figs. 8-10) in simulation.
 
-Runs the four scenarios (diagrams/exo_vi_d1.yaml .. exo_vi_d4.yaml), writes
-each run's logs, Fig. 8 rows and replay under DIR/<experiment>/, the Fig. 8
-analog (columns A-D) as DIR/fig8.png, and DIR/results.json and
-DIR/report.md: each of the paper's numbers beside ours, with the scenario
-that produced it and whether the acceptance criterion holds. Every number
-is computed from the saved logs by `results_from_logs`, so the report can
-be recomputed from DIR alone.
+Runs the scenarios of RUNS (diagrams/exo_<run>.yaml), writes each run's
+logs, Fig. 8 rows, scenario.yaml (as run) and replay under DIR/<run>/, the
+Fig. 8 analog (columns A-D) as DIR/fig8.png, the weight-shift figure as
+DIR/weight_shift.png, and DIR/results.json and DIR/report.md: each of the
+paper's numbers beside ours, with the scenario that produced it and whether
+the acceptance criterion holds. Every number is computed from the saved
+logs and scenarios by `results_from_logs`, so the report can be recomputed
+from DIR alone.
 """
 
 import argparse
 import json
+import time
 from pathlib import Path
 
 import numpy as np
 
+from exo_drake.analysis.weight_shift import share_checks, steady_windows
+from exo_drake.monitor import MONITOR_FIGURES as MONITOR_NAMES
+
+#: Run directory -> scenario file. Table VI first, then the VI-D.4 variant
+#: and the weight shifts of Figs. 9-10.
+RUNS = {
+    "vi_d1": "exo_vi_d1.yaml",
+    "vi_d2": "exo_vi_d2.yaml",
+    "vi_d3": "exo_vi_d3.yaml",
+    "vi_d4": "exo_vi_d4.yaml",
+    "vi_d4_shared_slow": "exo_vi_d4_shared_slow.yaml",
+    "weight_shift_fast": "exo_weight_shift_fast.yaml",
+    "weight_shift_slow": "exo_weight_shift_slow.yaml",
+}
 EXPERIMENTS = ("vi_d1", "vi_d2", "vi_d3", "vi_d4")
-#: The steady window: the last `window` seconds of every run.
+WEIGHT_SHIFTS = ("weight_shift_fast", "weight_shift_slow")
+#: The standing window: the last `WINDOW_S` seconds of the last steady
+#: standing interval (or of the run, when it holds no steady interval).
 WINDOW_S = 2.0
+#: Per-tick limits (SafetyMonitor): contact excess in N, slip in m, tilt.
+CONTACT_TOLERANCE_N = 1e-3
+SLIP_LIMIT_M = 1e-3
+TILT_LIMIT_DEG = 1.0
 
 
-def _steady(log_npz, name):
-    data = np.load(log_npz)
-    time = data["time"]
-    window = time >= time[-1] - WINDOW_S
-    return data[name][window]
+def _load(out, run):
+    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.diagrams.simulate_exo import SimulationLog
+
+    return (
+        SimulationLog.load(out / run / "log.npz"),
+        LoadExoScenario(out / run / "scenario.yaml"),
+    )
 
 
-def results_from_logs(out_dir, alpha0=3.0):
-    """Every reported number, from DIR/<experiment>/log.npz."""
-    out = Path(out_dir)
+def standing_window(log, scenario):
+    """(start, stop) of the standing window (see WINDOW_S)."""
+    standing = [
+        (start, stop)
+        for start, stop, frame in steady_windows(
+            scenario.operator.keyframes, log.time[-1]
+        )
+        if not any(frame.pelvis_offset) and not any(frame.swing_height)
+    ]
+    stop = standing[-1][1] if standing else log.time[-1]
+    start = max(standing[-1][0], stop - WINDOW_S) if standing else stop - WINDOW_S
+    return start, stop
+
+
+def squat_windows(log, scenario):
+    return [
+        (start, stop)
+        for start, stop, frame in steady_windows(
+            scenario.operator.keyframes, log.time[-1]
+        )
+        if frame.pelvis_offset[2] < 0.0
+    ]
+
+
+def _window(log, window, name):
+    start, stop = window
+    return log[name][(log.time >= start) & (log.time <= stop)]
+
+
+def table_vi_figures(logs):
+    """Backpack means and spreads of every run in its standing window."""
     mean, spread = {}, {}
-    for experiment in EXPERIMENTS:
+    for run, (log, scenario) in logs.items():
+        window = standing_window(log, scenario)
         for axis in ("fz", "ty"):
-            values = _steady(out / experiment / "log.npz", f"backpack_{axis}")
-            mean[f"{experiment}_{axis}"] = float(np.mean(values))
-            spread[f"{experiment}_{axis}"] = float(np.ptp(values))
+            values = _window(log, window, f"backpack_{axis}")
+            mean[f"{run}_{axis}"] = float(np.mean(values))
+            spread[f"{run}_{axis}"] = float(np.ptp(values))
+    return mean, spread
+
+
+def _amplification_rows(run, logs, mean, spread):
+    """Sec. VI-E checks of one alpha0 = 3 run against VI-D.2 and VI-D.3."""
+    log, scenario = logs[run]
+    alpha0 = scenario.controller.alpha0
     ratio = {
-        axis: (mean[f"vi_d4_{axis}"] - mean[f"vi_d2_{axis}"])
+        axis: (mean[f"{run}_{axis}"] - mean[f"vi_d2_{axis}"])
         / (mean[f"vi_d3_{axis}"] - mean[f"vi_d2_{axis}"])
         for axis in ("fz", "ty")
     }
+    label = "VI-D.4" if run == "vi_d4" else f"VI-D.4 variant ({run})"
+    rows = [
+        (
+            f"{label} Ty ratio (D4-D2)/(D3-D2)",
+            f"~1/{alpha0:g}",
+            ratio["ty"],
+            "within 10 % of 1/alpha0",
+            abs(ratio["ty"] * alpha0 - 1.0) <= 0.1,
+            run,
+        ),
+        (
+            f"{label} Fz ratio (D4-D2)/(D3-D2)",
+            "(force leak in the paper)",
+            ratio["fz"],
+            "within 10 % of 1/alpha0",
+            abs(ratio["fz"] * alpha0 - 1.0) <= 0.1,
+            run,
+        ),
+        (
+            f"{label} Fz peak-to-peak, standing window (N)",
+            "steady",
+            spread[f"{run}_fz"],
+            "< 10 N (no oscillation)",
+            spread[f"{run}_fz"] < 10.0,
+            run,
+        ),
+    ]
+    for k, window in enumerate(squat_windows(log, scenario)):
+        ty = float(np.mean(_window(log, window, "backpack_ty")))
+        rows.append(
+            (
+                f"{label} backpack Ty, squat {k + 1} (N m)",
+                "10-15",
+                ty,
+                "in [10, 15]",
+                10.0 <= ty <= 15.0,
+                run,
+            )
+        )
+    return rows
+
+
+def _weight_shift_rows(run, log, scenario):
+    windows = share_checks(log, scenario)
+    double = [w.max_share_error for w in windows if w.unloaded_fraction is None]
+    single = [w.unloaded_fraction for w in windows if w.unloaded_fraction is not None]
+    rows = []
+    if double:
+        rows.append(
+            (
+                "Weight shift: max |exo share - operator share|, steady stance",
+                "follows",
+                max(double),
+                "<= 0.10",
+                max(double) <= 0.1,
+                run,
+            )
+        )
+    if single:
+        rows.append(
+            (
+                "Weight shift: unloaded foot's share of the exo weight, single support",
+                "~0",
+                max(single),
+                "< 0.02",
+                max(single) < 0.02,
+                run,
+            )
+        )
+    return rows
+
+
+def _monitor_rows(run, log):
+    final = {name: float(log[f"monitor_{name}"][-1]) for name in MONITOR_NAMES}
+    slip = max(final["slip_left_m"], final["slip_right_m"])
+    return [
+        (
+            "Every tick: max |tau| / torque limit",
+            "<= 1",
+            final["torque_limit_ratio"],
+            "<= 1",
+            final["torque_limit_ratio"] <= 1.0 + 1e-9,
+            run,
+        ),
+        (
+            "Every LP tick: predicted foot reactions' friction/COP excess (N)",
+            "0",
+            final["contact_violation_N"],
+            f"<= {CONTACT_TOLERANCE_N:g}",
+            final["contact_violation_N"] <= CONTACT_TOLERANCE_N,
+            run,
+        ),
+        (
+            "Every tick: stance-foot slip (mm)",
+            "none",
+            1e3 * slip,
+            f"< {1e3 * SLIP_LIMIT_M:g}",
+            slip < SLIP_LIMIT_M,
+            run,
+        ),
+        (
+            "Every tick: stance-sole tilt (deg)",
+            "none",
+            final["tilt_deg"],
+            f"< {TILT_LIMIT_DEG:g}",
+            final["tilt_deg"] < TILT_LIMIT_DEG,
+            run,
+        ),
+        (
+            "Ticks the LP ran relaxed / held (fallback)",
+            "-",
+            final["relaxed_ticks"] + final["hold_ticks"],
+            "reported",
+            None,
+            run,
+        ),
+    ]
+
+
+def results_from_logs(out_dir):
+    """Every reported number, from DIR/<run>/log.npz and scenario.yaml."""
+    out = Path(out_dir)
+    logs = {run: _load(out, run) for run in RUNS if (out / run / "log.npz").exists()}
+    mean, spread = table_vi_figures(logs)
     rows = [
         ("VI-D.1 backpack Fz (N)", "~300", mean["vi_d1_fz"], "reported", None, "vi_d1"),
         (
@@ -51,22 +236,19 @@ def results_from_logs(out_dir, alpha0=3.0):
             None,
             "vi_d1",
         ),
-        (
-            "VI-D.2 backpack Fz (N)",
-            "~0",
-            mean["vi_d2_fz"],
-            "abs(Fz) <= 10 % of VI-D.1",
-            abs(mean["vi_d2_fz"]) <= 0.1 * abs(mean["vi_d1_fz"]),
-            "vi_d2",
-        ),
-        (
-            "VI-D.2 backpack Ty (N m)",
-            "~0 (drop ~40)",
-            mean["vi_d2_ty"],
-            "abs(Ty) <= 10 % of VI-D.1",
-            abs(mean["vi_d2_ty"]) <= 0.1 * abs(mean["vi_d1_ty"]),
-            "vi_d2",
-        ),
+    ]
+    for axis, unit, paper in (("fz", "N", "~0"), ("ty", "N m", "~0 (drop ~40)")):
+        rows.append(
+            (
+                f"VI-D.2 backpack {axis.capitalize()} ({unit})",
+                paper,
+                mean[f"vi_d2_{axis}"],
+                f"abs({axis.capitalize()}) <= 10 % of VI-D.1",
+                abs(mean[f"vi_d2_{axis}"]) <= 0.1 * abs(mean[f"vi_d1_{axis}"]),
+                "vi_d2",
+            )
+        )
+    rows.append(
         (
             "VI-D.3 - VI-D.2 backpack Ty (N m)",
             "~30",
@@ -74,40 +256,16 @@ def results_from_logs(out_dir, alpha0=3.0):
             "reported",
             None,
             "vi_d3",
-        ),
-        (
-            "VI-D.4 Ty ratio (D4-D2)/(D3-D2)",
-            f"~1/{alpha0:g}",
-            ratio["ty"],
-            "within 10 % of 1/alpha0",
-            abs(ratio["ty"] * alpha0 - 1.0) <= 0.1,
-            "vi_d4",
-        ),
-        (
-            "VI-D.4 Fz ratio (D4-D2)/(D3-D2)",
-            "(force leak in the paper)",
-            ratio["fz"],
-            "within 10 % of 1/alpha0",
-            abs(ratio["fz"] * alpha0 - 1.0) <= 0.1,
-            "vi_d4",
-        ),
-        (
-            "VI-D.4 backpack Ty (N m)",
-            "10-15",
-            mean["vi_d4_ty"],
-            "in [10, 15]",
-            10.0 <= mean["vi_d4_ty"] <= 15.0,
-            "vi_d4",
-        ),
-        (
-            "VI-D.4 Fz peak-to-peak, steady window (N)",
-            "steady",
-            spread["vi_d4_fz"],
-            "< 10 N (no oscillation)",
-            spread["vi_d4_fz"] < 10.0,
-            "vi_d4",
-        ),
-    ]
+        )
+    )
+    for run in ("vi_d4", "vi_d4_shared_slow"):
+        if run in logs:
+            rows += _amplification_rows(run, logs, mean, spread)
+    for run in WEIGHT_SHIFTS:
+        if run in logs:
+            rows += _weight_shift_rows(run, *logs[run])
+    for run, (log, _) in logs.items():
+        rows += _monitor_rows(run, log)
     return {
         "window_s": WINDOW_S,
         "means": mean,
@@ -123,10 +281,14 @@ def write_report(results, out_dir):
     out = Path(out_dir)
     (out / "results.json").write_text(json.dumps(results, indent=2))
     lines = [
-        "# Table VI / Fig. 8 in simulation",
+        "# The paper's experiments in simulation (Table VI, Figs. 8-10)",
         "",
-        f"Means over the last {results['window_s']:g} s of each run; "
-        "scenarios in diagrams/exo_<scenario>.yaml.",
+        f"Backpack means over the last {results['window_s']:g} s of each run's "
+        "standing interval, squat means over each held squat, weight-shift "
+        "shares over each steady stance (windows from the keyframes); the "
+        "per-tick figures are the SafetyMonitor's worst cases over the run. "
+        "Scenarios as run: DIR/<scenario>/scenario.yaml (from "
+        "diagrams/exo_<scenario>.yaml).",
         "",
         "| quantity | paper | ours | criterion | result | scenario |",
         "| --- | --- | --- | --- | --- | --- |",
@@ -156,19 +318,37 @@ def plot_fig8(out_dir):
     return save_figure(fig, out_dir, "fig8.png")
 
 
+def plot_weight_shifts(out_dir):
+    import matplotlib.pyplot as plt
+
+    from exo_drake.analysis._common import save_figure
+    from exo_drake.analysis.weight_shift import plot_weight_shift
+
+    fig, axes = plt.subplots(3, len(WEIGHT_SHIFTS), figsize=(14, 10), sharex="col")
+    for column, run in enumerate(WEIGHT_SHIFTS):
+        log, scenario = _load(Path(out_dir), run)
+        plot_weight_shift(log, scenario.operator.mass, axes[:, column], title=run)
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "weight_shift.png")
+
+
 def run(*, out_dir="out/reproduce", duration=None, replay=True):
     from exo_drake.analysis import simulate
 
-    for experiment in EXPERIMENTS:
+    start = time.perf_counter()
+    for k, (run_name, scenario_file) in enumerate(RUNS.items()):
+        print(f"[{k + 1}/{len(RUNS)}] {run_name}", flush=True)
         simulate.run(
-            scenario_file=f"exo_{experiment}.yaml",
-            out_dir=Path(out_dir) / experiment,
+            scenario_file=scenario_file,
+            out_dir=Path(out_dir) / run_name,
             duration=duration,
             replay=replay,
         )
+    print(f"all runs: {time.perf_counter() - start:.0f} s")
     results = results_from_logs(out_dir)
     report = write_report(results, out_dir)
     plot_fig8(out_dir)
+    plot_weight_shifts(out_dir)
     print(report.read_text())
     return results
 

@@ -2,13 +2,16 @@
 
 Writes to --out: log.npz and log.csv (named columns), fig8_rows.png (the
 rows of paper Fig. 8), replay.html (self-contained Meshcat replay, opens
-offline) and summary.json (the backpack's mean sagittal load over the last
-half of the run).
+offline), scenario.yaml (the scenario as run) and summary.json (the
+backpack's mean sagittal load over the last half of the run, wall time).
 """
 
 import argparse
 import json
+import time
 from pathlib import Path
+
+from pydrake.common.yaml import yaml_dump_typed
 
 from exo_drake.analysis.exo_plots import save_fig8_rows
 from exo_drake.diagrams.exoskeleton import LoadExoScenario
@@ -41,9 +44,17 @@ def run(
 
         meshcat = Meshcat(MeshcatParams(host="localhost"))
     out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "scenario.yaml").write_text(yaml_dump_typed(scenario))  # as run
+    start = time.perf_counter()
     log, _ = SimulateScenario(scenario, out_dir=out, progress=progress, meshcat=meshcat)
+    wall = time.perf_counter() - start  # incl. building and saving the logs
     save_fig8_rows(log, out / "fig8_rows.png", title=scenario.name)
-    summary = {"scenario": scenario.name, "duration_s": scenario.simulation.duration}
+    summary = {
+        "scenario": scenario.name,
+        "duration_s": scenario.simulation.duration,
+        "wall_time_s": wall,
+    }
     summary["backpack_mean_last_half"] = summarize(log, scenario.simulation.duration)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     b = summary["backpack_mean_last_half"]

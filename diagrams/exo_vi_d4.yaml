@@ -9,5 +9,14 @@ controller:
   alpha0: 3.0
   bandwidth: 3.6275987284684357
   amplified_axes: [ty, fx, fz]
+operator:
+  # Paper Fig. 8.D, time-compressed: stand (the ratio window), deepen the
+  # squat, then a second, less extreme squat (the Ty-band windows).
+  keyframes:
+    - {time: 0.0}
+    - {time: 6.0}
+    - {time: 7.0, pelvis_offset: [0.0, 0.0, -0.08]}
+    - {time: 9.0, pelvis_offset: [0.0, 0.0, -0.08]}
+    - {time: 10.0, pelvis_offset: [0.0, 0.0, -0.04]}
 simulation:
-  duration: 6.0
+  duration: 12.0

@@ -45,6 +45,7 @@ from exo_drake.exoskeleton import (
 from exo_drake.human import HumanSpring
 from exo_drake.interfoot import FootSole, InterFootConfig
 from exo_drake.interfoot_system import InterFootTask
+from exo_drake.monitor import SafetyMonitor
 from exo_drake.operator import (
     BackpackPoseError,
     BackpackWrenchToGeneralizedForce,
@@ -191,8 +192,14 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
 
     actuators = _add_actuators(builder, exo, scenario)
     sensors = _add_sensors(builder, exo, scenario, schedule)
+    # The true sole poses: the InterFootTask's input, and logged (slip, tip).
+    soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant))
+    builder.Connect(plant.get_body_poses_output_port(), soles.get_input_port())
+    for name, side in (("pose_WF1", "left"), ("pose_WF2", "right")):
+        builder.ExportOutput(soles.GetOutputPort(name), f"sole_pose_{side}_W")
+    controller = None
     if scenario.controller.enabled:
-        _add_controller(builder, exo, scenario, actuators, sensors)
+        controller = _add_controller(builder, exo, scenario, actuators, sensors, soles)
     else:
         builder.ExportInput(actuators.get_input_port(), "actuator_torque_command")
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")
@@ -200,6 +207,7 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
     grf = builder.AddNamedSystem("foot_contact_forces", FootContactForces(plant))
     builder.Connect(plant.get_contact_results_output_port(), grf.get_input_port())
     builder.ExportOutput(grf.get_output_port(), "foot_contact_forces_W")
+    _add_monitor(builder, exo, scenario, grf, soles, controller)
     builder.ExportOutput(
         schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
     )
@@ -286,7 +294,7 @@ def _add_sensors(builder, exo, scenario, schedule):
     return dict(backpack=backpack_reading, cop=cop.get_output_port(), fsr=fsr_reading)
 
 
-def _add_controller(builder, exo, scenario, actuators, sensors):
+def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     """Amplification filter -> Shared-Body Controller <- InterFootTask."""
     plant, c = exo.plant, scenario.controller
     shapes = [
@@ -299,8 +307,6 @@ def _add_controller(builder, exo, scenario, actuators, sensors):
         "amplification_filter", AmplificationFilter(shapes, period=c.period)
     )
     builder.Connect(sensors["backpack"], amplification.get_input_port())
-    soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant))
-    builder.Connect(plant.get_body_poses_output_port(), soles.get_input_port())
     interfoot = builder.AddNamedSystem(
         "inter_foot_task",
         InterFootTask(FootSole(half_length=0.13, half_width=0.055), InterFootConfig()),
@@ -331,3 +337,44 @@ def _add_controller(builder, exo, scenario, actuators, sensors):
     for name in ("predicted_reaction_forces", "task_errors", "status"):
         builder.ExportOutput(sbc.GetOutputPort(name), f"sbc_{name}")
     builder.ExportOutput(interfoot.GetOutputPort("status"), "inter_foot_status")
+    return dict(sbc=sbc, interfoot=interfoot, operator=operator)
+
+
+def _add_monitor(builder, exo, scenario, grf, soles, controller):
+    """SafetyMonitor at the control period; it checks the controller's
+    command (the actuators' saturation would hide an excess downstream)."""
+    plant = exo.plant
+    limits = [
+        plant.GetJointActuatorByName(n).effort_limit() for n in actuated_joint_names()
+    ]
+    period = scenario.controller.period if controller else scenario.plant.time_step
+    monitor = builder.AddNamedSystem(
+        "safety_monitor", SafetyMonitor(limits, scenario.controller.limits, period)
+    )
+    builder.Connect(
+        grf.get_output_port(), monitor.GetInputPort("foot_contact_forces_W")
+    )
+    for name, side in (("pose_WF1", "left"), ("pose_WF2", "right")):
+        builder.Connect(
+            soles.GetOutputPort(name), monitor.GetInputPort(f"sole_pose_{side}_W")
+        )
+    if controller is None:
+        torque = builder.GetMutableSubsystemByName("torque_limits").get_output_port()
+    else:
+        sbc = controller["sbc"]
+        torque = sbc.GetOutputPort("actuator_torque_command")
+        builder.Connect(
+            sbc.GetOutputPort("predicted_reaction_forces"),
+            monitor.GetInputPort("sbc_predicted_reaction_forces"),
+        )
+        builder.Connect(sbc.GetOutputPort("status"), monitor.GetInputPort("sbc_status"))
+        builder.Connect(
+            controller["interfoot"].GetOutputPort("loaded_feet"),
+            monitor.GetInputPort("loaded_feet"),
+        )
+        builder.Connect(
+            controller["operator"].get_output_port(),
+            monitor.GetInputPort("operator_foot_wrenches"),
+        )
+    builder.Connect(torque, monitor.GetInputPort("actuator_torques"))
+    builder.ExportOutput(monitor.get_output_port(), "safety_worst_case")

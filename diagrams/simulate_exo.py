@@ -12,6 +12,7 @@ from pydrake.systems.primitives import VectorLogSink
 
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
 from exo_drake.exoskeleton import SIDES, actuated_joint_names, joint_names
+from exo_drake.monitor import MONITOR_FIGURES
 
 __all__ = ["SimulationLog", "LOGGED_SIGNALS", "CONTROLLER_SIGNALS", "SimulateScenario"]
 
@@ -27,6 +28,13 @@ def _signal_columns():
         "human_cop_W": [f"cop_{a}" for a in axes],
         "foot_weight_shares": [f"share_{s}" for s in SIDES],
         "foot_contact_forces_W": [f"grf_{s}_{a}" for s in SIDES for a in axes],
+        **{
+            f"sole_pose_{s}_W": [
+                f"sole_{s}_{c}" for c in ("qw", "qx", "qy", "qz", "x", "y", "z")
+            ]
+            for s in SIDES
+        },
+        "safety_worst_case": [f"monitor_{name}" for name in MONITOR_FIGURES],
         "base_pose_W": [
             "hip_qw",
             "hip_qx",

@@ -233,6 +233,11 @@ def BackpackWrenchToGeneralizedForce_(T):
 BackpackWrenchToGeneralizedForce = BackpackWrenchToGeneralizedForce_[None]
 
 
+#: A foot whose weight share is at most this is unloaded: its plate follows
+#: the operator's foot through the strap instead of carrying weight.
+UNLOADED_SHARE = 0.02
+
+
 class OperatorFootLoads(LeafSystem):
     """The operator's weight on the foot plates, and the swing-foot straps.
 
@@ -249,10 +254,12 @@ class OperatorFootLoads(LeafSystem):
         - spatial_forces
 
     A stance foot (swing height 0) carries share_i * operator weight,
-    vertical, at its centre of pressure on the sole. A swing foot is pulled
+    vertical, at its centre of pressure on the sole. A swing or unloaded
+    (share <= UNLOADED_SHARE) foot is pulled
     by its strap (a spring-damper, N/m and N s/m) toward its stance sole
-    centre (`stance_sole_centres_W`, m) raised by the swing height, and held
-    level (roll and pitch; N m/rad and N m s/rad). These forces are explicit
+    centre (`stance_sole_centres_W`, m) raised by the swing height. Both
+    plates are held level (roll and pitch; N m/rad and N m s/rad) by the
+    operator's foot, stance or swing. These forces are explicit
     in the discrete plant step, so keep damping * time_step / (foot inertia)
     well below 2: the defaults give 0.25 at 1 ms.
     """
@@ -298,26 +305,26 @@ class OperatorFootLoads(LeafSystem):
         for i, foot in enumerate(self._feet):
             load = ExternallyAppliedSpatialForce()
             load.body_index = foot.index()
-            point = sole + [cops[i], 0.0, 0.0]
-            load.p_BoBq_B = point
-            if swings[i] > 0.0:  # kinematics only when a strap pulls
-                X_WF = self._poses.Eval(context)[foot.index()]
-                V_WF = self._velocities.Eval(context)[foot.index()]
+            X_WF = self._poses.Eval(context)[foot.index()]
+            V_WF = self._velocities.Eval(context)[foot.index()]
+            # The operator's foot keeps the plate level (roll and pitch)
+            # whether it stands or swings: an unloaded stance plate would
+            # otherwise rock on its edge.
+            R = X_WF.rotation().matrix()
+            tilt = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], 0.0])
+            torque = -self._k_rot * tilt - self._d_rot * V_WF.rotational()
+            if swings[i] > 0.0 or shares[i] <= UNLOADED_SHARE:
+                # The strap holds the plate to the operator's foot: at the
+                # sole raised by the swing height (on the ground when 0).
                 p = X_WF.multiply(sole)
                 v = V_WF.Shift(X_WF.rotation().multiply(sole))
                 target = self._stance[i] + [0.0, 0.0, swings[i]]
                 force = self._k * (target - p) - self._d * v.translational()
-                # The strap also keeps the plate on the (level) human sole.
-                R = X_WF.rotation().matrix()
-                tilt = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], 0.0])
-                torque = -self._k_rot * tilt - self._d_rot * v.rotational()
                 load.p_BoBq_B = sole
-                load.F_Bq_W = SpatialForce(torque, force)
-                forces.append(load)
-                continue
             else:
                 force = np.array([0.0, 0.0, -shares[i] * self._weight])
-            load.F_Bq_W = SpatialForce(np.zeros(3), force)
+                load.p_BoBq_B = sole + [cops[i], 0.0, 0.0]
+            load.F_Bq_W = SpatialForce(torque, force)
             forces.append(load)
         output.set_value(forces)
 

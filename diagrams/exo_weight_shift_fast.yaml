@@ -1,0 +1,20 @@
+# Weight shift with the Shared-Body Controller on (alpha0 = 1): even stance,
+# onto the left foot, then from the left foot to the right in 0.2 s (the
+# transfer of paper Fig. 10), and the unloaded left foot lifted by its strap.
+# Steady windows for the share checks: [0.5, 1.0] s even, [2.0, 3.0] s left,
+# [3.8, 4.5] s right (left unloaded, still down); the lift starts at 4.5 s.
+name: weight_shift_fast
+operator:
+  keyframes:
+    - {time: 0.0, left_share: 0.5}
+    - {time: 1.0, left_share: 0.5}
+    - {time: 1.5, left_share: 1.0}
+    - {time: 3.0, left_share: 1.0}
+    - {time: 3.2, left_share: 0.0}
+    - {time: 4.5, left_share: 0.0}
+    - {time: 5.0, left_share: 0.0, swing_height: [0.05, 0.0]}
+controller:
+  enabled: true
+  alpha0: 1.0
+simulation:
+  duration: 6.0

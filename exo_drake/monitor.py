@@ -1,0 +1,150 @@
+"""SafetyMonitor: worst cases over every control tick of a run (issue 6).
+
+A log sampled at 10 ms cannot show that a limit held at every 1 ms tick;
+this system checks at every tick and keeps running maxima in its state, so
+the last logged sample is the run's worst case.
+"""
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from exo_drake.exoskeleton import SIDES
+from exo_drake.sbc import _contact_rows
+
+__all__ = ["SafetyMonitor", "MONITOR_FIGURES", "STANCE_FORCE", "monitor_value"]
+
+#: The monitor's output, in order.
+MONITOR_FIGURES = (
+    "torque_limit_ratio",  # max_j |tau_j| / limit_j over applied torques
+    "contact_violation_N",  # worst predicted friction/COP/unilateral excess
+    "slip_left_m",  # sole centre travel during one stance, horizontal
+    "slip_right_m",
+    "tilt_deg",  # largest stance-sole tilt from level
+    "relaxed_ticks",  # LP ticks solved without contact rows
+    "hold_ticks",  # ticks held by the fallback (no LP solution)
+)
+
+#: A foot whose ground normal force exceeds this is in stance, N.
+STANCE_FORCE = 20.0
+
+# State layout: figures, then per foot [in stance, anchor x, anchor y], then
+# the loaded flags and operator wrenches of the previous tick (the SBC's
+# outputs are one tick old: they answer the previous tick's inputs).
+_N = len(MONITOR_FIGURES)
+_ANCHOR = slice(_N, _N + 6)
+_LOADED = slice(_N + 6, _N + 8)
+_OPERATOR = slice(_N + 8, _N + 20)
+
+
+class SafetyMonitor(LeafSystem):
+    """Running worst cases, updated every `period` s.
+
+    .. pydrake_system::
+
+        name: SafetyMonitor
+        input_ports:
+        - actuator_torques
+        - foot_contact_forces_W
+        - sole_pose_left_W
+        - sole_pose_right_W
+        - sbc_predicted_reaction_forces (optional)
+        - sbc_status (optional)
+        - loaded_feet (optional)
+        - operator_foot_wrenches (optional)
+        output_ports:
+        - worst_case
+
+    Torques in N m against `torque_limits` (N m, one per actuated joint);
+    ground forces in N (world); sole poses as [qw qx qy qz x y z] (m). The
+    optional controller inputs are the SharedBodyController's outputs and
+    the InterFootTask's loaded feet: at OPTIMAL ticks every loaded foot's
+    predicted reaction (sole frame) is checked against `limits` (an
+    SbcLimits; with count_operator_weight the operator's wrench is added,
+    as the LP does). The violation is in N: each contact row divided by its
+    largest coefficient, so it reads as force (or force-equivalent) excess.
+    """
+
+    def __init__(self, torque_limits, limits, period):
+        super().__init__()
+        self._limit = np.asarray(torque_limits, float)
+        if np.any(self._limit <= 0.0):
+            raise ValueError("torque_limits must be > 0 (N m) for every joint")
+        self._C, self._c = _contact_rows(limits)
+        scale = np.abs(self._C).max(axis=1)
+        self._C, self._c = self._C / scale[:, None], self._c / scale
+        self._shared = limits.count_operator_weight
+        self._tau = self.DeclareVectorInputPort("actuator_torques", self._limit.size)
+        self._grf = self.DeclareVectorInputPort("foot_contact_forces_W", 6)
+        self._soles = [
+            self.DeclareVectorInputPort(f"sole_pose_{side}_W", 7) for side in SIDES
+        ]
+        self._predicted = self.DeclareVectorInputPort(
+            "sbc_predicted_reaction_forces", 18
+        )
+        self._status = self.DeclareVectorInputPort("sbc_status", 1)
+        self._loaded = self.DeclareVectorInputPort("loaded_feet", 2)
+        self._operator = self.DeclareVectorInputPort("operator_foot_wrenches", 12)
+        state = self.DeclareDiscreteState(_N + 20)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
+        self.DeclareVectorOutputPort(
+            "worst_case",
+            _N,
+            lambda context, out: out.SetFromVector(
+                context.get_discrete_state(state).value()[:_N]
+            ),
+            {self.discrete_state_ticket(state)},
+        )
+
+    def _Update(self, context, discrete_state):
+        x = context.get_discrete_state_vector().CopyToVector()
+        figures = x[:_N]
+        figures[0] = max(
+            figures[0], np.max(np.abs(self._tau.Eval(context)) / self._limit)
+        )
+        self._update_feet(context, x)
+        if self._status.HasValue(context):
+            status = int(round(self._status.Eval(context)[0]))
+            if status == 0:
+                figures[1] = max(figures[1], self._contact_violation(context, x))
+            elif status == 1:
+                figures[5] += 1
+            else:
+                figures[6] += 1
+            x[_LOADED] = self._loaded.Eval(context)
+            if self._shared and self._operator.HasValue(context):
+                x[_OPERATOR] = self._operator.Eval(context)
+        discrete_state.set_value(x)
+
+    def _update_feet(self, context, x):
+        grf = self._grf.Eval(context)
+        anchors = x[_ANCHOR].reshape(2, 3)
+        for i, port in enumerate(self._soles):
+            pose = port.Eval(context)
+            if grf[3 * i + 2] <= STANCE_FORCE:
+                anchors[i] = 0.0
+                continue
+            if anchors[i, 0] == 0.0:  # stance begins: anchor the sole here
+                anchors[i] = [1.0, pose[4], pose[5]]
+            slip = np.hypot(pose[4] - anchors[i, 1], pose[5] - anchors[i, 2])
+            x[2 + i] = max(x[2 + i], slip)
+            qx, qy = pose[1], pose[2]
+            cos_tilt = np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0)
+            x[4] = max(x[4], np.degrees(np.arccos(cos_tilt)))
+        x[_ANCHOR] = anchors.ravel()
+
+    def _contact_violation(self, context, x):
+        predicted = self._predicted.Eval(context)
+        extra = x[_OPERATOR]  # zero unless limits.count_operator_weight
+        worst = 0.0
+        for i in range(2):
+            if x[_LOADED][i] < 0.5:  # the LP's loaded set, one tick ago
+                continue
+            f = predicted[6 + 6 * i : 12 + 6 * i] + extra[6 * i : 6 * i + 6]
+            worst = max(worst, float(np.max(self._c - self._C @ f)))
+        return worst
+
+
+def monitor_value(vector):
+    """The worst_case output as a dict of MONITOR_FIGURES."""
+    values = np.asarray(vector, float)[:_N]
+    return dict(zip(MONITOR_FIGURES, values.tolist(), strict=True))
