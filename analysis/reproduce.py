@@ -174,51 +174,32 @@ def _weight_shift_rows(run, log, scenario):
     return rows
 
 
-def _monitor_rows(run, log):
+def per_tick_figures(log, summary=None):
+    """The SafetyMonitor's worst cases over a run (its last logged sample),
+    each limit's verdict, and the run's real-time factor when known."""
     final = {name: float(log[f"monitor_{name}"][-1]) for name in MONITOR_NAMES}
     slip = max(final["slip_left_m"], final["slip_right_m"])
-    return [
-        (
-            "Every tick: max |tau| / torque limit",
-            "<= 1",
-            final["torque_limit_ratio"],
-            "<= 1",
-            final["torque_limit_ratio"] <= 1.0 + 1e-9,
-            run,
-        ),
-        (
-            "Every LP tick: predicted foot reactions' friction/COP excess (N)",
-            "0",
-            final["contact_violation_N"],
-            f"<= {CONTACT_TOLERANCE_N:g}",
-            final["contact_violation_N"] <= CONTACT_TOLERANCE_N,
-            run,
-        ),
-        (
-            "Every tick: stance-foot slip (mm)",
-            "none",
-            1e3 * slip,
-            f"< {1e3 * SLIP_LIMIT_M:g}",
-            slip < SLIP_LIMIT_M,
-            run,
-        ),
-        (
-            "Every tick: stance-sole tilt (deg)",
-            "none",
-            final["tilt_deg"],
-            f"< {TILT_LIMIT_DEG:g}",
-            final["tilt_deg"] < TILT_LIMIT_DEG,
-            run,
-        ),
-        (
-            "Ticks the LP ran relaxed / held (fallback)",
-            "-",
-            final["relaxed_ticks"] + final["hold_ticks"],
-            "reported",
-            None,
-            run,
-        ),
-    ]
+    figures = {
+        "max_torque_over_limit": final["torque_limit_ratio"],
+        "contact_excess_N": final["contact_violation_N"],
+        "slip_mm": 1e3 * slip,
+        "tilt_deg": final["tilt_deg"],
+        "fallback_ticks": final["relaxed_ticks"] + final["hold_ticks"],
+    }
+    figures["passed"] = bool(
+        final["torque_limit_ratio"] <= 1.0 + 1e-9
+        and final["contact_violation_N"] <= CONTACT_TOLERANCE_N
+        and slip < SLIP_LIMIT_M
+        and final["tilt_deg"] < TILT_LIMIT_DEG
+    )
+    if summary is not None:
+        figures["real_time_factor"] = summary["duration_s"] / summary["wall_time_s"]
+    return figures
+
+
+def _summary(out, run):
+    path = out / run / "summary.json"
+    return json.loads(path.read_text()) if path.exists() else None
 
 
 def results_from_logs(out_dir):
@@ -264,12 +245,25 @@ def results_from_logs(out_dir):
     for run in WEIGHT_SHIFTS:
         if run in logs:
             rows += _weight_shift_rows(run, *logs[run])
-    for run, (log, _) in logs.items():
-        rows += _monitor_rows(run, log)
+    per_tick = {
+        run: per_tick_figures(log, _summary(out, run)) for run, (log, _) in logs.items()
+    }
+    passing = sum(f["passed"] for f in per_tick.values())
+    rows.append(
+        (
+            "Per-tick limits (torque, contact, slip, tilt): runs passing",
+            "all",
+            passing,
+            f"== {len(per_tick)}",
+            passing == len(per_tick),
+            "all",
+        )
+    )
     return {
         "window_s": WINDOW_S,
         "means": mean,
         "peak_to_peak": spread,
+        "per_tick": per_tick,
         "rows": [
             dict(quantity=q, paper=p, ours=o, criterion=c, passed=ok, scenario=s)
             for q, p, o, c, ok, s in rows
@@ -298,6 +292,22 @@ def write_report(results, out_dir):
         lines.append(
             f"| {row['quantity']} | {row['paper']} | {row['ours']:.2f} | "
             f"{row['criterion']} | {verdict} | {row['scenario']} |"
+        )
+    lines += [
+        "",
+        "## Per-tick worst cases (SafetyMonitor) and real-time factor",
+        "",
+        "| scenario | max tau/limit | contact excess (N) | slip (mm) | tilt (deg) "
+        "| fallback ticks | real-time factor | limits |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for run, f in results["per_tick"].items():
+        rtf = f.get("real_time_factor", float("nan"))
+        lines.append(
+            f"| {run} | {f['max_torque_over_limit']:.3f} | "
+            f"{f['contact_excess_N']:.2g} | {f['slip_mm']:.3f} | "
+            f"{f['tilt_deg']:.2f} | {f['fallback_ticks']:.0f} | {rtf:.2f} | "
+            f"{'pass' if f['passed'] else 'FAIL'} |"
         )
     (out / "report.md").write_text("\n".join(lines) + "\n")
     return out / "report.md"

@@ -23,12 +23,19 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
         [r["ours"] for r in recomputed["rows"]],
         rtol=1e-12,
     )
-    # And independently of results_from_logs: VI-D.1 Fz is the log's window mean.
+    # And independently of results_from_logs: VI-D.1 (one keyframe at t = 0)
+    # Fz is the mean over the last WINDOW_S s, from 0.5 s (the settling) on.
     data = np.load(out / "vi_d1" / "log.npz")
-    window = data["time"] >= data["time"][-1] - reproduce.WINDOW_S
+    end = data["time"][-1]
+    window = data["time"] >= max(0.5, end - reproduce.WINDOW_S)
     np.testing.assert_allclose(
         saved["means"]["vi_d1_fz"], np.mean(data["backpack_fz"][window]), rtol=1e-12
     )
     report = (out / "report.md").read_text()
-    assert report.count("\n| VI-D.") == len(saved["rows"])
-    assert (out / "fig8.png").read_bytes()[:4] == b"\x89PNG"
+    main_table = report.split("## Per-tick")[0]
+    table = [line for line in main_table.splitlines() if line.startswith("| ")]
+    assert len(table) == len(saved["rows"]) + 2  # and the header, the rule
+    assert saved["per_tick"] == recomputed["per_tick"]
+    for name in ("fig8.png", "weight_shift.png"):
+        assert (out / name).read_bytes()[:4] == b"\x89PNG"
+    assert set(saved["per_tick"]) == set(reproduce.RUNS)
