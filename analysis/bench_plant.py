@@ -1,9 +1,14 @@
-"""Benchmark: real-time factor of the exoskeleton plant with the operator.
+"""Benchmark: real-time factors of the exoskeleton diagrams.
 
-Simulates the VI-D.1 scenario (zero torque, standing; SAP contact at 1 ms,
-the 6-axis human spring, foot loads, sensors) and prints `name: value`
-lines: the real-time factor with the standard logging, and without any
-logging (the diagram alone), each the median of `--repeat` runs.
+`run` simulates the VI-D.1 scenario (zero torque, standing; SAP contact at
+1 ms, the 6-axis human spring, foot loads, sensors) and prints the
+real-time factor with the standard logging and without any logging (the
+diagram alone). `run_closed_loop` does the same, without logging, for the
+closed loop at the 1 kHz control rate (amplification filter, inter-foot
+task, Shared-Body Controller LP) in the standing (VI-D.2), squat (VI-D.4
+variant, from its squat) and weight-shift scenarios, and prints each and
+`closed_loop_rtf`, the smallest. Each figure is the median of `repeat`
+runs; simulated time excludes building the diagram.
 """
 
 import argparse
@@ -45,12 +50,47 @@ def run(*, duration=5.0, repeat=3):
     return results
 
 
+#: Closed-loop scenario -> the start time of its benchmarked interval, s.
+CLOSED_LOOP = {
+    "exo_vi_d2.yaml": 0.0,
+    "exo_vi_d4_shared_slow.yaml": 6.0,
+    "exo_weight_shift_fast.yaml": 2.5,
+}
+
+
+def _advance_rtf(scenario_file, start, duration, repeat):
+    scenario = LoadExoScenario(scenario_file)
+    exo = MakeExoskeletonDiagram(scenario)
+    rates = []
+    for _ in range(repeat):
+        simulator = Simulator(exo.diagram, exo.create_context())
+        simulator.AdvanceTo(start)
+        begin = time.perf_counter()
+        simulator.AdvanceTo(start + duration)
+        rates.append(duration / (time.perf_counter() - begin))
+    return statistics.median(rates)
+
+
+def run_closed_loop(*, duration=2.0, repeat=3):
+    results = {}
+    for scenario_file, start in CLOSED_LOOP.items():
+        name = scenario_file.removeprefix("exo_").removesuffix(".yaml")
+        results[f"closed_loop_rtf_{name}"] = _advance_rtf(
+            scenario_file, start, duration, repeat
+        )
+    results = {"closed_loop_rtf": min(results.values())} | results
+    results["closed_loop_simulated_seconds"] = duration
+    print_figures(results)
+    return results
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=5.0)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args(argv)
     run(duration=args.duration, repeat=args.repeat)
+    run_closed_loop(repeat=args.repeat)
 
 
 if __name__ == "__main__":

@@ -30,9 +30,17 @@ RUNS = {
     "vi_d4_shared_slow": "exo_vi_d4_shared_slow.yaml",
     "weight_shift_fast": "exo_weight_shift_fast.yaml",
     "weight_shift_slow": "exo_weight_shift_slow.yaml",
+    "stepping_in_place": "exo_stepping_in_place.yaml",
+    "walk": "exo_walk.yaml",
 }
 EXPERIMENTS = ("vi_d1", "vi_d2", "vi_d3", "vi_d4")
 WEIGHT_SHIFTS = ("weight_shift_fast", "weight_shift_slow")
+LOCOMOTION = ("stepping_in_place", "walk")
+#: A fall: the hip drops this far below its start, or tilts this far from
+#: level (the walk pitches the hip by ~22 deg at its steps; a toppled
+#: exoskeleton lies at ~90), m / deg.
+FALL_DROP_M = 0.10
+FALL_TILT_DEG = 45.0
 #: The standing window: the last `WINDOW_S` seconds of the last steady
 #: standing interval (or of the run, when it holds no steady interval).
 WINDOW_S = 2.0
@@ -148,6 +156,9 @@ def _weight_shift_rows(run, log, scenario):
     windows = share_checks(log, scenario)
     double = [w.max_share_error for w in windows if w.unloaded_fraction is None]
     single = [w.unloaded_fraction for w in windows if w.unloaded_fraction is not None]
+    peak = [
+        w.unloaded_peak_fraction for w in windows if w.unloaded_fraction is not None
+    ]
     rows = []
     if double:
         rows.append(
@@ -163,11 +174,44 @@ def _weight_shift_rows(run, log, scenario):
     if single:
         rows.append(
             (
-                "Weight shift: unloaded foot's share of the exo weight, single support",
+                "Weight shift: exo weight share the unloaded foot carries "
+                f"(window mean; peak {max(peak):.3f}), single support",
                 "~0",
                 max(single),
                 "< 0.02",
                 max(single) < 0.02,
+                run,
+            )
+        )
+    return rows
+
+
+def _locomotion_rows(run, log, scenario):
+    """No fall, and (walking) the planned forward progress of the hip."""
+    drop = float(log["hip_z"][0] - np.min(log["hip_z"]))
+    qx, qy = log["hip_qx"], log["hip_qy"]
+    tilt = float(np.degrees(np.max(np.arccos(np.clip(1 - 2 * (qx**2 + qy**2), -1, 1)))))
+    fell = drop > FALL_DROP_M or tilt > FALL_TILT_DEG
+    rows = [
+        (
+            f"{run}: largest hip drop (m) / tilt {tilt:.1f} deg",
+            "no fall",
+            drop,
+            f"drop <= {FALL_DROP_M:g} m and tilt <= {FALL_TILT_DEG:g} deg",
+            not fell,
+            run,
+        )
+    ]
+    planned = max(scenario.operator.keyframes, key=lambda k: k.time).pelvis_offset[0]
+    if planned > 0.0:
+        progress = float(log["hip_x"][-1] - log["hip_x"][0])
+        rows.append(
+            (
+                f"{run}: hip forward progress (m), planned {planned:g}",
+                "a few steps",
+                progress,
+                ">= 90 % of planned",
+                progress >= 0.9 * planned,
                 run,
             )
         )
@@ -245,6 +289,9 @@ def results_from_logs(out_dir):
     for run in WEIGHT_SHIFTS:
         if run in logs:
             rows += _weight_shift_rows(run, *logs[run])
+    for run in LOCOMOTION:
+        if run in logs:
+            rows += _locomotion_rows(run, *logs[run])
     per_tick = {
         run: per_tick_figures(log, _summary(out, run)) for run, (log, _) in logs.items()
     }
@@ -336,8 +383,8 @@ def plot_weight_shifts(out_dir):
 
     fig, axes = plt.subplots(3, len(WEIGHT_SHIFTS), figsize=(14, 10), sharex="col")
     for column, run in enumerate(WEIGHT_SHIFTS):
-        log, scenario = _load(Path(out_dir), run)
-        plot_weight_shift(log, scenario.operator.mass, axes[:, column], title=run)
+        log, _ = _load(Path(out_dir), run)
+        plot_weight_shift(log, axes[:, column], title=run)
     fig.tight_layout()
     return save_figure(fig, out_dir, "weight_shift.png")
 

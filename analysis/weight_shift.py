@@ -1,12 +1,12 @@
 """Weight-shift figures of a run (paper Sec. VI-C, Figs. 9-10).
 
 The exoskeleton's own normal force on each foot is the ground's force less
-the operator's weight on that plate (share_i * m g, as OperatorFootLoads
-applies it); its share should follow the operator's in steady stance, and
-an unloaded foot should carry almost none of the exoskeleton's weight
-before it lifts. Windows are read from the scenario's keyframes: every
-interval where the operator's share holds still with both feet down,
-after `settle` seconds.
+what the operator puts on that plate (their weight share, or the strap
+that holds an unloaded plate to their foot; OperatorFootLoads logs both).
+Its share should follow the operator's in steady stance, and an unloaded
+foot should carry almost none of the exoskeleton's weight before it lifts.
+Windows are read from the scenario's keyframes: every interval where the
+operator's intent holds still with both feet down, after `settle` seconds.
 """
 
 from dataclasses import asdict, dataclass
@@ -35,8 +35,11 @@ class ShareWindow:
     operator_left_share: float
     exo_left_share: float  # mean over the window
     max_share_error: float  # max |exo share - operator share|, either foot
-    # Single support: max exo normal force on the unloaded foot / exo weight.
+    # Single support: the exo normal force the unloaded foot carries over
+    # the window (mean; and its peak, a touchdown after a fast shift shows
+    # there) / exo weight.
     unloaded_fraction: float | None
+    unloaded_peak_fraction: float | None
 
     def as_dict(self):
         return asdict(self)
@@ -61,7 +64,13 @@ def steady_windows(keyframes, duration, *, settle=0.5, min_length=0.2):
 
 
 def _same_intent(a, b):
-    fields = ("left_share", "pelvis_offset", "pelvis_pitch", "cop_offset")
+    fields = (
+        "left_share",
+        "pelvis_offset",
+        "pelvis_pitch",
+        "cop_offset",
+        "foot_advance",
+    )
     return all(getattr(a, f) == getattr(b, f) for f in fields + ("swing_height",))
 
 
@@ -81,12 +90,12 @@ def exoskeleton_weight(plant_config):
     return exo.plant.CalcTotalMass(context) * GRAVITY
 
 
-def exo_normal_forces(log, operator_mass):
-    """(2, n): the exoskeleton's own ground normal force on each foot, N."""
-    weight = operator_mass * GRAVITY
+def exo_normal_forces(log):
+    """(2, n): the exoskeleton's own ground normal force on each foot: the
+    ground's force less what the operator puts on the plate, N."""
     return np.stack(
         [
-            log[f"grf_{side}_z"] - log[f"share_{side}"] * weight
+            log[f"grf_{side}_z"] + log[f"operator_force_{side}_z"]
             for side in ("left", "right")
         ]
     )
@@ -94,7 +103,7 @@ def exo_normal_forces(log, operator_mass):
 
 def share_checks(log, scenario):
     """A ShareWindow per steady stance window of the scenario."""
-    normal = exo_normal_forces(log, scenario.operator.mass)
+    normal = exo_normal_forces(log)
     exo_weight = exoskeleton_weight(scenario.plant)
     out = []
     for start, stop, left in stance_windows(
@@ -102,10 +111,11 @@ def share_checks(log, scenario):
     ):
         w = (log.time >= start) & (log.time <= stop)
         share = normal[0, w] / np.sum(normal[:, w], axis=0)
-        unloaded = None
+        unloaded = peak = None
         if left <= UNLOADED_SHARE or left >= 1.0 - UNLOADED_SHARE:
             foot = 0 if left <= UNLOADED_SHARE else 1
-            unloaded = float(np.max(normal[foot, w]) / exo_weight)
+            unloaded = float(np.mean(normal[foot, w]) / exo_weight)
+            peak = float(np.max(normal[foot, w]) / exo_weight)
         out.append(
             ShareWindow(
                 start,
@@ -114,18 +124,19 @@ def share_checks(log, scenario):
                 float(np.mean(share)),
                 float(np.max(np.abs(share - left))),
                 unloaded,
+                peak,
             )
         )
     return out
 
 
-def plot_weight_shift(log, operator_mass, axes, *, title=None):
+def plot_weight_shift(log, axes, *, title=None):
     """Operator COP, each foot's exoskeleton reaction, backpack forces."""
     ax_cop, ax_feet, ax_backpack = axes
     t = log.time
     ax_cop.plot(t, log["cop_y"], label="operator COP y (m, world)")
     ax_cop.plot(t, log["share_left"], "--", label="operator share, left")
-    normal = exo_normal_forces(log, operator_mass)
+    normal = exo_normal_forces(log)
     for side, force in zip(("left", "right"), normal, strict=True):
         ax_feet.plot(t, force, label=f"exo normal force, {side} (N)")
     for name in ("fx", "fz", "ty"):

@@ -166,14 +166,22 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
             scenario.operator.strap_damping,
         ),
     )
-    for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
+    for name in (
+        "foot_weight_shares",
+        "foot_cop_offsets",
+        "swing_heights",
+        "foot_advances",
+    ):
         builder.Connect(schedule.GetOutputPort(name), feet.GetInputPort(name))
     builder.Connect(plant.get_body_poses_output_port(), feet.GetInputPort("body_poses"))
     builder.Connect(
         plant.get_body_spatial_velocities_output_port(),
         feet.GetInputPort("body_spatial_velocities"),
     )
-    spatial_forces = feet.get_output_port()
+    spatial_forces = feet.GetOutputPort("spatial_forces")
+    builder.ExportOutput(
+        feet.GetOutputPort("operator_foot_forces_W"), "operator_foot_forces_W"
+    )
     if scenario.push.body:
         push = scenario.push
         pusher = builder.AddNamedSystem(

@@ -28,6 +28,9 @@ def _signal_columns():
         "human_cop_W": [f"cop_{a}" for a in axes],
         "foot_weight_shares": [f"share_{s}" for s in SIDES],
         "foot_contact_forces_W": [f"grf_{s}_{a}" for s in SIDES for a in axes],
+        "operator_foot_forces_W": [
+            f"operator_force_{s}_{a}" for s in SIDES for a in axes
+        ],
         **{
             f"sole_pose_{s}_W": [
                 f"sole_{s}_{c}" for c in ("qw", "qx", "qy", "qz", "x", "y", "z")

@@ -44,7 +44,11 @@ def main(argv=None):
     p.add_argument(
         "--repeat", type=int, default=20, help="repeats of the margin timing"
     )
-    p.add_argument("--suite", choices=("all", "margins", "plant", "sbc"), default="all")
+    p.add_argument(
+        "--suite",
+        choices=("all", "margins", "plant", "sbc", "closed_loop"),
+        default="all",
+    )
 
     p = sub.add_parser("interfoot", help="inter-foot task acceptance figures")
     p.add_argument("--samples", type=int, default=2000)
@@ -132,6 +136,10 @@ def _dispatch(args):
             from exo_drake.analysis import bench_plant
 
             bench_plant.run()
+        if args.suite in ("all", "closed_loop"):
+            from exo_drake.analysis import bench_plant
+
+            bench_plant.run_closed_loop()
         if args.suite in ("all", "sbc"):
             from exo_drake.analysis import bench_sbc
 

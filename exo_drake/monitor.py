@@ -11,7 +11,13 @@ from pydrake.systems.framework import LeafSystem
 from exo_drake.exoskeleton import SIDES
 from exo_drake.sbc import _contact_rows
 
-__all__ = ["SafetyMonitor", "MONITOR_FIGURES", "STANCE_FORCE", "monitor_value"]
+__all__ = [
+    "SafetyMonitor",
+    "MONITOR_FIGURES",
+    "STANCE_FORCE",
+    "TOUCHDOWN_S",
+    "monitor_value",
+]
 
 #: The monitor's output, in order.
 MONITOR_FIGURES = (
@@ -19,15 +25,22 @@ MONITOR_FIGURES = (
     "contact_violation_N",  # worst predicted friction/COP/unilateral excess
     "slip_left_m",  # sole centre travel during one stance, horizontal
     "slip_right_m",
-    "tilt_deg",  # largest stance-sole tilt from level
+    "tilt_deg",  # largest stance-sole tilt from level, after touchdown
     "relaxed_ticks",  # LP ticks solved without contact rows
     "hold_ticks",  # ticks held by the fallback (no LP solution)
 )
 
-#: A foot whose ground normal force exceeds this is in stance, N.
-STANCE_FORCE = 20.0
+#: A foot whose ground normal force exceeds this is in stance, N (about 5 %
+#: of the exoskeleton's and the operator's weight; below it a foot is
+#: touching down or rolling off, which is neither slip nor tipping).
+STANCE_FORCE = 50.0
 
-# State layout: figures, then per foot [in stance, anchor x, anchor y], then
+#: Tipping is a loaded foot rotating: the first TOUCHDOWN_S of a stance (a
+#: landing swing foot, at its swing orientation, impacting) is not counted
+#: in the tilt; it is in the slip.
+TOUCHDOWN_S = 0.01
+
+# State layout: figures, then per foot [time in stance, anchor x, y], then
 # the loaded flags and operator wrenches of the previous tick (the SBC's
 # outputs are one tick old: they answer the previous tick's inputs).
 _N = len(MONITOR_FIGURES)
@@ -73,6 +86,7 @@ class SafetyMonitor(LeafSystem):
         scale = np.abs(self._C).max(axis=1)
         self._C, self._c = self._C / scale[:, None], self._c / scale
         self._shared = limits.count_operator_weight
+        self._period = float(period)
         self._tau = self.DeclareVectorInputPort("actuator_torques", self._limit.size)
         self._grf = self.DeclareVectorInputPort("foot_contact_forces_W", 6)
         self._soles = [
@@ -124,9 +138,12 @@ class SafetyMonitor(LeafSystem):
                 anchors[i] = 0.0
                 continue
             if anchors[i, 0] == 0.0:  # stance begins: anchor the sole here
-                anchors[i] = [1.0, pose[4], pose[5]]
+                anchors[i] = [0.0, pose[4], pose[5]]
+            anchors[i, 0] += self._period  # time in this stance, s
             slip = np.hypot(pose[4] - anchors[i, 1], pose[5] - anchors[i, 2])
             x[2 + i] = max(x[2 + i], slip)
+            if anchors[i, 0] <= TOUCHDOWN_S + 1e-9:  # (sums of the period)
+                continue
             qx, qy = pose[1], pose[2]
             cos_tilt = np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0)
             x[4] = max(x[4], np.degrees(np.arccos(cos_tilt)))

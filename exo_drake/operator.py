@@ -46,6 +46,9 @@ class Keyframe:
     cop_offset: list[float] = field(default_factory=lambda: [0.0, 0.0])
     # Height the strap lifts each foot to (0: foot on the ground), m.
     swing_height: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    # Where the operator places each foot: forward (world x) of its start, m.
+    # A swing or unloaded plate follows it; a loaded one stays where it is.
+    foot_advance: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
 
 class OperatorSchedule(LeafSystem):
@@ -59,10 +62,12 @@ class OperatorSchedule(LeafSystem):
         - foot_weight_shares
         - foot_cop_offsets
         - swing_heights
+        - foot_advances
 
     pelvis_reference_W is [qw qx qy qz x y z] of the operator's intended
     backpack pose; the rest are per foot (left, right): weight share,
-    centre-of-pressure offset along the foot (m) and swing height (m).
+    centre-of-pressure offset along the foot (m), swing height (m) and
+    forward placement (m, world x, from the start).
     """
 
     def __init__(self, keyframes, standing_pose_W):
@@ -77,6 +82,8 @@ class OperatorSchedule(LeafSystem):
                 raise ValueError("pelvis_offset needs 3 values and cop_offset 2")
             if len(k.swing_height) != 2 or min(k.swing_height) < 0:
                 raise ValueError("swing_height needs 2 values >= 0 (m)")
+            if len(k.foot_advance) != 2:
+                raise ValueError("foot_advance needs 2 values (m)")
         self._times = np.array([k.time for k in keyframes])
         self._values = np.array(
             [
@@ -86,6 +93,7 @@ class OperatorSchedule(LeafSystem):
                     k.pelvis_pitch,
                     *k.cop_offset,
                     *k.swing_height,
+                    *k.foot_advance,
                 ]
                 for k in keyframes
             ]
@@ -95,6 +103,7 @@ class OperatorSchedule(LeafSystem):
         self.DeclareVectorOutputPort("foot_weight_shares", 2, self._CalcShares)
         self.DeclareVectorOutputPort("foot_cop_offsets", 2, self._CalcCop)
         self.DeclareVectorOutputPort("swing_heights", 2, self._CalcSwing)
+        self.DeclareVectorOutputPort("foot_advances", 2, self._CalcAdvance)
 
     def values_at(self, t):
         """Every scheduled value at time t (held before the first keyframe
@@ -126,6 +135,9 @@ class OperatorSchedule(LeafSystem):
 
     def _CalcSwing(self, context, output):
         output.SetFromVector(self.values_at(context.get_time())[7:9])
+
+    def _CalcAdvance(self, context, output):
+        output.SetFromVector(self.values_at(context.get_time())[9:11])
 
 
 @TemplateSystem.define("BackpackPoseError_")
@@ -248,16 +260,19 @@ class OperatorFootLoads(LeafSystem):
         - foot_weight_shares
         - foot_cop_offsets
         - swing_heights
+        - foot_advances (optional: 0)
         - body_poses
         - body_spatial_velocities
         output_ports:
         - spatial_forces
+        - operator_foot_forces_W
 
     A stance foot (swing height 0) carries share_i * operator weight,
     vertical, at its centre of pressure on the sole. A swing or unloaded
     (share <= UNLOADED_SHARE) foot is pulled
     by its strap (a spring-damper, N/m and N s/m) toward its stance sole
-    centre (`stance_sole_centres_W`, m) raised by the swing height. Both
+    centre (`stance_sole_centres_W`, m) moved forward by the foot advance
+    and raised by the swing height. Both
     plates are held level (roll and pitch; N m/rad and N m s/rad) by the
     operator's foot, stance or swing. These forces are explicit
     in the discrete plant step, so keep damping * time_step / (foot inertia)
@@ -283,6 +298,7 @@ class OperatorFootLoads(LeafSystem):
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
         self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)
         self._swing = self.DeclareVectorInputPort("swing_heights", 2)
+        self._advance = self.DeclareVectorInputPort("foot_advances", 2)
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate()
         )
@@ -295,11 +311,25 @@ class OperatorFootLoads(LeafSystem):
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._Calc,
         )
+        self.DeclareVectorOutputPort("operator_foot_forces_W", 6, self._CalcForces)
+
+    def _CalcForces(self, context, output):
+        """[left fx fy fz, right fx fy fz], N, world: what the operator puts
+        on each plate (weight or strap), so ground - this = the exo's own."""
+        loads = self.get_output_port(0).Eval(context)
+        output.SetFromVector(
+            np.concatenate([load.F_Bq_W.translational() for load in loads])
+        )
 
     def _Calc(self, context, output):
         shares = self._shares.Eval(context)
         cops = self._cop.Eval(context)
         swings = self._swing.Eval(context)
+        advances = (
+            self._advance.Eval(context)
+            if self._advance.HasValue(context)
+            else np.zeros(2)
+        )
         sole = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
         forces = []
         for i, foot in enumerate(self._feet):
@@ -318,7 +348,7 @@ class OperatorFootLoads(LeafSystem):
                 # sole raised by the swing height (on the ground when 0).
                 p = X_WF.multiply(sole)
                 v = V_WF.Shift(X_WF.rotation().multiply(sole))
-                target = self._stance[i] + [0.0, 0.0, swings[i]]
+                target = self._stance[i] + [advances[i], 0.0, swings[i]]
                 force = self._k * (target - p) - self._d * v.translational()
                 load.p_BoBq_B = sole
             else:

@@ -1,0 +1,178 @@
+"""SafetyMonitor against hand-computed worst cases, and full runs of the
+weight-shift and walking scenarios checked against issue 6's thresholds."""
+
+import numpy as np
+import pytest
+
+from exo_drake.monitor import (
+    MONITOR_FIGURES,
+    STANCE_FORCE,
+    TOUCHDOWN_S,
+    SafetyMonitor,
+    monitor_value,
+)
+from exo_drake.sbc import SbcLimits
+
+LIMITS = SbcLimits()
+TORQUE_LIMITS = [150.0, 200.0, 200.0, 120.0] * 2
+LEVEL = [1.0, 0.0, 0.0, 0.0]
+
+
+def _monitor():
+    monitor = SafetyMonitor(TORQUE_LIMITS, LIMITS, period=0.001)
+    context = monitor.CreateDefaultContext()
+    return monitor, context
+
+
+def _fix(
+    monitor, context, *, tau, grf, soles, predicted=None, status=None, loaded=None
+):
+    monitor.GetInputPort("actuator_torques").FixValue(context, tau)
+    monitor.GetInputPort("foot_contact_forces_W").FixValue(context, grf)
+    for side, pose in zip(("left", "right"), soles, strict=True):
+        monitor.GetInputPort(f"sole_pose_{side}_W").FixValue(context, pose)
+    if predicted is not None:
+        monitor.GetInputPort("sbc_predicted_reaction_forces").FixValue(
+            context, predicted
+        )
+        monitor.GetInputPort("sbc_status").FixValue(context, [status])
+        monitor.GetInputPort("loaded_feet").FixValue(context, loaded)
+
+
+def _tick(monitor, context):
+    state = monitor.EvalUniquePeriodicDiscreteUpdate(context)
+    context.SetDiscreteState(state.get_vector().CopyToVector())
+    return monitor_value(monitor.get_output_port().Eval(context))
+
+
+def test_torque_ratio_slip_and_tilt_are_running_maxima():
+    monitor, context = _monitor()
+    loaded = [0, 0, 500.0, 0, 0, 500.0]
+    half = [75.0, -100.0, 0, 0, 0, 0, 0, 60.0]  # 0.5 of the limits
+    _fix(
+        monitor,
+        context,
+        tau=half,
+        grf=loaded,
+        soles=[LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+    )
+    assert _tick(monitor, context)["torque_limit_ratio"] == pytest.approx(
+        0.5, abs=1e-12
+    )
+    # A touchdown tilt (the first TOUCHDOWN_S of a stance) is not tipping.
+    angle = np.radians(2.0)
+    tilted = [np.cos(angle / 2), np.sin(angle / 2), 0.0, 0.0]
+    _fix(
+        monitor,
+        context,
+        tau=half,
+        grf=loaded,
+        soles=[tilted + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+    )
+    for _ in range(int(round(TOUCHDOWN_S / 0.001)) - 1):
+        assert _tick(monitor, context)["tilt_deg"] == 0.0
+    # The left sole slides 0.3 mm in x and 0.4 mm in y, still tilted.
+    _fix(
+        monitor,
+        context,
+        tau=np.zeros(8),
+        grf=loaded,
+        soles=[tilted + [3e-4, 0.1004, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+    )
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["torque_limit_ratio"], 0.5, atol=1e-12)
+    np.testing.assert_allclose(figures["slip_left_m"], 5e-4, rtol=1e-9)
+    np.testing.assert_allclose(figures["slip_right_m"], 0.0, atol=1e-15)
+    np.testing.assert_allclose(figures["tilt_deg"], 2.0, rtol=1e-9)
+    # Lifting the left foot (below STANCE_FORCE) and setting it down 1 cm
+    # away re-anchors it: a step is not slip.
+    for left_force in (0.5 * STANCE_FORCE, 500.0):
+        _fix(
+            monitor,
+            context,
+            tau=np.zeros(8),
+            grf=[0, 0, left_force, 0, 0, 500.0],
+            soles=[LEVEL + [0.01, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+        )
+        figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["slip_left_m"], 5e-4, rtol=1e-9)
+
+
+def test_contact_excess_is_checked_on_loaded_feet_of_optimal_ticks_one_tick_late():
+    monitor, context = _monitor()
+    # Left sole: fz = 100 N, fx = 70 N > mu fz = 60 N: the friction row
+    # (mu fz - fx >= 0) scaled by its largest coefficient (1) gives 10 N.
+    predicted = np.zeros(18)
+    predicted[6:12] = [0, 0, 0, 70.0, 0, 100.0]
+    predicted[12:18] = [0, 0, 0, 0, 0, 100.0]
+    args = dict(
+        tau=np.zeros(8),
+        grf=[0, 0, 500.0, 0, 0, 500.0],
+        soles=[LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+        predicted=predicted,
+    )
+    # The predictions answer the previous tick's loaded set: first tick,
+    # none was loaded, so nothing is checked yet.
+    _fix(monitor, context, status=0, loaded=[1.0, 1.0], **args)
+    assert _tick(monitor, context)["contact_violation_N"] == 0.0
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["contact_violation_N"], 10.0, rtol=1e-12)
+    # A relaxed tick (no contact rows by design) is counted, not checked.
+    predicted[6:12] = [0, 0, 0, 90.0, 0, 100.0]
+    _fix(monitor, context, status=1, loaded=[1.0, 1.0], **args)
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["contact_violation_N"], 10.0, rtol=1e-12)
+    assert figures["relaxed_ticks"] == 1.0
+    # An unloaded foot's prediction is not held to the contact limits (the
+    # left foot unloaded on a relaxed tick, then an optimal one).
+    _fix(monitor, context, status=1, loaded=[0.0, 1.0], **args)
+    _tick(monitor, context)
+    _fix(monitor, context, status=0, loaded=[0.0, 1.0], **args)
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["contact_violation_N"], 10.0, rtol=1e-12)
+    assert list(figures) == list(MONITOR_FIGURES)
+
+
+def test_bad_torque_limits_are_refused():
+    with pytest.raises(ValueError, match="torque_limits"):
+        SafetyMonitor([0.0] * 8, LIMITS, 0.001)
+
+
+def _run(name):
+    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.diagrams.simulate_exo import SimulateScenario
+
+    scenario = LoadExoScenario(f"exo_{name}.yaml")
+    scenario.simulation.meshcat_replay = False
+    log, _ = SimulateScenario(scenario)
+    return log, scenario
+
+
+def test_fast_weight_shift_meets_the_share_thresholds_at_every_tick():
+    from exo_drake.analysis.reproduce import per_tick_figures
+    from exo_drake.analysis.weight_shift import share_checks
+
+    log, scenario = _run("weight_shift_fast")
+    windows = share_checks(log, scenario)
+    assert len(windows) == 3  # even, left, right
+    for window in windows:
+        assert window.max_share_error <= 0.1, window
+        if window.unloaded_fraction is not None:
+            assert window.unloaded_fraction < 0.02, window
+    assert [w.unloaded_fraction is None for w in windows] == [True, False, False]
+    figures = per_tick_figures(log)
+    assert figures["passed"], figures
+    assert np.all(log["sbc_status"] == 0)
+
+
+def test_walk_advances_without_a_fall_or_a_limit_violation():
+    from exo_drake.analysis.reproduce import _locomotion_rows, per_tick_figures
+
+    log, scenario = _run("walk")
+    rows = _locomotion_rows("walk", log, scenario)
+    assert [row[4] for row in rows] == [True, True], rows
+    np.testing.assert_allclose(log["hip_x"][-1] - log["hip_x"][0], 0.45, atol=0.03)
+    for side in ("left", "right"):  # each foot ends 0.45 m ahead
+        moved = log[f"sole_{side}_x"][-1] - log[f"sole_{side}_x"][0]
+        np.testing.assert_allclose(moved, 0.45, atol=0.02)
+    assert per_tick_figures(log)["passed"]
