@@ -214,7 +214,10 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     grf = builder.AddNamedSystem("foot_contact_forces", FootContactForces(plant))
     builder.Connect(plant.get_contact_results_output_port(), grf.get_input_port())
-    builder.ExportOutput(grf.get_output_port(), "foot_contact_forces_W")
+    builder.ExportOutput(
+        grf.GetOutputPort("foot_contact_forces_W"), "foot_contact_forces_W"
+    )
+    builder.ExportOutput(grf.GetOutputPort("foot_cops_W"), "foot_cops_W")
     _add_monitor(builder, exo, scenario, grf, soles, controller)
     builder.ExportOutput(
         schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
@@ -223,8 +226,23 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer
+        from pydrake.multibody.meshcat import ContactVisualizer
+
+        from exo_drake.visualization import AddCopMarkers
 
         visualizer = MeshcatVisualizer.AddToBuilder(builder, exo.scene_graph, meshcat)
+        # The contact forces (arrows at every sole contact) and the centres
+        # of pressure, recorded into the replay with the robot.
+        ContactVisualizer.AddToBuilder(builder, plant, meshcat)
+        AddCopMarkers(
+            builder,
+            meshcat,
+            {
+                "human_cop_W": sensors["cop"],
+                "foot_contact_forces_W": grf.GetOutputPort("foot_contact_forces_W"),
+                "foot_cops_W": grf.GetOutputPort("foot_cops_W"),
+            },
+        )
     diagram = builder.Build()
     diagram.set_name(scenario.name)
     return ExoDiagram(diagram, exo, scenario, q0, visualizer)
@@ -360,7 +378,8 @@ def _add_monitor(builder, exo, scenario, grf, soles, controller):
         "safety_monitor", SafetyMonitor(limits, scenario.controller.limits, period)
     )
     builder.Connect(
-        grf.get_output_port(), monitor.GetInputPort("foot_contact_forces_W")
+        grf.GetOutputPort("foot_contact_forces_W"),
+        monitor.GetInputPort("foot_contact_forces_W"),
     )
     for name, side in (("pose_WF1", "left"), ("pose_WF2", "right")):
         builder.Connect(

@@ -28,6 +28,7 @@ def _signal_columns():
         "human_cop_W": [f"cop_{a}" for a in axes],
         "foot_weight_shares": [f"share_{s}" for s in SIDES],
         "foot_contact_forces_W": [f"grf_{s}_{a}" for s in SIDES for a in axes],
+        "foot_cops_W": [f"foot_cop_{s}_{a}" for s in SIDES for a in axes],
         "operator_foot_forces_W": [
             f"operator_force_{s}_{a}" for s in SIDES for a in axes
         ],

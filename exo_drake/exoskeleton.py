@@ -191,9 +191,11 @@ class FootContactForces(LeafSystem):
         - contact_results
         output_ports:
         - foot_contact_forces_W
+        - foot_cops_W
 
     [left fx fy fz, right fx fy fz], N, in world: the ground's force on the
-    foot (the simulation's truth, not a sensor).
+    foot (the simulation's truth, not a sensor); foot_cops_W: each foot's
+    centre of pressure [x y z] (m, world; zeros while unloaded).
     """
 
     def __init__(self, plant):
@@ -206,18 +208,33 @@ class FootContactForces(LeafSystem):
             "contact_results", plant.get_contact_results_output_port().Allocate()
         )
         self.DeclareVectorOutputPort("foot_contact_forces_W", 6, self._Calc)
+        self.DeclareVectorOutputPort("foot_cops_W", 6, self._CalcCops)
 
-    def _Calc(self, context, output):
+    def _per_foot(self, context):
+        """(forces (2, 3), sum of p * f_z (2, 3)) over each foot's contacts."""
         results = self._contacts.Eval(context)
-        forces = np.zeros(6)
+        forces, moments = np.zeros((2, 3)), np.zeros((2, 3))
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
             # contact_force() acts on body B, minus on body A.
             for body, sign in ((info.bodyB_index(), 1.0), (info.bodyA_index(), -1.0)):
                 if body in self._feet:
                     i = self._feet[body]
-                    forces[3 * i : 3 * i + 3] += sign * info.contact_force()
-        output.SetFromVector(forces)
+                    force = sign * info.contact_force()
+                    forces[i] += force
+                    moments[i] += force[2] * info.contact_point()
+        return forces, moments
+
+    def _Calc(self, context, output):
+        output.SetFromVector(self._per_foot(context)[0].ravel())
+
+    def _CalcCops(self, context, output):
+        forces, moments = self._per_foot(context)
+        cops = np.zeros((2, 3))
+        for i in range(2):
+            if forces[i, 2] > 1e-6:
+                cops[i] = moments[i] / forces[i, 2]
+        output.SetFromVector(cops.ravel())
 
 
 class FootSolePoses(LeafSystem):

@@ -286,6 +286,17 @@ def test_simulate_command_writes_logs_plots_and_replay(tmp_path):
     assert (out / "fig8_rows.png").read_bytes()[:4] == b"\x89PNG"
     html = (out / "replay.html").read_text()
     assert "<script" in html and 'src="http' not in html and len(html) > 1_000_000
+    # The recorded animation moves the contact-force arrows and the centre
+    # of pressure markers, not only the robot.
+    import base64
+    import re
+
+    blobs = [base64.b64decode(b) for b in re.findall(r"base64,([A-Za-z0-9+/=]+)", html)]
+    animation = [b for b in blobs if b"animation" in b]
+    assert len(animation) == 1
+    for path in (b"contact_forces", b"centres_of_pressure/operator"):
+        assert path in animation[0], path
+    assert (out / "scenario.yaml").read_text().startswith("name: vi_d1")
 
 
 def test_straps_lift_the_swing_foot_and_weight_follows_the_schedule():
