@@ -1,5 +1,6 @@
 # Two entry points for a fresh machine with only python3, pip and make:
-#   make demo   set everything up, then run the main job (figures + margins)
+#   make demo   set everything up, then run the main job (margins, figures,
+#               inter-foot report, and exo-drake reproduce into out/reproduce)
 #   make test   set everything up, then lint and run the tests
 PYTHON ?= python3
 VENV ?= .venv

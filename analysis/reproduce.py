@@ -28,6 +28,7 @@ RUNS = {
     "vi_d3": "exo_vi_d3.yaml",
     "vi_d4": "exo_vi_d4.yaml",
     "vi_d4_shared_slow": "exo_vi_d4_shared_slow.yaml",
+    "vi_d3_force_leak": "exo_vi_d3_force_leak.yaml",
     "weight_shift_fast": "exo_weight_shift_fast.yaml",
     "weight_shift_slow": "exo_weight_shift_slow.yaml",
     "stepping_in_place": "exo_stepping_in_place.yaml",
@@ -150,6 +151,26 @@ def _amplification_rows(run, logs, mean, spread):
             )
         )
     return rows
+
+
+def _force_leak_rows(run_data, mean):
+    """The Sec. VI-E anomaly: the payload's Fz is felt but not sensed."""
+    log, scenario = run_data
+    window = standing_window(log, scenario)
+    sensed = float(np.mean(_window(log, window, "backpack_fz"))) - mean["vi_d2_fz"]
+    true = float(np.mean(_window(log, window, "backpack_true_fz"))) - mean["vi_d2_fz"]
+    leak = scenario.sensors.force_leak[5]
+    return [
+        (
+            f"Force leak {leak:g} on Fz: VI-D.3 sensed Fz rise over VI-D.2 (N); "
+            f"true rise {true:.1f}",
+            "~0 (110 N payload)",
+            sensed,
+            "< 20 % of the true rise",
+            abs(sensed) < 0.2 * abs(true),
+            "vi_d3_force_leak",
+        )
+    ]
 
 
 def _weight_shift_rows(run, log, scenario):
@@ -286,6 +307,8 @@ def results_from_logs(out_dir):
     for run in ("vi_d4", "vi_d4_shared_slow"):
         if run in logs:
             rows += _amplification_rows(run, logs, mean, spread)
+    if "vi_d3_force_leak" in logs:
+        rows += _force_leak_rows(logs["vi_d3_force_leak"], mean)
     for run in WEIGHT_SHIFTS:
         if run in logs:
             rows += _weight_shift_rows(run, *logs[run])
@@ -337,7 +360,7 @@ def write_report(results, out_dir):
     for row in results["rows"]:
         verdict = {None: "-", True: "pass", False: "FAIL"}[row["passed"]]
         lines.append(
-            f"| {row['quantity']} | {row['paper']} | {row['ours']:.2f} | "
+            f"| {row['quantity']} | {row['paper']} | {row['ours']:.4g} | "
             f"{row['criterion']} | {verdict} | {row['scenario']} |"
         )
     lines += [

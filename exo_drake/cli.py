@@ -3,11 +3,12 @@
 Subcommands:
   margins   human phase margin and bandwidth limit of a testbed scenario
   figures   the paper's Fig. 2 (H-K) and Fig. 3 as PNG files
-  demo      margins, figures, inter-foot figures and the VI-D.1 run (make demo)
-  bench     benchmarks: linearization + margin timing, plant real-time factor
+  demo      margins, figures, inter-foot figures and reproduce (make demo)
+  bench     benchmarks: margin timing, SBC LP tick, real-time factors
   interfoot inter-foot task figures: worst cond(G), single-support share
   simulate  run an exoskeleton scenario: logs, Fig. 8 rows, Meshcat replay
-  reproduce Table VI experiments VI-D.1..4: report.md, results.json, fig8.png
+  reproduce the paper's experiments (Table VI, Figs. 2-3, 8-10): report.md,
+            results.json, fig8.png, weight_shift.png, per-run logs and replays
 """
 
 import argparse
@@ -60,7 +61,10 @@ def main(argv=None):
     p.add_argument("--duration", type=float, help="override the duration, s")
     p.add_argument("--no-replay", action="store_true", help="skip replay.html")
 
-    p = sub.add_parser("reproduce", help="re-run Table VI (VI-D.1..4) and report")
+    p = sub.add_parser(
+        "reproduce", help="re-run the paper's experiments (Table VI, Figs. 2-3, 8-10)"
+    )
+    _add_scenario(p)
     p.add_argument("--out", default="out/reproduce", help="output directory")
     p.add_argument("--duration", type=float, help="override every run's duration, s")
     p.add_argument("--no-replay", action="store_true", help="skip replay.html files")
@@ -104,12 +108,10 @@ def _dispatch(args):
         if args.command == "demo":
             from pathlib import Path
 
-            from exo_drake.analysis import interfoot_report, simulate
+            from exo_drake.analysis import interfoot_report, reproduce
 
             interfoot_report.run(json_out=str(Path(args.out) / "interfoot.json"))
-            simulate.run(
-                scenario_file="exo_vi_d1.yaml", out_dir=Path(args.out) / "vi_d1"
-            )
+            reproduce.run(out_dir=Path(args.out) / "reproduce")
     elif args.command == "interfoot":
         from exo_drake.analysis import interfoot_report
 
@@ -126,6 +128,8 @@ def _dispatch(args):
     elif args.command == "reproduce":
         from exo_drake.analysis import reproduce
 
+        for module in (fig2_shaping, fig3_tuning):  # the 1-DOF figures too
+            print(module.run(scenario_file=args.scenario, out_dir=args.out))
         reproduce.run(
             out_dir=args.out, duration=args.duration, replay=not args.no_replay
         )
