@@ -29,6 +29,7 @@ RUNS = {
     "vi_d4": "exo_vi_d4.yaml",
     "vi_d4_shared_slow": "exo_vi_d4_shared_slow.yaml",
     "vi_d3_force_leak": "exo_vi_d3_force_leak.yaml",
+    "vi_d4_watchdog": "exo_vi_d4_watchdog.yaml",
     "weight_shift_fast": "exo_weight_shift_fast.yaml",
     "weight_shift_slow": "exo_weight_shift_slow.yaml",
     "stepping_in_place": "exo_stepping_in_place.yaml",
@@ -138,6 +139,21 @@ def _amplification_rows(run, logs, mean, spread):
             run,
         ),
     ]
+    # The paper's ratio assumes only the payload is amplified; here the
+    # amplification acts on the whole backpack load, VI-D.2's residual too,
+    # so D4 = D3 / alpha0 and the paper's ratio is 1/alpha0 - (1 - 1/alpha0)
+    # D2 / (D3 - D2). This row checks that model directly.
+    total = mean[f"{run}_ty"] / mean["vi_d3_ty"]
+    rows.append(
+        (
+            f"{label} Ty D4/D3 (the whole load amplified)",
+            f"~1/{alpha0:g}",
+            total,
+            "within 10 % of 1/alpha0",
+            abs(total * alpha0 - 1.0) <= 0.1,
+            run,
+        )
+    )
     for k, window in enumerate(squat_windows(log, scenario)):
         ty = float(np.mean(_window(log, window, "backpack_ty")))
         rows.append(
@@ -170,6 +186,57 @@ def _force_leak_rows(run_data, mean):
             abs(sensed) < 0.2 * abs(true),
             "vi_d3_force_leak",
         )
+    ]
+
+
+#: A 1 s window is still oscillating while its Fz peak-to-peak exceeds this, N.
+SETTLED_FZ_P2P_N = 10.0
+#: The watchdog run must settle within this (from its start), s.
+WATCHDOG_SETTLE_LIMIT_S = 8.0
+
+
+def settle_time(log, *, window=1.0, limit=SETTLED_FZ_P2P_N):
+    """Start of the first `window` after which every window's backpack Fz
+    peak-to-peak stays under `limit` (inf if the run never settles)."""
+    starts = np.arange(0.0, log.time[-1] - window + 1e-9, window)
+    quiet = [
+        np.ptp(_window(log, (a, a + window), "backpack_fz")) < limit for a in starts
+    ]
+    for k in range(len(starts)):
+        if all(quiet[k:]):
+            return float(starts[k])
+    return float("inf")
+
+
+def _watchdog_rows(logs):
+    log, scenario = logs["vi_d4_watchdog"]
+    scale = float(log["watchdog_bandwidth_scale"][-1])
+    settled = settle_time(log)
+    nominal_trips = sum(
+        float(other["watchdog_trips"][-1])
+        for run, (other, _) in logs.items()
+        if run != "vi_d4_watchdog" and "watchdog_trips" in other.columns
+    )
+    return [
+        (
+            f"Watchdog at lambda {scenario.controller.bandwidth:.2f} rad/s "
+            f"(~1.3 x the simulated limit): settled (s), "
+            f"{log['watchdog_trips'][-1]:.0f} trips to "
+            f"{scale * scenario.controller.bandwidth:.2f} rad/s",
+            "Sec. VII-B proposal",
+            settled,
+            f"<= {WATCHDOG_SETTLE_LIMIT_S:g} s (Fz p2p < {SETTLED_FZ_P2P_N:g} N/s)",
+            settled <= WATCHDOG_SETTLE_LIMIT_S,
+            "vi_d4_watchdog",
+        ),
+        (
+            "Watchdog trips in every other (nominal) run",
+            "none",
+            nominal_trips,
+            "== 0",
+            nominal_trips == 0,
+            "all",
+        ),
     ]
 
 
@@ -309,6 +376,8 @@ def results_from_logs(out_dir):
             rows += _amplification_rows(run, logs, mean, spread)
     if "vi_d3_force_leak" in logs:
         rows += _force_leak_rows(logs["vi_d3_force_leak"], mean)
+    if "vi_d4_watchdog" in logs:
+        rows += _watchdog_rows(logs)
     for run in WEIGHT_SHIFTS:
         if run in logs:
             rows += _weight_shift_rows(run, *logs[run])

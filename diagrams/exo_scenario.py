@@ -18,6 +18,7 @@ from exo_drake.operator import Keyframe
 from exo_drake.resources import diagrams_path
 from exo_drake.sbc import SbcLimits, SbcWeights
 from exo_drake.sensors import SensorChannelConfig
+from exo_drake.watchdog import WatchdogConfig
 
 __all__ = [
     "BackpackHumanConfig",
@@ -115,6 +116,9 @@ class ControllerConfig:
     amplified_axes: list[str] = field(default_factory=lambda: ["ty", "fx", "fz"])
     weights: SbcWeights = field(default_factory=SbcWeights)
     limits: SbcLimits = field(default_factory=SbcLimits)
+    # The vibration watchdog on the amplification bandwidth (on by default;
+    # enabled: false keeps the bandwidth fixed).
+    watchdog: WatchdogConfig = field(default_factory=WatchdogConfig)
 
 
 @dataclass
@@ -158,6 +162,7 @@ class ExoScenario:
         if len(self.sensors.force_leak) != 6:
             raise ValueError("sensors.force_leak must have 6 entries")
         self.actuator_model().delay_samples(self.plant.time_step)
+        self.controller.watchdog.validate("controller.watchdog")
         require_in_range(
             "simulation.duration",
             self.simulation.duration,

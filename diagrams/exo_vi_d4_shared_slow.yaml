@@ -2,9 +2,11 @@
 # Shared-Body Controller's optimistic contact model (the operator's weight on
 # the plates counted in the COP and friction limits: without it the LP
 # cannot add the y-torque, the COP limits bind) and (2) lambda = 0.8 rad/s,
-# below the bandwidth at which the y-torque axis starts to oscillate on this
-# model (between 0.8 and 1.5 rad/s; the x- and z-force axes alone are stable
-# at the paper's 3.63).
+# well below the bandwidth at which this loop starts to oscillate in
+# simulation (between 2.8 and 3.1 rad/s: at 2.8 a start-up oscillation
+# decays by ~1.5 %/s, at 3.1 it grows to a ~350 N Fz limit cycle; the y-torque
+# axis is the unstable one, x- and z-force alone are stable at the paper's
+# 3.63). exo_vi_d4_watchdog.yaml runs 3.63 with the vibration watchdog.
 name: vi_d4_shared_contact_slow
 plant:
   payload_attached: true

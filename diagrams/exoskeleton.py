@@ -61,6 +61,7 @@ from exo_drake.sensors import (
     FsrInsoles,
     OperatorFootWrenches,
 )
+from exo_drake.watchdog import VibrationWatchdog
 
 __all__ = [
     "BackpackHumanConfig",
@@ -332,7 +333,22 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     amplification = builder.AddNamedSystem(
         "amplification_filter", AmplificationFilter(shapes, period=c.period)
     )
-    builder.Connect(sensors["backpack"], amplification.get_input_port())
+    builder.Connect(sensors["backpack"], amplification.GetInputPort("cuff_wrench"))
+    if c.watchdog.enabled:
+        watchdog = builder.AddNamedSystem(
+            "vibration_watchdog",
+            VibrationWatchdog(
+                c.watchdog,
+                [BACKPACK_AXES.index(a) for a in c.amplified_axes],
+                c.period,
+            ),
+        )
+        builder.Connect(amplification.get_output_port(), watchdog.get_input_port())
+        builder.Connect(
+            watchdog.GetOutputPort("bandwidth_scale"),
+            amplification.get_bandwidth_scale_input_port(),
+        )
+        builder.ExportOutput(watchdog.GetOutputPort("watchdog_state"), "watchdog_state")
     interfoot = builder.AddNamedSystem(
         "inter_foot_task",
         InterFootTask(FootSole(half_length=0.13, half_width=0.055), InterFootConfig()),

@@ -13,8 +13,15 @@ from pydrake.systems.primitives import VectorLogSink
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
 from exo_drake.exoskeleton import SIDES, actuated_joint_names, joint_names
 from exo_drake.monitor import MONITOR_FIGURES
+from exo_drake.watchdog import WATCHDOG_FIGURES
 
-__all__ = ["SimulationLog", "LOGGED_SIGNALS", "CONTROLLER_SIGNALS", "SimulateScenario"]
+__all__ = [
+    "SimulationLog",
+    "LOGGED_SIGNALS",
+    "CONTROLLER_SIGNALS",
+    "WATCHDOG_SIGNALS",
+    "SimulateScenario",
+]
 
 
 def _signal_columns():
@@ -65,6 +72,12 @@ CONTROLLER_SIGNALS = {
         for task in ("interfoot", "amplification", "limit")
         for a in BACKPACK_AXES
     ],
+}
+
+
+#: Logged as well when the scenario runs the vibration watchdog.
+WATCHDOG_SIGNALS = {
+    "watchdog_state": [f"watchdog_{name}" for name in WATCHDOG_FIGURES],
 }
 
 
@@ -139,6 +152,8 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
     signals = dict(LOGGED_SIGNALS)
     if not open_loop:
         signals |= CONTROLLER_SIGNALS
+    if inner.HasOutputPort("watchdog_state"):
+        signals |= WATCHDOG_SIGNALS
     for name, columns in signals.items():
         sink = builder.AddNamedSystem(
             f"log_{name}", VectorLogSink(len(columns), period)

@@ -167,18 +167,20 @@ class StateSpaceLeafMixin:
     def _CalcStateSpaceOutput(self, context, output):
         output.SetFromVector(self._state_space_output(context))
 
+    def _state_space_dynamics(self, context):
+        """(A, B) for this step; a subclass may schedule them (C, D fixed)."""
+        return self._ss.A, self._ss.B
+
     def DoCalcTimeDerivatives(self, context, derivatives):
         if self._is_discrete or self._ss.num_states == 0:
             return  # Drake asks every leaf, continuous state or not.
         x = self._state_vector(context)
         u = self._state_space_input(context)
-        derivatives.get_mutable_vector().SetFromVector(
-            self._affine(self._ss.A, x, self._ss.B, u)
-        )
+        A, B = self._state_space_dynamics(context)
+        derivatives.get_mutable_vector().SetFromVector(self._affine(A, x, B, u))
 
     def _CalcDiscreteStateUpdate(self, context, discrete_state):
         x = self._state_vector(context)
         u = self._state_space_input(context)
-        discrete_state.get_mutable_vector().SetFromVector(
-            self._affine(self._ss.A, x, self._ss.B, u)
-        )
+        A, B = self._state_space_dynamics(context)
+        discrete_state.get_mutable_vector().SetFromVector(self._affine(A, x, B, u))

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 import control
+import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -20,6 +21,7 @@ from exo_drake._state_space import (
     StateSpaceMatrices,
 )
 from exo_drake._validation import require_in_range
+from exo_drake.spatial_force import values_of
 
 __all__ = [
     "AmplificationShape",
@@ -140,6 +142,7 @@ def AmplificationFilter_(T):
             name: AmplificationFilter
             input_ports:
             - cuff_wrench
+            - bandwidth_scale (optional)
             output_ports:
             - desired_task_wrench
 
@@ -148,6 +151,17 @@ def AmplificationFilter_(T):
         in Drake's SpatialForce order, torque first, when n = 6), in N or
         N*m. Axis i is filtered by K_i(s) of `shapes[i]`; None switches it
         off (K_i = 0: no amplification, gravity compensation still acts).
+
+        `bandwidth_scale` (optional, unconnected: 1) scales every axis's
+        bandwidth lambda by sigma in (0, 1] (the VibrationWatchdog's
+        output). K(s; sigma lambda) = K(s / sigma; lambda), so any
+        realization scales as A -> sigma A, B -> sigma B with C, D fixed: a
+        time warp of the filter, stable for any sigma > 0 and continuous in
+        its output when sigma steps. The discrete form re-discretizes for
+        each new sigma (cached). A sigma outside (0, 1] or not finite is
+        refused at run time: the filter then runs at sigma = 1 and
+        `last_scale_fault` says so. (An AutoDiff sigma enters by its value:
+        the scale is a supervisor's setting, not a signal to linearize.)
 
         Args:
             shapes: one AmplificationShape (or None) per axis.
@@ -179,9 +193,30 @@ def AmplificationFilter_(T):
             self._discretization = discretization
             n = len(shapes)
             self._cuff_wrench_port = self.DeclareVectorInputPort("cuff_wrench", n)
+            self._scale_port = self.DeclareVectorInputPort("bandwidth_scale", 1)
+            self._continuous = _filter_matrices(shapes, 0.0, discretization)
+            self._scaled = {}
+            self.last_scale_fault = None
             self._desired_task_wrench_port = self._declare_state_space(
                 _filter_matrices(shapes, period, discretization), "desired_task_wrench"
             )
+
+        def _state_space_dynamics(self, context):
+            if not self._scale_port.HasValue(context):
+                return self._ss.A, self._ss.B
+            scale = float(values_of(self._scale_port.Eval(context))[0])
+            if not (np.isfinite(scale) and 0.0 < scale <= 1.0):
+                self.last_scale_fault = scale
+                return self._ss.A, self._ss.B
+            if scale == 1.0:
+                return self._ss.A, self._ss.B
+            if scale not in self._scaled:
+                c = self._continuous
+                scaled = StateSpaceMatrices(scale * c.A, scale * c.B, c.C, c.D)
+                if self._period > 0.0:
+                    scaled = scaled.discretized(self._period, self._discretization)
+                self._scaled[scale] = (scaled.A, scaled.B)
+            return self._scaled[scale]
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
@@ -205,6 +240,9 @@ def AmplificationFilter_(T):
 
         def get_cuff_wrench_input_port(self):
             return self._cuff_wrench_port
+
+        def get_bandwidth_scale_input_port(self):
+            return self._scale_port
 
         def get_desired_task_wrench_output_port(self):
             return self._desired_task_wrench_port

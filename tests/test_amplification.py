@@ -9,7 +9,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, Linearize, VectorLogSink
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Linearize,
+    LogVectorOutput,
+    VectorLogSink,
+)
 
 from exo_drake.actuator import ActuatorModel
 from exo_drake.amplification import (
@@ -129,7 +134,7 @@ def _simulate_step(system, n, steps, period):
     builder = DiagramBuilder()
     filt = builder.AddSystem(system)
     source = builder.AddSystem(ConstantVectorSource(np.ones(n)))
-    builder.Connect(source.get_output_port(), filt.get_input_port())
+    builder.Connect(source.get_output_port(), filt.GetInputPort("cuff_wrench"))
     log = builder.AddSystem(VectorLogSink(n, publish_period=period))
     builder.Connect(filt.get_output_port(), log.get_input_port())
     diagram = builder.Build()
@@ -176,3 +181,40 @@ def test_filter_rejects_bad_arguments():
         AmplificationFilter(SHAPES, period=-1.0)
     with pytest.raises(ValueError, match="discretization"):
         AmplificationFilter(SHAPES, period=0.01, discretization="euler")
+
+
+@pytest.mark.parametrize("period", [0.0, 0.001])
+def test_bandwidth_scale_is_the_shape_at_the_scaled_bandwidth(period):
+    # sigma = 0.5 on lambda = 3.6 must give exactly the filter of lambda =
+    # 1.8 (K(s; sigma lambda) = K(s / sigma; lambda)), here by its step
+    # response, continuous or ZOH-discrete.
+    def step_response(shapes, scale):
+        builder = DiagramBuilder()
+        filt = builder.AddSystem(AmplificationFilter(shapes, period=period))
+        source = builder.AddSystem(ConstantVectorSource(np.ones(len(shapes))))
+        builder.Connect(source.get_output_port(), filt.GetInputPort("cuff_wrench"))
+        if scale is not None:
+            sigma = builder.AddSystem(ConstantVectorSource([scale]))
+            builder.Connect(
+                sigma.get_output_port(), filt.get_bandwidth_scale_input_port()
+            )
+        log = LogVectorOutput(filt.get_output_port(), builder, 0.01)
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        simulator.AdvanceTo(2.0)
+        return log.FindLog(simulator.get_context()).data()
+
+    fast = [AmplificationShape(3.0, 3.6, 0.7)]
+    slow = [AmplificationShape(3.0, 1.8, 0.7)]
+    np.testing.assert_allclose(
+        step_response(fast, 0.5), step_response(slow, None), rtol=1e-6, atol=1e-9
+    )
+    # A refused scale runs the filter as built, and says so.
+    filt = AmplificationFilter(fast, period=period)
+    context = filt.CreateDefaultContext()
+    filt.GetInputPort("cuff_wrench").FixValue(context, [1.0])
+    filt.get_bandwidth_scale_input_port().FixValue(context, [np.nan])
+    np.testing.assert_array_equal(
+        filt._state_space_dynamics(context)[0], filt.state_space().A
+    )
+    assert np.isnan(filt.last_scale_fault)

@@ -20,7 +20,7 @@ def test_single_group_matches_drakes_linearize():
         [SHAPE, None, AmplificationShape(2.0, 8.0, 0.5)], period=T
     )
     context = system.CreateDefaultContext()
-    system.get_input_port().FixValue(context, [1.0, -2.0, 0.5])
+    system.GetInputPort("cuff_wrench").FixValue(context, [1.0, -2.0, 0.5])
     context.SetDiscreteState(0, [0.3, -0.1, 0.2, 0.05])
     ours = LinearizeDiscretePorts(system, context, "cuff_wrench", "desired_task_wrench")
     theirs = Linearize(system, context, equilibrium_check_tolerance=1e9)
@@ -39,7 +39,7 @@ def test_two_groups_match_the_series_connection():
     amplification = builder.AddSystem(AmplificationFilter([SHAPE], period=T))
     actuator = builder.AddSystem(ActuatorDynamics([ETA], period=T))
     builder.Connect(amplification.get_output_port(), actuator.get_input_port())
-    builder.ExportInput(amplification.get_input_port(), "cuff_wrench")
+    builder.ExportInput(amplification.GetInputPort("cuff_wrench"), "cuff_wrench")
     builder.ExportOutput(actuator.get_output_port(), "effort")
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
@@ -61,6 +61,6 @@ def test_two_groups_match_the_series_connection():
 def test_refuses_continuous_state():
     system = AmplificationFilter([SHAPE])
     context = system.CreateDefaultContext()
-    system.get_input_port().FixValue(context, [0.0])
+    system.GetInputPort("cuff_wrench").FixValue(context, [0.0])
     with pytest.raises(ValueError, match="continuous"):
         LinearizeDiscretePorts(system, context, "cuff_wrench", "desired_task_wrench")
