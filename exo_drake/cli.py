@@ -7,6 +7,8 @@ Subcommands:
   bench     benchmarks: margin timing, SBC LP tick, real-time factors
   interfoot inter-foot task figures: worst cond(G), single-support share
   simulate  run an exoskeleton scenario: logs, Fig. 8 rows, Meshcat replay
+  tune      robust amplification bandwidth per axis (one-DOF per axis at the
+            task-space inertia; local process pool or a Dask cluster)
   reproduce the paper's experiments (Table VI, Figs. 2-3, 8-10): report.md,
             results.json, fig8.png, weight_shift.png, per-run logs and replays
 """
@@ -60,6 +62,17 @@ def main(argv=None):
     p.add_argument("--out", default="out/simulation", help="output directory")
     p.add_argument("--duration", type=float, help="override the duration, s")
     p.add_argument("--no-replay", action="store_true", help="skip replay.html")
+
+    p = sub.add_parser(
+        "tune", help="robust bandwidth per axis over operators, poses, payloads"
+    )
+    p.add_argument("--scenario", default="exo_vi_d4.yaml", help="exo scenario YAML")
+    p.add_argument("--target-margin", type=float, default=30.0, help="degrees")
+    p.add_argument("--axes", nargs="+", help="amplification axes (default ty fx fz)")
+    p.add_argument("--phase-lags", type=float, nargs="+", help="operator phi, deg")
+    p.add_argument("--stiffness-scales", type=float, nargs="+")
+    p.add_argument("--scheduler", help="Dask scheduler address (default: local pool)")
+    p.add_argument("--out", default="out/tune", help="output directory")
 
     p = sub.add_parser(
         "reproduce", help="re-run the paper's experiments (Table VI, Figs. 2-3, 8-10)"
@@ -124,6 +137,18 @@ def _dispatch(args):
             out_dir=args.out,
             duration=args.duration,
             replay=not args.no_replay,
+        )
+    elif args.command == "tune":
+        from exo_drake.analysis import tune
+
+        tune.run(
+            scenario_file=args.scenario,
+            target_margin_deg=args.target_margin,
+            out_dir=args.out,
+            scheduler=args.scheduler,
+            axes=args.axes,
+            phase_lags_deg=args.phase_lags,
+            stiffness_scales=args.stiffness_scales,
         )
     elif args.command == "reproduce":
         from exo_drake.analysis import reproduce

@@ -1,0 +1,132 @@
+"""Robust amplification bandwidth per axis over an operator/pose/payload set.
+
+For every combination of operator stiffness (scales of the scenario's
+backpack stiffness), operator phase lag, pose (knee bend) and payload, the
+one-DOF model of each axis (exo_drake.tuning) gives the largest bandwidth
+keeping the target human phase margin; the recommendation per axis is the
+smallest over the set. A margin of 30 degrees needs operators with a phase
+lag beyond -30 degrees (the margin tends to |phi| as the bandwidth goes to
+0), so the default operator range is -35 to -60 degrees; a case whose
+target cannot be met reports bandwidth 0.
+
+Writes DIR/tuning.json (every case) and DIR/stability_map.png (the margin
+over bandwidth x operator stiffness, per axis, for the middle stiffness
+of the set, the first pose, payload on and the least phase lag; the black
+line is the stability limit, margin 0). Sweeps run on a local process pool, or on a Dask
+cluster with --scheduler ADDRESS.
+"""
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from exo_drake.analysis._common import print_figures, save_figure, write_json
+from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.tuning import robust_tuning, stability_map, sweep_cases
+
+DEFAULTS = dict(
+    axes=("ty", "fx", "fz"),
+    stiffness_scales=(0.5, 1.0, 2.0),
+    phase_lags_deg=(-35.0, -45.0, -60.0),
+    knee_bends=(0.2, 0.5),
+    payloads=(False, True),
+)
+
+
+def executor_for(scheduler=None):
+    """A Dask cluster's executor for an address, else None (a local pool)."""
+    if scheduler is None:
+        return None
+    from dask.distributed import Client
+
+    return Client(scheduler).get_executor()
+
+
+def plot_stability_maps(results, axes_list, out_dir):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(axes_list), figsize=(5 * len(axes_list), 4))
+    axes = np.atleast_1d(axes)
+    bandwidths = np.geomspace(0.3, 30.0, 40)
+    scales = np.geomspace(0.25, 4.0, 25)
+    for ax, axis in zip(axes, axes_list, strict=True):
+        cases = [r.case for r in results if r.case.axis == axis]
+        stiffness = sorted({c.stiffness for c in cases})
+        nominal = stiffness[len(stiffness) // 2]
+        case = max(
+            (c for c in cases if c.stiffness == nominal),
+            key=lambda c: (c.payload, -c.knee_bend, c.phase_lag_deg),
+        )
+        margins = stability_map(case, bandwidths, scales)
+        mesh = ax.pcolormesh(
+            bandwidths,
+            scales * case.stiffness,
+            np.clip(margins, -60, 60),
+            cmap="RdYlGn",
+            vmin=-60,
+            vmax=60,
+            shading="auto",
+        )
+        ax.contour(
+            bandwidths, scales * case.stiffness, margins, levels=[0.0], colors="k"
+        )
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("amplification bandwidth (rad/s)")
+        ax.set_ylabel(f"operator stiffness, {axis}")
+        ax.set_title(f"{axis}: phi {case.phase_lag_deg:g} deg, knee {case.knee_bend:g}")
+        fig.colorbar(mesh, ax=ax, label="human phase margin (deg)")
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "stability_map.png")
+
+
+def run(
+    *,
+    scenario_file="exo_vi_d4.yaml",
+    target_margin_deg=30.0,
+    out_dir="out/tune",
+    scheduler=None,
+    **sweep,
+):
+    scenario = LoadExoScenario(scenario_file)
+    options = DEFAULTS | {k: v for k, v in sweep.items() if v is not None}
+    cases = sweep_cases(scenario, target_margin_deg=target_margin_deg, **options)
+    recommended, results = robust_tuning(cases, executor_for(scheduler))
+    figures = {f"recommended_bandwidth_{a}": recommended[a] for a in options["axes"]}
+    figures["cases"] = len(results)
+    figures["target_margin_deg"] = target_margin_deg
+    print_figures(figures)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(
+        {"recommended": recommended, "cases": [r.as_dict() for r in results]},
+        out / "tuning.json",
+    )
+    plot_stability_maps(results, options["axes"], out)
+    return recommended, results
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--scenario", default="exo_vi_d4.yaml")
+    parser.add_argument("--target-margin", type=float, default=30.0)
+    parser.add_argument("--axes", nargs="+")
+    parser.add_argument("--phase-lags", type=float, nargs="+")
+    parser.add_argument("--stiffness-scales", type=float, nargs="+")
+    parser.add_argument("--scheduler", help="Dask scheduler address")
+    parser.add_argument("--out", default="out/tune")
+    args = parser.parse_args(argv)
+    run(
+        scenario_file=args.scenario,
+        target_margin_deg=args.target_margin,
+        out_dir=args.out,
+        scheduler=args.scheduler,
+        axes=args.axes,
+        phase_lags_deg=args.phase_lags,
+        stiffness_scales=args.stiffness_scales,
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,183 @@
+"""Robust bandwidth tuning per amplification axis (Sec. III-E; issue 7).
+
+Each backpack axis is taken as the paper's one-DOF model (eqs. 7-9) with
+the exoskeleton's task-space inertia at that axis: the feet held on the
+ground, the backpack's 6-DOF motion is the null space N of the feet's
+Jacobian, and Lambda = (J_a N)^-T (N^T M N) (J_a N)^-1 (kg, kg m^2). The
+axis inertia is Lambda_ii (the other axes held by the operator's stiff
+backpack springs). A sweep evaluates, for every operator stiffness and
+phase lag, pose (knee bend) and payload, the largest bandwidth that keeps
+a target human phase margin; the recommendation per axis is the smallest.
+
+The sweep runs through any concurrent.futures.Executor (a process pool by
+default; `dask.distributed.Client(address).get_executor()` for a cluster).
+Note: this is the one-DOF theory at each pose; linearizing the full
+closed-loop diagram per axis is not implemented yet.
+"""
+
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import DiagramBuilder
+
+from exo_drake.actuator import ActuatorModel
+from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X, AddExoskeleton
+from exo_drake.human import ComplexStiffnessHuman
+from exo_drake.margins import OneDofCompliance, human_phase_margin, max_stable_bandwidth
+
+__all__ = [
+    "AXES",
+    "task_space_inertia",
+    "TuningCase",
+    "CaseResult",
+    "evaluate_case",
+    "sweep_cases",
+    "robust_tuning",
+    "stability_map",
+]
+
+AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+
+
+def task_space_inertia(plant_config, knee_bend):
+    """Lambda (6 x 6) at the backpack (hip frame, torque first), feet fixed."""
+    exo = AddExoskeleton(DiagramBuilder(), plant_config)
+    plant = exo.plant
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, exo.standing_positions(knee_bend, context))
+    world, hip = plant.world_frame(), plant.GetFrameByName("hip")
+    J_a = plant.CalcJacobianSpatialVelocity(
+        context, JacobianWrtVariable.kV, hip, np.zeros(3), world, hip
+    )
+    sole = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+    J_f = np.vstack(
+        [
+            plant.CalcJacobianSpatialVelocity(
+                context,
+                JacobianWrtVariable.kV,
+                plant.GetFrameByName(f"{side}_foot"),
+                sole,
+                world,
+                plant.GetFrameByName(f"{side}_foot"),
+            )
+            for side in SIDES
+        ]
+    )
+    _, _, Vt = np.linalg.svd(J_f)
+    N = Vt[J_f.shape[0] :].T  # the 6 motions that keep both feet still
+    M_r = N.T @ plant.CalcMassMatrix(context) @ N
+    JN_inv = np.linalg.inv(J_a @ N)
+    return JN_inv.T @ M_r @ JN_inv
+
+
+@dataclass(frozen=True)
+class TuningCase:
+    axis: str  # one of AXES
+    inertia: float  # kg or kg m^2 (Lambda_ii at the pose)
+    stiffness: float  # operator's |K_h| on this axis, N/m or N m/rad
+    phase_lag_deg: float  # in (-90, 0)
+    knee_bend: float  # rad, the pose
+    payload: bool
+    alpha0: float
+    zeta: float
+    actuator: tuple  # (torque_bandwidth rad/s, damping, delay s)
+    target_margin_deg: float
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    case: TuningCase
+    # Largest bandwidth keeping the target margin (0: none can: the margin
+    # tends to |phase lag| as the bandwidth goes to 0).
+    bandwidth: float
+
+    def as_dict(self):
+        return asdict(self.case) | {"bandwidth": self.bandwidth}
+
+
+def evaluate_case(case):
+    """CaseResult of one case (module level: picklable for any executor)."""
+    if case.target_margin_deg >= abs(case.phase_lag_deg):
+        return CaseResult(case, 0.0)
+    compliance = OneDofCompliance(
+        case.inertia, case.alpha0, case.zeta, ActuatorModel(*case.actuator)
+    )
+    human = ComplexStiffnessHuman(case.stiffness, case.phase_lag_deg)
+    limit = max_stable_bandwidth(
+        compliance, human, target_margin_deg=case.target_margin_deg
+    )
+    return CaseResult(case, float(limit.bandwidth))
+
+
+def sweep_cases(
+    scenario,
+    *,
+    axes,
+    stiffness_scales,
+    phase_lags_deg,
+    knee_bends,
+    payloads,
+    target_margin_deg,
+):
+    """Every combination as TuningCase, from an ExoScenario's human,
+    actuator and amplification shape."""
+    a = scenario.actuators
+    actuator = (a.torque_bandwidth, a.damping_ratio, a.delay)
+    inertia = {}
+    for knee in knee_bends:
+        for payload in payloads:
+            config = replace(scenario.plant, payload_attached=bool(payload))
+            inertia[knee, payload] = np.diag(task_space_inertia(config, knee))
+    cases = []
+    for axis in axes:
+        i = AXES.index(axis)
+        for (knee, payload), diagonal in inertia.items():
+            for scale in stiffness_scales:
+                for phi in phase_lags_deg:
+                    cases.append(
+                        TuningCase(
+                            axis,
+                            float(diagonal[i]),
+                            float(scale * scenario.human.stiffness[i]),
+                            float(phi),
+                            float(knee),
+                            bool(payload),
+                            scenario.controller.alpha0,
+                            scenario.controller.zeta,
+                            actuator,
+                            float(target_margin_deg),
+                        )
+                    )
+    return cases
+
+
+def robust_tuning(cases, executor=None):
+    """(recommended bandwidth per axis, every CaseResult). Runs the cases
+    through `executor` (default: a local process pool)."""
+    if executor is None:
+        with ProcessPoolExecutor() as pool:
+            results = list(pool.map(evaluate_case, cases))
+    else:
+        results = list(executor.map(evaluate_case, cases))
+    recommended = {}
+    for result in results:
+        axis = result.case.axis
+        recommended[axis] = min(recommended.get(axis, np.inf), result.bandwidth)
+    return recommended, results
+
+
+def stability_map(case, bandwidths, stiffness_scales):
+    """Human phase margin (deg) over a bandwidth x stiffness-scale grid for
+    one case's axis, pose and operator phase lag: rows stiffness."""
+    compliance = OneDofCompliance(
+        case.inertia, case.alpha0, case.zeta, ActuatorModel(*case.actuator)
+    )
+    margins = np.empty((len(stiffness_scales), len(bandwidths)))
+    for j, bandwidth in enumerate(bandwidths):
+        C_H = compliance(bandwidth)
+        for i, scale in enumerate(stiffness_scales):
+            human = ComplexStiffnessHuman(case.stiffness * scale, case.phase_lag_deg)
+            margins[i, j] = human_phase_margin(C_H, human).margin_deg
+    return margins
