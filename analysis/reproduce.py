@@ -191,6 +191,9 @@ def _force_leak_rows(run_data, mean):
 
 #: A 1 s window is still oscillating while its Fz peak-to-peak exceeds this, N.
 SETTLED_FZ_P2P_N = 10.0
+#: Runs whose loop is stable at their bandwidth: the watchdog must not trip
+#: (VI-D.4 at the paper's bandwidth is not, on this model).
+NOMINAL_RUNS = tuple(r for r in RUNS if r not in ("vi_d4", "vi_d4_watchdog"))
 #: The watchdog run must settle within this (from its start), s.
 WATCHDOG_SETTLE_LIMIT_S = 8.0
 
@@ -215,7 +218,7 @@ def _watchdog_rows(logs):
     nominal_trips = sum(
         float(other["watchdog_trips"][-1])
         for run, (other, _) in logs.items()
-        if run != "vi_d4_watchdog" and "watchdog_trips" in other.columns
+        if run in NOMINAL_RUNS and "watchdog_trips" in other.columns
     )
     return [
         (
@@ -230,7 +233,7 @@ def _watchdog_rows(logs):
             "vi_d4_watchdog",
         ),
         (
-            "Watchdog trips in every other (nominal) run",
+            "Watchdog trips in the nominal runs (all but vi_d4*)",
             "none",
             nominal_trips,
             "== 0",

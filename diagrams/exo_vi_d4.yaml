@@ -9,6 +9,10 @@ controller:
   alpha0: 3.0
   bandwidth: 3.6275987284684357
   amplified_axes: [ty, fx, fz]
+  # As the paper ran it: no vibration watchdog (exo_vi_d4_watchdog.yaml
+  # has one).
+  watchdog:
+    enabled: false
 operator:
   # Paper Fig. 8.D, time-compressed: stand (the ratio window), deepen the
   # squat, then a second, less extreme squat (the Ty-band windows).

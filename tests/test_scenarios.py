@@ -1,0 +1,69 @@
+"""Issue 6/7 scenarios run whole (or shortened) and held to their thresholds:
+stepping in place, the force leak, the watchdog at 1.3 x the simulated
+bandwidth limit, and the nominal amplification run (no watchdog trip)."""
+
+import numpy as np
+
+from exo_drake.analysis.reproduce import (
+    _locomotion_rows,
+    per_tick_figures,
+    settle_time,
+    squat_windows,
+)
+from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.diagrams.simulate_exo import SimulateScenario
+
+
+def _run(name, duration=None):
+    scenario = LoadExoScenario(f"exo_{name}.yaml")
+    scenario.simulation.meshcat_replay = False
+    if duration is not None:
+        scenario.simulation.duration = duration
+    log, _ = SimulateScenario(scenario)
+    return log, scenario
+
+
+def test_stepping_in_place_lifts_each_foot_without_a_fall():
+    log, scenario = _run("stepping_in_place")
+    (no_fall,) = _locomotion_rows("stepping_in_place", log, scenario)
+    assert no_fall[4], no_fall
+    for side in ("left", "right"):  # each foot is lifted 4-5 cm, three times
+        height = log[f"sole_{side}_z"]
+        assert 0.04 < height.max() < 0.06
+        lifts = np.flatnonzero(np.diff((height > 0.02).astype(int)) == 1)
+        assert len(lifts) == 3, side
+    assert per_tick_figures(log)["passed"]
+
+
+def test_force_leak_hides_the_payload_from_the_sensor_but_not_the_operator():
+    log, _ = _run("vi_d3_force_leak", duration=3.0)
+    late = log.time >= 2.0
+    sensed, true = log["backpack_fz"][late], log["backpack_true_fz"][late]
+    # 90 % of the vertical load bypasses the sensor (sensors.force_leak).
+    np.testing.assert_allclose(np.mean(sensed), 0.1 * np.mean(true), rtol=1e-6)
+    assert np.mean(true) > 90.0  # the operator carries the payload's ~105 N
+
+
+def test_watchdog_settles_the_oscillating_loop_within_eight_seconds():
+    log, scenario = _run("vi_d4_watchdog")
+    trips = log["watchdog_trips"]
+    assert 1 <= trips[-1] <= 4
+    scale = log["watchdog_bandwidth_scale"][-1]
+    np.testing.assert_allclose(scale, 0.7 ** trips[-1], rtol=1e-12)
+    # Settled: every 1 s window's Fz peak-to-peak under 10 N from then on.
+    assert settle_time(log) <= 8.0
+    # ... at a bandwidth the simulation showed stable (below ~2.8 rad/s).
+    assert scale * scenario.controller.bandwidth < 2.8
+    # It holds: no trip after the last one while it stays quiet.
+    last = log.time[np.flatnonzero(np.diff(trips))[-1] + 1]
+    assert last < settle_time(log)
+    assert per_tick_figures(log)["passed"]
+
+
+def test_nominal_amplification_with_squats_does_not_trip_the_watchdog():
+    log, scenario = _run("vi_d4_shared_slow")
+    assert log["watchdog_trips"][-1] == 0.0
+    assert log["watchdog_vibration_ratio"].max() < 1.0
+    for start, stop in squat_windows(log, scenario):  # the paper's 10-15 N m
+        window = (log.time >= start) & (log.time <= stop)
+        assert 10.0 <= np.mean(log["backpack_ty"][window]) <= 15.0
