@@ -484,6 +484,29 @@ def plot_weight_shifts(out_dir):
     return save_figure(fig, out_dir, "weight_shift.png")
 
 
+def plot_watchdog(out_dir):
+    import matplotlib.pyplot as plt
+
+    from exo_drake.analysis._common import save_figure
+
+    log, scenario = _load(Path(out_dir), "vi_d4_watchdog")
+    fig, (ax_force, ax_watch) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for name in ("fx", "fz", "ty"):
+        ax_force.plot(log.time, log[f"backpack_{name}"], label=f"backpack {name}")
+    ax_force.set_ylabel("N, N m")
+    bandwidth = scenario.controller.bandwidth * log["watchdog_bandwidth_scale"]
+    ax_watch.plot(log.time, bandwidth, label="bandwidth (rad/s)")
+    ax_watch.plot(log.time, log["watchdog_vibration_ratio"], label="RMS / threshold")
+    ax_watch.axhline(1.0, color="0.5", ls=":")
+    ax_watch.set_xlabel("time (s)")
+    for ax in (ax_force, ax_watch):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    ax_force.set_title("VI-D.4 at the paper's bandwidth with the vibration watchdog")
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "watchdog.png")
+
+
 def run(*, out_dir="out/reproduce", duration=None, replay=True):
     from exo_drake.analysis import simulate
 
@@ -501,6 +524,10 @@ def run(*, out_dir="out/reproduce", duration=None, replay=True):
     report = write_report(results, out_dir)
     plot_fig8(out_dir)
     plot_weight_shifts(out_dir)
+    plot_watchdog(out_dir)
+    from exo_drake.analysis import tune  # issue 7: the one-DOF tuning figures
+
+    tune.run(out_dir=Path(out_dir) / "tune")
     print(report.read_text())
     return results
 

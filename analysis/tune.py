@@ -9,7 +9,9 @@ lag beyond -30 degrees (the margin tends to |phi| as the bandwidth goes to
 0), so the default operator range is -35 to -60 degrees; a case whose
 target cannot be met reports bandwidth 0.
 
-Writes DIR/tuning.json (every case) and DIR/stability_map.png (the margin
+Writes DIR/tuning.json (every case), DIR/axis_compliance.png (each axis's
+one-DOF C_H at its recommendation against the operators' compliances:
+dashed |H| = 1/K_h, dotted phi - 180 deg) and DIR/stability_map.png (the margin
 over bandwidth x operator stiffness, per axis, for the middle stiffness
 of the set, the first pose, payload on and the least phase lag; the black
 line is the stability limit, margin 0). Sweeps run on a local process pool, or on a Dask
@@ -81,6 +83,50 @@ def plot_stability_maps(results, axes_list, out_dir):
     return save_figure(fig, out_dir, "stability_map.png")
 
 
+def plot_axis_compliances(results, recommended, out_dir):
+    """Per axis: the one-DOF C_H(j w) at the recommended bandwidth against
+    the operator compliances of the sweep (|H| = 1/K_h, phase phi)."""
+    import matplotlib.pyplot as plt
+
+    from exo_drake.actuator import ActuatorModel
+    from exo_drake.margins import OneDofCompliance, unwrapped_phase_deg
+    from exo_drake.plotting import plot_bode
+
+    axes_list = list(recommended)
+    fig, axes = plt.subplots(2, len(axes_list), figsize=(5 * len(axes_list), 6))
+    axes = np.atleast_2d(axes.T).reshape(len(axes_list), 2)
+    omega = np.geomspace(0.1, 300.0, 400)
+    for (ax_mag, ax_phase), axis in zip(axes, axes_list, strict=True):
+        cases = [r.case for r in results if r.case.axis == axis]
+        bandwidth = recommended[axis]
+        for inertia in sorted({c.inertia for c in cases}):
+            case = next(c for c in cases if c.inertia == inertia)
+            if bandwidth <= 0.0:
+                continue
+            compliance = OneDofCompliance(
+                inertia, case.alpha0, case.zeta, ActuatorModel(*case.actuator)
+            )
+            response = compliance.response(bandwidth, omega)
+            plot_bode(
+                ax_mag,
+                ax_phase,
+                omega,
+                response,
+                phase_deg=unwrapped_phase_deg(omega, response),
+                label=f"C_H, inertia {inertia:.3g}",
+            )
+        for k in sorted({c.stiffness for c in cases}):
+            ax_mag.axhline(1.0 / k, color="0.6", lw=0.8, ls="--")
+        for phi in sorted({c.phase_lag_deg for c in cases}):
+            ax_phase.axhline(phi - 180.0, color="0.6", lw=0.8, ls=":")
+        ax_mag.set_title(f"{axis}: lambda = {bandwidth:.3g} rad/s")
+        ax_mag.set_ylabel("compliance")
+        ax_phase.set_ylabel("phase (deg); dotted: phi - 180")
+        ax_mag.legend(fontsize=7)
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "axis_compliance.png")
+
+
 def run(
     *,
     scenario_file="exo_vi_d4.yaml",
@@ -104,6 +150,7 @@ def run(
         out / "tuning.json",
     )
     plot_stability_maps(results, options["axes"], out)
+    plot_axis_compliances(results, recommended, out)
     return recommended, results
 
 

@@ -36,6 +36,12 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
     table = [line for line in main_table.splitlines() if line.startswith("| ")]
     assert len(table) == len(saved["rows"]) + 2  # and the header, the rule
     assert saved["per_tick"] == recomputed["per_tick"]
-    for name in ("fig8.png", "weight_shift.png"):
+    for name in (
+        "fig8.png",
+        "weight_shift.png",
+        "watchdog.png",
+        "tune/stability_map.png",
+        "tune/axis_compliance.png",
+    ):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     assert set(saved["per_tick"]) == set(reproduce.RUNS)
