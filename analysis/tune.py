@@ -154,17 +154,20 @@ def run(
     return recommended, results
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", default="exo_vi_d4.yaml")
-    parser.add_argument("--target-margin", type=float, default=30.0)
-    parser.add_argument("--axes", nargs="+")
-    parser.add_argument("--phase-lags", type=float, nargs="+")
+def add_arguments(parser):
+    """The command-line options (shared by `exo-drake tune`)."""
+    parser.add_argument("--scenario", default="exo_vi_d4.yaml", help="exo scenario")
+    parser.add_argument("--target-margin", type=float, default=30.0, help="degrees")
+    parser.add_argument("--axes", nargs="+", help="amplification axes (ty fx fz)")
+    parser.add_argument("--phase-lags", type=float, nargs="+", help="phi, degrees")
     parser.add_argument("--stiffness-scales", type=float, nargs="+")
-    parser.add_argument("--scheduler", help="Dask scheduler address")
-    parser.add_argument("--out", default="out/tune")
-    args = parser.parse_args(argv)
-    run(
+    parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
+    parser.add_argument("--out", default="out/tune", help="output directory")
+    return parser
+
+
+def run_from_args(args):
+    return run(
         scenario_file=args.scenario,
         target_margin_deg=args.target_margin,
         out_dir=args.out,
@@ -173,6 +176,11 @@ def main(argv=None):
         phase_lags_deg=args.phase_lags,
         stiffness_scales=args.stiffness_scales,
     )
+
+
+def main(argv=None):
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -63,16 +63,13 @@ def main(argv=None):
     p.add_argument("--duration", type=float, help="override the duration, s")
     p.add_argument("--no-replay", action="store_true", help="skip replay.html")
 
-    p = sub.add_parser(
-        "tune", help="robust bandwidth per axis over operators, poses, payloads"
+    from exo_drake.analysis import tune
+
+    tune.add_arguments(
+        sub.add_parser(
+            "tune", help="robust bandwidth per axis over operators, poses, payloads"
+        )
     )
-    p.add_argument("--scenario", default="exo_vi_d4.yaml", help="exo scenario YAML")
-    p.add_argument("--target-margin", type=float, default=30.0, help="degrees")
-    p.add_argument("--axes", nargs="+", help="amplification axes (default ty fx fz)")
-    p.add_argument("--phase-lags", type=float, nargs="+", help="operator phi, deg")
-    p.add_argument("--stiffness-scales", type=float, nargs="+")
-    p.add_argument("--scheduler", help="Dask scheduler address (default: local pool)")
-    p.add_argument("--out", default="out/tune", help="output directory")
 
     p = sub.add_parser(
         "reproduce", help="re-run the paper's experiments (Table VI, Figs. 2-3, 8-10)"
@@ -141,15 +138,7 @@ def _dispatch(args):
     elif args.command == "tune":
         from exo_drake.analysis import tune
 
-        tune.run(
-            scenario_file=args.scenario,
-            target_margin_deg=args.target_margin,
-            out_dir=args.out,
-            scheduler=args.scheduler,
-            axes=args.axes,
-            phase_lags_deg=args.phase_lags,
-            stiffness_scales=args.stiffness_scales,
-        )
+        tune.run_from_args(args)
     elif args.command == "reproduce":
         from exo_drake.analysis import reproduce
 
