@@ -240,20 +240,22 @@ def _watchdog_rows(logs):
 
 def _weight_shift_rows(run, log, scenario):
     windows = share_checks(log, scenario)
-    double = [w.max_share_error for w in windows if w.unloaded_fraction is None]
+    errors = [w.max_share_error for w in windows]
     single = [w.unloaded_fraction for w in windows if w.unloaded_fraction is not None]
     peak = [
         w.unloaded_peak_fraction for w in windows if w.unloaded_fraction is not None
     ]
     rows = []
-    if double:
+    if errors:
+        shares = ", ".join(f"{w.operator_left_share:g}" for w in windows)
         rows.append(
             (
-                "Weight shift: max |exo share - operator share|, steady stance",
+                "Weight shift: max |exo share - operator share|, steady stance "
+                f"(left shares {shares})",
                 "follows",
-                max(double),
+                max(errors),
                 "<= 0.10",
-                max(double) <= 0.1,
+                max(errors) <= 0.1,
                 run,
             )
         )

@@ -1,8 +1,9 @@
 # Weight shift with the Shared-Body Controller on (alpha0 = 1): even stance,
 # onto the left foot, then from the left foot to the right in 0.2 s (the
 # transfer of paper Fig. 10), and the unloaded left foot lifted by its strap.
-# Steady windows for the share checks: [0.5, 1.0] s even, [2.0, 3.0] s left,
-# [3.8, 4.5] s right (left unloaded, still down); the lift starts at 4.5 s.
+# Steady windows for the share checks (from the keyframes, 0.5 s after each
+# change): [0.5, 1.0] s even, [2.0, 3.0] s left, [3.7, 4.5] s right (left
+# unloaded, still down); the lift starts at 4.5 s.
 name: weight_shift_fast
 operator:
   keyframes:
