@@ -1,0 +1,187 @@
+"""Onset of growing oscillation in the full simulation, per amplified axis.
+
+For a set of amplified axes (each alone, and all three), the closed loop
+of a scenario (default: VI-D.4 with the optimistic contact model, the
+watchdog off) is simulated at trial bandwidths; the backpack's Fz and Ty
+peak-to-peak over successive 1 s windows after the start-up transient tell
+whether the oscillation dies out. A trial oscillates when its last window
+still holds more than SETTLED_FZ_P2P_N of Fz and has not fallen to half of
+the largest window since (a fast-saturating limit cycle has no growth rate
+to measure, so the rate alone is not the test). The onset is bracketed by
+bisection between a settling and an oscillating trial.
+Beside it: the one-DOF prediction at the task-space inertia
+(exo_drake.tuning) for the same operator. Trials run through any
+concurrent.futures.Executor (a process pool by default; a Dask cluster
+with --scheduler), one bisection round at a time.
+"""
+
+import argparse
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from exo_drake.analysis._common import print_figures, write_json
+from exo_drake.analysis.reproduce_results import SETTLED_FZ_P2P_N
+
+AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
+
+
+def oscillates(log, *, start=2.0, window=1.0):
+    """(oscillating, rate 1/s): the verdict of the module docstring, and the
+    slope of log(Fz peak-to-peak) over the windows from `start`."""
+    starts = np.arange(start, log.time[-1] - window + 1e-9, window)
+    p2p = np.array(
+        [
+            np.ptp(log["backpack_fz"][(log.time >= a) & (log.time < a + window)])
+            for a in starts
+        ]
+    )
+    rate = float(np.polyfit(starts, np.log(np.maximum(p2p, 1e-9)), 1)[0])
+    verdict = bool(p2p[-1] > SETTLED_FZ_P2P_N and p2p[-1] > 0.5 * p2p.max())
+    return verdict, rate
+
+
+def trial(args):
+    """(axes, bandwidth, oscillating, rate) of one simulation (picklable)."""
+    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.diagrams.simulate_exo import SimulateScenario
+
+    scenario_file, axes, bandwidth, duration = args
+    scenario = LoadExoScenario(scenario_file)
+    scenario.controller.amplified_axes = list(axes)
+    scenario.controller.bandwidth = float(bandwidth)
+    scenario.controller.watchdog = replace(scenario.controller.watchdog, enabled=False)
+    scenario.operator.keyframes = scenario.operator.keyframes[:1]  # stand still
+    scenario.simulation.duration = duration
+    scenario.simulation.meshcat_replay = False
+    log, _ = SimulateScenario(scenario)
+    return axes, float(bandwidth), *oscillates(log)
+
+
+def onsets(scenario_file, axis_sets, *, low, high, rounds, duration, executor):
+    """{axes: (settling bandwidth, oscillating bandwidth, trials)} by
+    bisection in log bandwidth; a set that settles at `high` reports (high,
+    inf), one that oscillates at `low` reports (0, low)."""
+    brackets = {axes: [low, high] for axes in axis_sets}
+    history = {axes: [] for axes in axis_sets}
+    first = [(scenario_file, a, b, duration) for a in axis_sets for b in (low, high)]
+    for axes, bandwidth, verdict, rate in executor.map(trial, first):
+        history[axes].append((bandwidth, verdict, rate))
+    live = [
+        a for a in axis_sets if _grows(history[a], high) and not _grows(history[a], low)
+    ]
+    for _ in range(rounds):
+        jobs = [
+            (scenario_file, a, math.sqrt(brackets[a][0] * brackets[a][1]), duration)
+            for a in live
+        ]
+        for axes, bandwidth, verdict, rate in executor.map(trial, jobs):
+            history[axes].append((bandwidth, verdict, rate))
+            brackets[axes][1 if verdict else 0] = bandwidth
+    out = {}
+    for axes in axis_sets:
+        lo, hi = brackets[axes]
+        if axes not in live and _grows(history[axes], low):
+            lo, hi = 0.0, low  # oscillates already at the low end
+        elif axes not in live:
+            lo, hi = high, math.inf  # settles over the whole range
+        out[axes] = (lo, hi, sorted(history[axes]))
+    return out
+
+
+def _grows(history, bandwidth):
+    return any(b == bandwidth and verdict for b, verdict, _ in history)
+
+
+def one_dof_predictions(scenario_file, axes=("ty", "fx", "fz")):
+    """lambda_max per axis from the one-DOF model (target margin 0)."""
+    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.tuning import evaluate_case, sweep_cases
+
+    scenario = LoadExoScenario(scenario_file)
+    cases = sweep_cases(
+        scenario,
+        axes=axes,
+        stiffness_scales=(1.0,),
+        phase_lags_deg=(scenario.human.phase_lag_deg,),
+        knee_bends=(scenario.simulation.knee_bend,),
+        payloads=(scenario.plant.payload_attached,),
+        target_margin_deg=0.0,
+    )
+    return {case.axis: evaluate_case(case).bandwidth for case in cases}
+
+
+def run(
+    *,
+    scenario_file="exo_vi_d4_shared_slow.yaml",
+    low=1.0,
+    high=8.0,
+    rounds=4,
+    duration=8.0,
+    out_dir="out/onset",
+    scheduler=None,
+):
+    from exo_drake.analysis.tune import executor_for
+
+    executor = executor_for(scheduler)
+    pool = ProcessPoolExecutor() if executor is None else None
+    try:
+        found = onsets(
+            scenario_file,
+            AXIS_SETS,
+            low=low,
+            high=high,
+            rounds=rounds,
+            duration=duration,
+            executor=executor or pool,
+        )
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    theory = one_dof_predictions(scenario_file)
+    figures = {}
+    for axes, (lo, hi, _) in found.items():
+        name = "_".join(axes)
+        figures[f"simulated_onset_{name}_low"] = lo
+        figures[f"simulated_onset_{name}_high"] = hi
+    for axis, bandwidth in theory.items():
+        figures[f"one_dof_lambda_max_{axis}"] = bandwidth
+    print_figures(figures)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(
+        {
+            "figures": figures,
+            "trials": {"_".join(a): h for a, (_, _, h) in found.items()},
+        },
+        out / "onset.json",
+    )
+    return found, theory
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--scenario", default="exo_vi_d4_shared_slow.yaml")
+    parser.add_argument("--low", type=float, default=1.0, help="rad/s")
+    parser.add_argument("--high", type=float, default=8.0, help="rad/s")
+    parser.add_argument("--rounds", type=int, default=4)
+    parser.add_argument("--duration", type=float, default=8.0, help="s per trial")
+    parser.add_argument("--scheduler", help="Dask scheduler address")
+    parser.add_argument("--out", default="out/onset")
+    args = parser.parse_args(argv)
+    run(
+        scenario_file=args.scenario,
+        low=args.low,
+        high=args.high,
+        rounds=args.rounds,
+        duration=args.duration,
+        out_dir=args.out,
+        scheduler=args.scheduler,
+    )
+
+
+if __name__ == "__main__":
+    main()

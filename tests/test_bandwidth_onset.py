@@ -1,0 +1,55 @@
+"""The onset search: the oscillation verdict on synthetic logs with known
+envelopes, and the bisection against a known threshold."""
+
+import math
+
+import numpy as np
+
+from exo_drake.analysis import bandwidth_onset
+from exo_drake.diagrams.simulate_exo import SimulationLog
+
+
+def _log(envelope):
+    t = np.arange(0.0, 8.0, 0.01)
+    fz = envelope(t) * np.sin(2 * np.pi * 1.6 * t)
+    return SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
+
+
+def test_verdict_on_decaying_sustained_and_growing_oscillations():
+    decaying, rate = bandwidth_onset.oscillates(_log(lambda t: 200 * np.exp(-0.8 * t)))
+    assert not decaying
+    np.testing.assert_allclose(rate, -0.8, atol=0.05)  # the envelope's rate
+    sustained, rate = bandwidth_onset.oscillates(_log(lambda t: 150 + 0 * t))
+    assert sustained and abs(rate) < 0.02  # a limit cycle: no growth, yet on
+    growing, rate = bandwidth_onset.oscillates(_log(lambda t: 20 * np.exp(0.2 * t)))
+    assert growing
+    np.testing.assert_allclose(rate, 0.2, atol=0.05)
+    small, _ = bandwidth_onset.oscillates(_log(lambda t: 2.0 + 0 * t))
+    assert not small  # under 10 N peak-to-peak: settled
+
+
+def test_bisection_brackets_a_known_onset(monkeypatch):
+    onset = {("ty",): 3.3, ("fz",): 5.9, ("fx",): math.inf}
+
+    def fake_trial(args):
+        _, axes, bandwidth, _ = args
+        return axes, bandwidth, bandwidth > onset[axes], 0.0
+
+    class Serial:
+        map = staticmethod(map)
+
+    monkeypatch.setattr(bandwidth_onset, "trial", fake_trial)
+    found = bandwidth_onset.onsets(
+        "unused.yaml",
+        list(onset),
+        low=1.0,
+        high=8.0,
+        rounds=6,
+        duration=1.0,
+        executor=Serial(),
+    )
+    for axes in (("ty",), ("fz",)):
+        low, high, _ = found[axes]
+        assert low < onset[axes] <= high
+        np.testing.assert_allclose(high / low, 8.0 ** (1 / 2**6), rtol=1e-9)
+    assert found[("fx",)][:2] == (8.0, math.inf)  # never oscillates below 8
