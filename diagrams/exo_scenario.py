@@ -15,6 +15,7 @@ from exo_drake.actuator import ActuatorModel
 from exo_drake.exoskeleton import ExoPlantConfig
 from exo_drake.human import ComplexStiffnessHuman
 from exo_drake.operator import Keyframe
+from exo_drake.probe import ProbeConfig
 from exo_drake.resources import diagrams_path
 from exo_drake.sbc import SbcLimits, SbcWeights
 from exo_drake.sensors import SensorChannelConfig
@@ -145,6 +146,8 @@ class ExoScenario:
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
     push: PushConfig = field(default_factory=PushConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
+    # A multisine force probe on one backpack axis (frequency response).
+    probe: ProbeConfig = field(default_factory=ProbeConfig)
 
     def validate(self):
         """Raises ValueError naming the first bad field."""
@@ -163,6 +166,7 @@ class ExoScenario:
             raise ValueError("sensors.force_leak must have 6 entries")
         self.actuator_model().delay_samples(self.plant.time_step)
         self.controller.watchdog.validate("controller.watchdog")
+        self.probe.validate("probe")
         require_in_range(
             "simulation.duration",
             self.simulation.duration,

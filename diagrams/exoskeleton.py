@@ -18,7 +18,12 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Saturation
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    MatrixGain,
+    Saturation,
+)
 
 from exo_drake.actuator import ActuatorDynamics
 from exo_drake.amplification import AmplificationFilter, AmplificationShape
@@ -53,6 +58,7 @@ from exo_drake.operator import (
     OperatorFootLoads,
     OperatorSchedule,
 )
+from exo_drake.probe import MultisineProbe
 from exo_drake.sbc_system import SharedBodyController
 from exo_drake.sensors import (
     AddSensorChannel,
@@ -152,7 +158,16 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
     builder.Connect(zero6.get_output_port(), spring.get_input_port(0))
     builder.Connect(error.get_output_port(), spring.get_input_port(1))
     builder.Connect(plant.get_state_output_port(), wrench.get_input_port(0))
-    builder.Connect(spring.get_output_port(), wrench.get_input_port(1))
+    operator_wrench = spring.get_output_port()
+    if scenario.probe.axis:  # the operator's force plus the probe's
+        probe = builder.AddNamedSystem("probe", MultisineProbe(scenario.probe))
+        total = builder.AddNamedSystem("probe_adder", Adder(2, 6))
+        builder.Connect(operator_wrench, total.get_input_port(0))
+        builder.Connect(probe.get_output_port(), total.get_input_port(1))
+        operator_wrench = total.get_output_port()
+        builder.ExportOutput(probe.get_output_port(), "probe_wrench_H")
+        builder.ExportOutput(error.get_output_port(), "backpack_pose_error_H")
+    builder.Connect(operator_wrench, wrench.get_input_port(1))
     builder.Connect(
         wrench.get_output_port(), plant.get_applied_generalized_force_input_port()
     )

@@ -81,6 +81,13 @@ WATCHDOG_SIGNALS = {
 }
 
 
+#: Logged as well when the scenario runs the force probe.
+PROBE_SIGNALS = {
+    "probe_wrench_H": [f"probe_{a}" for a in BACKPACK_AXES],
+    "backpack_pose_error_H": [f"pose_error_{a}" for a in BACKPACK_AXES],
+}
+
+
 @dataclass
 class SimulationLog:
     """Logged signals on a common time base: `columns[name]` is a 1-D array."""
@@ -154,6 +161,8 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
         signals |= CONTROLLER_SIGNALS
     if inner.HasOutputPort("watchdog_state"):
         signals |= WATCHDOG_SIGNALS
+    if inner.HasOutputPort("probe_wrench_H"):
+        signals |= PROBE_SIGNALS
     for name, columns in signals.items():
         sink = builder.AddNamedSystem(
             f"log_{name}", VectorLogSink(len(columns), period)
