@@ -120,6 +120,25 @@ class ControllerConfig:
     # The vibration watchdog on the amplification bandwidth (on by default;
     # enabled: false keeps the bandwidth fixed).
     watchdog: WatchdogConfig = field(default_factory=WatchdogConfig)
+    # A scheduled bandwidth instead (the watchdog off): [time s, scale] pairs,
+    # the bandwidth is scale * bandwidth from each time on (1 before the
+    # first); e.g. [[0, 0.3], [6, 1]] ramps the amplification in.
+    bandwidth_steps: list[list[float]] = field(default_factory=list)
+
+    def validate_bandwidth_steps(self):
+        steps = np.asarray(self.bandwidth_steps, float).reshape(-1, 2)
+        if len(steps) == 0:
+            return steps
+        if self.watchdog.enabled:
+            raise ValueError(
+                "controller.bandwidth_steps needs controller.watchdog.enabled: false"
+            )
+        times, scales = steps[:, 0], steps[:, 1]
+        if np.any(times < 0) or np.any(np.diff(times) <= 0):
+            raise ValueError("controller.bandwidth_steps times must increase from >= 0")
+        if np.any(scales <= 0) or np.any(scales > 1):
+            raise ValueError("controller.bandwidth_steps scales must be in (0, 1]")
+        return steps
 
 
 @dataclass
@@ -167,6 +186,7 @@ class ExoScenario:
         self.actuator_model().delay_samples(self.plant.time_step)
         self.controller.watchdog.validate("controller.watchdog")
         self.probe.validate("probe")
+        self.controller.validate_bandwidth_steps()
         require_in_range(
             "simulation.duration",
             self.simulation.duration,

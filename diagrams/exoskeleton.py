@@ -23,7 +23,9 @@ from pydrake.systems.primitives import (
     ConstantVectorSource,
     MatrixGain,
     Saturation,
+    TrajectorySource,
 )
+from pydrake.trajectories import PiecewisePolynomial
 
 from exo_drake.actuator import ActuatorDynamics
 from exo_drake.amplification import AmplificationFilter, AmplificationShape
@@ -364,6 +366,19 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
             amplification.get_bandwidth_scale_input_port(),
         )
         builder.ExportOutput(watchdog.GetOutputPort("watchdog_state"), "watchdog_state")
+    steps = c.validate_bandwidth_steps()
+    if len(steps):
+        times = np.concatenate([[0.0], steps[:, 0], [steps[-1, 0] + 1.0]])
+        scales = np.concatenate([[1.0], steps[:, 1], [steps[-1, 1]]])
+        if steps[0, 0] == 0.0:
+            times, scales = times[1:], scales[1:]
+        schedule = builder.AddNamedSystem(
+            "bandwidth_schedule",
+            TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, scales[None, :])),
+        )
+        builder.Connect(
+            schedule.get_output_port(), amplification.get_bandwidth_scale_input_port()
+        )
     interfoot = builder.AddNamedSystem(
         "inter_foot_task",
         InterFootTask(FootSole(half_length=0.13, half_width=0.055), InterFootConfig()),

@@ -67,3 +67,41 @@ def test_nominal_amplification_with_squats_does_not_trip_the_watchdog():
     for start, stop in squat_windows(log, scenario):  # the paper's 10-15 N m
         window = (log.time >= start) & (log.time <= stop)
         assert 10.0 <= np.mean(log["backpack_ty"][window]) <= 15.0
+
+
+def test_bandwidth_steps_schedule_the_filter_and_refuse_bad_input():
+    import pytest
+
+    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+
+    scenario = LoadExoScenario("exo_vi_d4_shared_slow.yaml")
+    scenario.controller.watchdog.enabled = False
+    scenario.controller.bandwidth_steps = [[1.0, 0.5], [3.0, 0.25]]
+    exo = MakeExoskeletonDiagram(scenario)
+    schedule = exo.diagram.GetSubsystemByName("bandwidth_schedule")
+    context = schedule.CreateDefaultContext()
+    for t, scale in ((0.5, 1.0), (1.5, 0.5), (2.99, 0.5), (3.5, 0.25), (9.0, 0.25)):
+        context.SetTime(t)
+        np.testing.assert_allclose(schedule.get_output_port().Eval(context), [scale])
+    for steps, message in (
+        ([[1.0, 0.5], [0.5, 0.5]], "increase"),
+        ([[1.0, 1.5]], "scales"),
+    ):
+        scenario.controller.bandwidth_steps = steps
+        with pytest.raises(ValueError, match=message):
+            scenario.validate()
+    scenario.controller.bandwidth_steps = [[1.0, 0.5]]
+    scenario.controller.watchdog.enabled = True
+    with pytest.raises(ValueError, match="watchdog"):
+        scenario.validate()
+
+
+def test_every_shipped_exoskeleton_scenario_loads_and_builds():
+    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.resources import diagrams_path
+
+    files = sorted(diagrams_path().glob("exo_*.yaml"))
+    assert len(files) >= 14
+    for path in files:
+        scenario = LoadExoScenario(path)
+        MakeExoskeletonDiagram(scenario)  # builds: every port connects
