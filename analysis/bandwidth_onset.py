@@ -24,7 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from exo_drake.analysis._common import print_figures, write_json
-from exo_drake.analysis.reproduce_results import SETTLED_FZ_P2P_N
+from exo_drake.analysis.reproduce_results import (
+    SETTLED_FZ_P2P_N,
+    windowed_peak_to_peak,
+)
 
 AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
 
@@ -32,13 +35,7 @@ AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
 def oscillates(log, *, start=2.0, window=1.0):
     """(oscillating, rate 1/s): the verdict of the module docstring, and the
     slope of log(Fz peak-to-peak) over the windows from `start`."""
-    starts = np.arange(start, log.time[-1] - window + 1e-9, window)
-    p2p = np.array(
-        [
-            np.ptp(log["backpack_fz"][(log.time >= a) & (log.time < a + window)])
-            for a in starts
-        ]
-    )
+    starts, p2p = windowed_peak_to_peak(log, "backpack_fz", start=start, window=window)
     rate = float(np.polyfit(starts, np.log(np.maximum(p2p, 1e-9)), 1)[0])
     verdict = bool(p2p[-1] > SETTLED_FZ_P2P_N and p2p[-1] > 0.5 * p2p.max())
     return verdict, rate
@@ -164,23 +161,16 @@ def run(
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", default="exo_vi_d4_shared_slow.yaml")
+    parser.add_argument(
+        "--scenario", dest="scenario_file", default="exo_vi_d4_shared_slow.yaml"
+    )
     parser.add_argument("--low", type=float, default=1.0, help="rad/s")
     parser.add_argument("--high", type=float, default=8.0, help="rad/s")
     parser.add_argument("--rounds", type=int, default=4)
     parser.add_argument("--duration", type=float, default=8.0, help="s per trial")
     parser.add_argument("--scheduler", help="Dask scheduler address")
-    parser.add_argument("--out", default="out/onset")
-    args = parser.parse_args(argv)
-    run(
-        scenario_file=args.scenario,
-        low=args.low,
-        high=args.high,
-        rounds=args.rounds,
-        duration=args.duration,
-        out_dir=args.out,
-        scheduler=args.scheduler,
-    )
+    parser.add_argument("--out", dest="out_dir", default="out/onset")
+    run(**vars(parser.parse_args(argv)))
 
 
 if __name__ == "__main__":

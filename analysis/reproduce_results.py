@@ -14,6 +14,7 @@ import numpy as np
 
 from exo_drake.analysis.weight_shift import share_checks, steady_windows
 from exo_drake.monitor import MONITOR_FIGURES as MONITOR_NAMES
+from exo_drake.monitor import tilt_deg
 
 #: Run directory -> scenario file. Table VI first, then the VI-D.4 variant
 #: and the weight shifts of Figs. 9-10.
@@ -193,15 +194,22 @@ NOMINAL_RUNS = tuple(r for r in RUNS if r not in ("vi_d4", "vi_d4_watchdog"))
 WATCHDOG_SETTLE_LIMIT_S = 8.0
 
 
+def windowed_peak_to_peak(log, name, *, start=0.0, window=1.0):
+    """(window starts, peak-to-peak of log[name] over each [a, a + window])
+    for the whole windows from `start` to the end of the log."""
+    starts = np.arange(start, log.time[-1] - window + 1e-9, window)
+    return starts, np.array(
+        [np.ptp(_window(log, (a, a + window), name)) for a in starts]
+    )
+
+
 def settle_time(log, *, window=1.0, limit=SETTLED_FZ_P2P_N):
     """Start of the first `window` after which every window's backpack Fz
     peak-to-peak stays under `limit` (inf if the run never settles)."""
-    starts = np.arange(0.0, log.time[-1] - window + 1e-9, window)
-    quiet = [
-        np.ptp(_window(log, (a, a + window), "backpack_fz")) < limit for a in starts
-    ]
+    starts, p2p = windowed_peak_to_peak(log, "backpack_fz", window=window)
+    quiet = p2p < limit
     for k in range(len(starts)):
-        if all(quiet[k:]):
+        if np.all(quiet[k:]):
             return float(starts[k])
     return float("inf")
 
@@ -277,8 +285,7 @@ def _weight_shift_rows(run, log, scenario):
 def _locomotion_rows(run, log, scenario):
     """No fall, and (walking) the planned forward progress of the hip."""
     drop = float(log["hip_z"][0] - np.min(log["hip_z"]))
-    qx, qy = log["hip_qx"], log["hip_qy"]
-    tilt = float(np.degrees(np.max(np.arccos(np.clip(1 - 2 * (qx**2 + qy**2), -1, 1)))))
+    tilt = float(np.max(tilt_deg(log["hip_qx"], log["hip_qy"])))
     fell = drop > FALL_DROP_M or tilt > FALL_TILT_DEG
     rows = [
         (

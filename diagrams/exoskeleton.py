@@ -216,7 +216,7 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
         spatial_forces = mux.get_output_port()
     builder.Connect(spatial_forces, plant.get_applied_spatial_force_input_port())
 
-    actuators = _add_actuators(builder, exo, scenario)
+    actuators, saturation, effort_limits = _add_actuators(builder, exo, scenario)
     sensors = _add_sensors(builder, exo, scenario, schedule)
     # The true sole poses: the InterFootTask's input, and logged (slip, tip).
     soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant))
@@ -236,7 +236,7 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
         grf.GetOutputPort("foot_contact_forces_W"), "foot_contact_forces_W"
     )
     builder.ExportOutput(grf.GetOutputPort("foot_cops_W"), "foot_cops_W")
-    _add_monitor(builder, exo, scenario, grf, soles, controller)
+    _add_monitor(builder, scenario, (saturation, effort_limits), grf, soles, controller)
     builder.ExportOutput(
         schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
     )
@@ -288,7 +288,7 @@ def _add_actuators(builder, exo, scenario):
         scenario.sensors.actuator_torque,
     )
     builder.ExportOutput(reading, "actuator_torques")
-    return actuators
+    return actuators, saturation, limits
 
 
 def _add_sensors(builder, exo, scenario, schedule):
@@ -412,16 +412,15 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     return dict(sbc=sbc, interfoot=interfoot, operator=operator)
 
 
-def _add_monitor(builder, exo, scenario, grf, soles, controller):
-    """SafetyMonitor at the control period; it checks the controller's
-    command (the actuators' saturation would hide an excess downstream)."""
-    plant = exo.plant
-    limits = [
-        plant.GetJointActuatorByName(n).effort_limit() for n in actuated_joint_names()
-    ]
+def _add_monitor(builder, scenario, actuation, grf, soles, controller):
+    """SafetyMonitor at the control period, against the actuators' effort
+    limits; it checks the controller's command (the actuators' saturation
+    would hide an excess downstream). `actuation`: (saturation, limits)."""
+    saturation, effort_limits = actuation
     period = scenario.controller.period if controller else scenario.plant.time_step
     monitor = builder.AddNamedSystem(
-        "safety_monitor", SafetyMonitor(limits, scenario.controller.limits, period)
+        "safety_monitor",
+        SafetyMonitor(effort_limits, scenario.controller.limits, period),
     )
     builder.Connect(
         grf.GetOutputPort("foot_contact_forces_W"),
@@ -432,7 +431,7 @@ def _add_monitor(builder, exo, scenario, grf, soles, controller):
             soles.GetOutputPort(name), monitor.GetInputPort(f"sole_pose_{side}_W")
         )
     if controller is None:
-        torque = builder.GetMutableSubsystemByName("torque_limits").get_output_port()
+        torque = saturation.get_output_port()
     else:
         sbc = controller["sbc"]
         torque = sbc.GetOutputPort("actuator_torque_command")

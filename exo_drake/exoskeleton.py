@@ -10,6 +10,7 @@ base is the backpack interface body, welded to the hip by the
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
@@ -19,7 +20,7 @@ from pydrake.multibody.plant import (
     MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import SpatialInertia
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from exo_drake._validation import require_in_range
 from exo_drake.resources import AddExoDrakeModels
@@ -207,11 +208,25 @@ class FootContactForces(LeafSystem):
         self._contacts = self.DeclareAbstractInputPort(
             "contact_results", plant.get_contact_results_output_port().Allocate()
         )
-        self.DeclareVectorOutputPort("foot_contact_forces_W", 6, self._Calc)
-        self.DeclareVectorOutputPort("foot_cops_W", 6, self._CalcCops)
+        # Both outputs read one pass over the contacts.
+        self._sums = self.DeclareCacheEntry(
+            "per-foot contact sums",
+            ValueProducer(
+                allocate=lambda: AbstractValue.Make(None), calc=self._CalcSums
+            ),
+            {self.all_input_ports_ticket()},
+        )
+        prerequisites = {self._sums.ticket()}
+        self.DeclareVectorOutputPort(
+            "foot_contact_forces_W", 6, self._Calc, prerequisites
+        )
+        self.DeclareVectorOutputPort("foot_cops_W", 6, self._CalcCops, prerequisites)
 
     def _per_foot(self, context):
         """(forces (2, 3), sum of p * f_z (2, 3)) over each foot's contacts."""
+        return self._sums.Eval(context)
+
+    def _CalcSums(self, context, abstract_value):
         results = self._contacts.Eval(context)
         forces, moments = np.zeros((2, 3)), np.zeros((2, 3))
         for k in range(results.num_point_pair_contacts()):
@@ -223,7 +238,7 @@ class FootContactForces(LeafSystem):
                     force = sign * info.contact_force()
                     forces[i] += force
                     moments[i] += force[2] * info.contact_point()
-        return forces, moments
+        abstract_value.set_value((forces, moments))
 
     def _Calc(self, context, output):
         output.SetFromVector(self._per_foot(context)[0].ravel())

@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from exo_drake.exoskeleton import SIDES
-from exo_drake.sbc import _contact_rows
+from exo_drake.sbc import contact_rows, scale_rows
 
 __all__ = [
     "SafetyMonitor",
@@ -17,6 +17,7 @@ __all__ = [
     "STANCE_FORCE",
     "TOUCHDOWN_S",
     "monitor_value",
+    "tilt_deg",
 ]
 
 #: The monitor's output, in order.
@@ -47,6 +48,13 @@ _N = len(MONITOR_FIGURES)
 _ANCHOR = slice(_N, _N + 6)
 _LOADED = slice(_N + 6, _N + 8)
 _OPERATOR = slice(_N + 8, _N + 20)
+
+
+def tilt_deg(qx, qy):
+    """Angle (deg) between a frame's z axis and the world's, from its unit
+    quaternion's x and y parts: R_zz = 1 - 2 (qx^2 + qy^2)."""
+    cos_tilt = np.clip(1.0 - 2.0 * (np.square(qx) + np.square(qy)), -1.0, 1.0)
+    return np.degrees(np.arccos(cos_tilt))
 
 
 class SafetyMonitor(LeafSystem):
@@ -82,9 +90,7 @@ class SafetyMonitor(LeafSystem):
         self._limit = np.asarray(torque_limits, float)
         if np.any(self._limit <= 0.0):
             raise ValueError("torque_limits must be > 0 (N m) for every joint")
-        self._C, self._c = _contact_rows(limits)
-        scale = np.abs(self._C).max(axis=1)
-        self._C, self._c = self._C / scale[:, None], self._c / scale
+        self._C, self._c = scale_rows(*contact_rows(limits))
         self._shared = limits.count_operator_weight
         self._period = float(period)
         self._tau = self.DeclareVectorInputPort("actuator_torques", self._limit.size)
@@ -144,9 +150,7 @@ class SafetyMonitor(LeafSystem):
             x[2 + i] = max(x[2 + i], slip)
             if anchors[i, 0] <= TOUCHDOWN_S + 1e-9:  # (sums of the period)
                 continue
-            qx, qy = pose[1], pose[2]
-            cos_tilt = np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0)
-            x[4] = max(x[4], np.degrees(np.arccos(cos_tilt)))
+            x[4] = max(x[4], tilt_deg(pose[1], pose[2]))
         x[_ANCHOR] = anchors.ravel()
 
     def _contact_violation(self, context, x):

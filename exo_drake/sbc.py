@@ -51,7 +51,15 @@ from pydrake.solvers import ClpSolver, MathematicalProgram
 
 from exo_drake._validation import require_in_range
 
-__all__ = ["SbcWeights", "SbcLimits", "SharedBodyLP", "LPSolution", "TABLE_V"]
+__all__ = [
+    "SbcWeights",
+    "SbcLimits",
+    "SharedBodyLP",
+    "LPSolution",
+    "TABLE_V",
+    "contact_rows",
+    "scale_rows",
+]
 
 #: Table V in this code's torque-first order [tx, ty, tz, fx, fy, fz].
 TABLE_V = dict(
@@ -118,7 +126,7 @@ class LPSolution:
     forces: np.ndarray  # (18,) f(tau)
 
 
-def _contact_rows(limits):
+def contact_rows(limits):
     """(C, c), 11 rows, with C f >= c for a loaded foot, f = [tx ty tz fx fy fz]."""
     mu, mt = limits.friction, limits.torsional_friction
     a, b = limits.half_length, limits.half_width
@@ -138,7 +146,7 @@ def _contact_rows(limits):
 CONTACT_ROWS = 11
 
 
-def _scale_rows(rows, *bounds):
+def scale_rows(rows, *bounds):
     """Rows and their bounds divided by each row's largest |coefficient|
     (Clp's tolerances are absolute; this changes no row's solution set)."""
     scale = np.abs(rows).max(axis=1)
@@ -180,7 +188,7 @@ class SharedBodyLP:
     def __init__(self, weights=None, limits=None):
         self.weights = (weights or SbcWeights()).vector()
         self.limits = (limits or SbcLimits()).validate()
-        self._C, self._c = _contact_rows(self.limits)
+        self._C, self._c = contact_rows(self.limits)
         self._D_a, self._D_d = _error_maps()
         self.component_costs = component_costs()
         prog = MathematicalProgram()
@@ -218,7 +226,7 @@ class SharedBodyLP:
         the contact rows when limits.count_operator_weight."""
         self._affine_maps(reaction, G_inv, np.asarray(target_a, float))
         limit = np.asarray(self.limits.torque, float)
-        rows, lower, upper = _scale_rows(
+        rows, lower, upper = scale_rows(
             self._tau_x, -limit - self._tau_0, limit - self._tau_0
         )
         self._torque.evaluator().UpdateCoefficients(rows, lower, upper)
@@ -261,18 +269,18 @@ class SharedBodyLP:
             if contacts and loaded[i]:
                 foot = slice(6 + 6 * i, 12 + 6 * i)
                 total_0 = self._f_0[foot] + shared[6 * i : 6 * i + 6]
-                rows[n * i : n * i + n], lower[n * i : n * i + n] = _scale_rows(
+                rows[n * i : n * i + n], lower[n * i : n * i + n] = scale_rows(
                     self._C @ self._f_x[foot], self._c - self._C @ total_0
                 )
         self._contact.evaluator().UpdateCoefficients(
             rows, lower, np.full(2 * n, np.inf)
         )
-        self._contact_rows = (rows, lower)
+        self._contact_bounds = (rows, lower)
 
     def constraint_rows(self):
         """Every constraint of the current LP as G x >= h."""
         rows, lower, upper = self._torque_rows
-        contact, contact_lower = self._contact_rows
+        contact, contact_lower = self._contact_bounds
         finite = np.isfinite(contact_lower)
         bounded = np.isfinite(self._upper)
         eye = np.eye(NUM_COLUMNS)

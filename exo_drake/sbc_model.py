@@ -36,6 +36,7 @@ class ReactionMap:
     J: np.ndarray  # (18, 18), rows: hip, left sole, right sole
     g_e: np.ndarray  # (18,) generalized gravity force, -tau_g
     S: np.ndarray  # (18, 12) joint torques -> generalized forces
+    base: np.ndarray  # the floating base's velocity indices (S's zero rows)
 
     @cached_property
     def offset(self):  # (18,)
@@ -44,11 +45,6 @@ class ReactionMap:
     @cached_property
     def gain(self):  # (18, 12)
         return -np.linalg.solve(self.J.T, self.S)
-
-    @cached_property
-    def base(self):
-        """The floating base's velocity indices (the rows of S that are 0)."""
-        return np.flatnonzero(~self.S.any(axis=1))
 
 
 class ExoControllerModel:
@@ -68,6 +64,7 @@ class ExoControllerModel:
         self._S = np.zeros((nv, 12))
         for j, name in enumerate(joint_names()):
             self._S[plant.GetJointByName(name).velocity_start(), j] = 1.0
+        self._base = np.flatnonzero(~self._S.any(axis=1))
 
     def reaction_map(self, q):
         """The affine map tau -> f at positions q (eqs. 39, 43)."""
@@ -92,7 +89,7 @@ class ExoControllerModel:
             )
         J = np.vstack(rows)
         g_e = -plant.CalcGravityGeneralizedForces(context)
-        return ReactionMap(J, g_e, self._S)
+        return ReactionMap(J, g_e, self._S, self._base)
 
     def sole_poses(self, q):
         """Both sole frames in world as FootPose (InterFootTask's inputs)."""
