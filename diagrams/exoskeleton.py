@@ -110,9 +110,10 @@ class ExoDiagram:
         )
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         self.plant.SetPositions(plant_context, self.initial_positions)
-        if self.diagram.HasInputPort("actuator_torque_command"):
-            port = self.diagram.GetInputPort("actuator_torque_command")
-            port.FixValue(context, np.zeros(port.size()))
+        for name in ("actuator_torque_command", "operator_wrench_perturbation_H"):
+            if self.diagram.HasInputPort(name):
+                port = self.diagram.GetInputPort(name)
+                port.FixValue(context, np.zeros(port.size()))
         return context
 
 
@@ -121,8 +122,13 @@ def _sole_centre(plant, context, side):
     return X_WF.multiply([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
 
 
-def MakeExoskeletonDiagram(scenario, *, meshcat=None):
-    """Builds the worn-exoskeleton diagram of `scenario`; returns ExoDiagram."""
+def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=False):
+    """Builds the worn-exoskeleton diagram of `scenario`; returns ExoDiagram.
+
+    With `operator_wrench_input`, the diagram has an input
+    `operator_wrench_perturbation_H` (hip frame, [N m x3; N x3]) added to
+    the operator's spring force: where exo_drake.exo_linearization opens
+    the human loop."""
     scenario.validate()
     builder = DiagramBuilder()
     exo = AddExoskeleton(builder, scenario.plant)
@@ -168,7 +174,12 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None):
         builder.Connect(probe.get_output_port(), total.get_input_port(1))
         operator_wrench = total.get_output_port()
         builder.ExportOutput(probe.get_output_port(), "probe_wrench_H")
-        builder.ExportOutput(error.get_output_port(), "backpack_pose_error_H")
+    if operator_wrench_input:  # a force added to the operator's (linearization)
+        total = builder.AddNamedSystem("operator_wrench_adder", Adder(2, 6))
+        builder.Connect(operator_wrench, total.get_input_port(0))
+        builder.ExportInput(total.get_input_port(1), "operator_wrench_perturbation_H")
+        operator_wrench = total.get_output_port()
+    builder.ExportOutput(error.get_output_port(), "backpack_pose_error_H")
     builder.Connect(operator_wrench, wrench.get_input_port(1))
     builder.Connect(
         wrench.get_output_port(), plant.get_applied_generalized_force_input_port()

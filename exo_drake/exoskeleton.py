@@ -82,6 +82,11 @@ class ExoPlantConfig:
     payload_mass: float = 11.0
     # Payload position in the hip frame, m.
     payload_offset: list[float] = field(default_factory=lambda: [-0.30, 0.0, -0.10])
+    # Drake's sampled output ports (reaction and contact forces of the last
+    # step, held in abstract state). False: computed from the current state
+    # and inputs (no abstract state, as linearization needs; the forces are
+    # the next step's, one tick earlier than sampled).
+    use_sampled_output_ports: bool = True
 
     def validate(self):
         require_in_range("time_step", self.time_step, low=0.0, low_inclusive=False)
@@ -150,6 +155,7 @@ def AddExoskeleton(builder, config=None):
             time_step=config.time_step,
             contact_model="point",
             discrete_contact_approximation="sap",
+            use_sampled_output_ports=config.use_sampled_output_ports,
         ),
         builder,
     )

@@ -2,9 +2,10 @@
 
 import control
 import numpy as np
+from pydrake.multibody.tree import JointIndex
 from pydrake.systems.primitives import Linearize
 
-__all__ = ["LinearizePorts", "LinearizeDiscretePorts"]
+__all__ = ["LinearizePorts", "LinearizeDiscretePorts", "LinearizeByDifferences"]
 
 
 def LinearizePorts(system, context, input_name, output_name, *, fix_inputs=True):
@@ -87,4 +88,201 @@ def LinearizeDiscretePorts(system, context, input_name, output_name):
     CD = ExtractGradient(ad.GetOutputPort(output_name).Eval(ad_context))
     return control.ss(
         AB[:, :nx], AB[:, nx:], CD[:, :nx], CD[:, nx:], period.period_sec()
+    )
+
+
+def LinearizeByDifferences(
+    system, context, input_name, output_name, *, exclude=(), step=1e-6
+):
+    """The first-order model of `system` (a Diagram) from one named input
+    port to one named output port by central differences of the whole
+    diagram's step: its time derivatives (continuous state only) or its
+    unique periodic discrete update (discrete state only, any number of
+    groups). For diagrams that cannot be converted to AutoDiffXd; a solver
+    inside (an LP, a contact solver) must be piecewise smooth and converged
+    far below `step`.
+
+    `exclude`: names of subsystems whose state is left out (a monitor that
+    only observes: checked, ValueError if it feeds the kept states or the
+    output). The unit quaternions of MultibodyPlant floating bodies are
+    perturbed on their tangent space, so A has 3 rotation states per body
+    (body-frame rotation vector, rad) and no redundant norm direction.
+    Steps are `step` x max(1, |value|). Returns a python-control StateSpace
+    (discrete with the update's period, or continuous) whose `state_labels`
+    name each state `system_name/index`.
+    """
+    map_ = _StepMap(system, context, exclude)
+    port = system.GetInputPort(input_name)
+    out_port = system.GetOutputPort(output_name)
+    u0 = np.array(port.Eval(context), float)
+    x0 = map_.x0
+    work = context.Clone()
+
+    def evaluate(x, u):
+        map_.set(work, x)
+        port.FixValue(work, u)
+        return map_.step(work), np.array(out_port.Eval(work), float)
+
+    tangent, cotangent = map_.tangent()
+    n_red = tangent.shape[1]
+    columns = [(tangent[:, k], None) for k in range(n_red)]
+    columns += [(None, e) for e in np.eye(u0.size)]
+    columns += [(map_.unit(i), None) for i in map_.excluded]
+    jac_f, jac_y = [], []
+    for dx, du in columns:
+        if dx is not None:
+            h = step * max(1.0, float(np.abs(x0) @ np.abs(dx) / np.abs(dx).sum()))
+            plus, minus = evaluate(x0 + h * dx, u0), evaluate(x0 - h * dx, u0)
+        else:
+            h = step * max(1.0, float(np.abs(u0 @ du)))
+            plus, minus = evaluate(x0, u0 + h * du), evaluate(x0, u0 - h * du)
+        jac_f.append((plus[0] - minus[0]) / (2 * h))
+        jac_y.append((plus[1] - minus[1]) / (2 * h))
+    map_.set(work, x0)
+    F, Y = np.array(jac_f).T, np.array(jac_y).T
+    nu = u0.size
+    F_kept = cotangent @ F
+    # A state that feeds nothing leaves every kept value bitwise unchanged.
+    leak = np.abs(np.vstack([F_kept, Y])[:, n_red + nu :])
+    if leak.size and leak.max() > 0.0:
+        raise ValueError(f"excluded systems {list(exclude)} feed the kept states")
+    A, B = F_kept[:, :n_red], F_kept[:, n_red : n_red + nu]
+    C, D = Y[:, :n_red], Y[:, n_red : n_red + nu]
+    return control.ss(
+        A, B, C, D, map_.period, states=map_.labels(n_red), name=system.get_name()
+    )
+
+
+def _leaves(system):
+    for child in system.GetSystems():
+        if hasattr(child, "GetSystems"):
+            yield from _leaves(child)
+        else:
+            yield child
+
+
+class _StepMap:
+    """The whole state of a diagram's context as one vector, where each
+    leaf's entries sit in it, and one step (derivatives or the update)."""
+
+    def __init__(self, system, context, exclude):
+        self.system = system
+        discrete = context.num_discrete_state_groups() > 0
+        if discrete and context.num_continuous_states():
+            raise ValueError("system mixes continuous and discrete state")
+        if context.num_abstract_states():
+            raise ValueError(
+                "system has abstract state (a MultibodyPlant needs "
+                "use_sampled_output_ports=False)"
+            )
+        self.discrete = discrete
+        self.period = 0.0
+        if discrete:
+            attribute = system.GetUniquePeriodicDiscreteUpdateAttribute()
+            if attribute is None:
+                raise ValueError("system has no unique periodic discrete update")
+            self.period = attribute.period_sec()
+            self.sizes = [
+                context.get_discrete_state(i).size()
+                for i in range(context.num_discrete_state_groups())
+            ]
+        self.x0 = self.get(context)
+        self.owners, self.quaternions = [], []
+        unknown = set(exclude)
+        for leaf in _leaves(system):
+            sub = leaf.GetMyContextFromRoot(context)
+            n = (
+                sum(
+                    sub.get_discrete_state(i).size()
+                    for i in range(sub.num_discrete_state_groups())
+                )
+                if discrete
+                else sub.num_continuous_states()
+            )
+            start = len(self.owners)
+            self.owners += [leaf.get_name()] * n
+            unknown.discard(leaf.get_name())
+            if hasattr(leaf, "num_multibody_states"):  # a MultibodyPlant
+                for index in range(leaf.num_joints()):
+                    joint = leaf.get_joint(JointIndex(index))
+                    if joint.type_name() == "quaternion_floating":
+                        self.quaternions.append(start + joint.position_start())
+        if unknown:
+            raise ValueError(f"exclude: no subsystem named {sorted(unknown)}")
+        self.excluded = [i for i, o in enumerate(self.owners) if o in exclude]
+        self.kept = [i for i, o in enumerate(self.owners) if o not in exclude]
+
+    def get(self, context):
+        if self.discrete:
+            return np.concatenate(
+                [
+                    context.get_discrete_state(i).CopyToVector()
+                    for i in range(len(self.sizes))
+                ]
+            )
+        return context.get_continuous_state_vector().CopyToVector()
+
+    def set(self, context, x):
+        if not self.discrete:
+            context.SetContinuousState(x)
+            return
+        start = 0
+        for i, n in enumerate(self.sizes):
+            context.SetDiscreteState(i, x[start : start + n])
+            start += n
+
+    def step(self, context):
+        if not self.discrete:
+            return self.system.EvalTimeDerivatives(context).CopyToVector()
+        update = self.system.EvalUniquePeriodicDiscreteUpdate(context)
+        return np.concatenate(
+            [update.get_vector(i).CopyToVector() for i in range(len(self.sizes))]
+        )
+
+    def unit(self, i):
+        e = np.zeros(self.x0.size)
+        e[i] = 1.0
+        return e
+
+    def tangent(self):
+        """(T, T+): kept-state perturbations from reduced coordinates and
+        back; a unit quaternion q's block is 0.5 L(q)[:, 1:] (dq = q (x)
+        [0, dtheta] / 2) and its inverse 2 L(q)^T[1:, :]."""
+        columns, rows = [], []
+        quaternion_entries = {q + k for q in self.quaternions for k in range(4)}
+        for i in self.kept:
+            if i in quaternion_entries:
+                if i in self.quaternions:
+                    block = 0.5 * _left_product(self.x0[i : i + 4])[:, 1:]
+                    for k in range(3):
+                        col = np.zeros(self.x0.size)
+                        col[i : i + 4] = block[:, k]
+                        columns.append(col)
+                        rows.append(4.0 * col)  # (2 L^T)[1:] = 4 (0.5 L[:, 1:])^T
+                continue
+            columns.append(self.unit(i))
+            rows.append(self.unit(i))
+        return np.array(columns).T, np.array(rows)
+
+    def labels(self, n_reduced):
+        names, quaternion_entries = (
+            [],
+            {q + k for q in self.quaternions for k in range(4)},
+        )
+        for i in self.kept:
+            if i in self.quaternions:
+                names += [f"{self.owners[i]}/rotation_{a}" for a in "xyz"]
+            elif i not in quaternion_entries:
+                names.append(
+                    f"{self.owners[i]}/{i - self.owners.index(self.owners[i])}"
+                )
+        assert len(names) == n_reduced
+        return names
+
+
+def _left_product(q):
+    """L(q) with q (x) p = L(q) p, quaternions [w, x, y, z]."""
+    w, x, y, z = q
+    return np.array(
+        [[w, -x, -y, -z], [x, w, -z, y], [y, z, w, -x], [z, -y, x, w]], float
     )

@@ -1,0 +1,304 @@
+"""The simulated exoskeleton loop, linearized: per-axis C_H and margins.
+
+The diagram linearized is the one simulated (MakeExoskeletonDiagram), with
+four settings a small-signal model needs: the plant's outputs computed from
+the current state (no sampled abstract state), no sensor noise, the
+vibration watchdog and any bandwidth schedule off, and an input added to
+the operator's spring force (operator_wrench_perturbation_H). The loop is
+settled at an operating point (OperatingPoint: a held operator intent),
+then linearized by central differences of the whole diagram's 1 kHz step
+(exo_drake.linearization.LinearizeByDifferences: the contact solver, the
+LP and every Python block inside; the SafetyMonitor, which only observes,
+left out). The result G (6 x 6, discrete) maps the added force to the
+backpack's displacement from the operator's reference with every operator
+spring in place.
+
+The human-side compliance of axis i (Definition 1 of the paper, the human
+loop opened at that axis, the other axes closed) follows exactly from G:
+e_i = C_H (w_i + f_i) with the spring's force f_i = K_i e_i, so
+C_H = G_ii / (1 - G_ii K_i), with K_i the ZOH form of the spring that is
+simulated (its sign convention: f_i = K_i e_i, e = reference - pose).
+
+The bandwidth enters through the amplification filter's bandwidth_scale
+input (K(s; sigma lambda) = K(s / sigma; lambda)): the filter's equilibrium
+state is the same at every scale, so one settled context serves a whole
+bandwidth search. The diagram is built at `bandwidth_ceiling` and scaled
+down.
+"""
+
+from dataclasses import dataclass, field, replace
+
+import control
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from exo_drake.human import ComplexStiffnessHuman
+from exo_drake.linearization import LinearizeByDifferences
+from exo_drake.margins import human_phase_margin
+from exo_drake.operator import Keyframe
+
+__all__ = [
+    "OperatingPoint",
+    "OPERATING_POINTS",
+    "LINEARIZED_AXES",
+    "ExoLoopLinearization",
+    "ExoLoopLinearizer",
+    "DiscreteSpring",
+]
+
+#: The amplified backpack axes a linearization reports (torque first).
+LINEARIZED_AXES = ("ty", "fx", "fz")
+_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+_INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
+
+
+@dataclass
+class OperatingPoint:
+    """A held operator intent: keyframes ramping into it, then `settle_time`
+    s (from t = 0) before the loop is linearized."""
+
+    name: str
+    keyframes: list = field(default_factory=lambda: [Keyframe()])
+    settle_time: float = 4.0
+
+
+OPERATING_POINTS = {
+    "standing": OperatingPoint("standing"),
+    "squat": OperatingPoint(
+        "squat",
+        [Keyframe(time=0.0), Keyframe(time=1.0, pelvis_offset=[0.0, 0.0, -0.08])],
+        5.0,
+    ),
+    # The operator on the left foot, the right lifted 5 cm by its strap.
+    "single_support": OperatingPoint(
+        "single_support",
+        [
+            Keyframe(time=0.0),
+            Keyframe(time=0.3, left_share=1.0),
+            Keyframe(time=0.6, left_share=1.0, swing_height=[0.0, 0.05]),
+        ],
+        5.0,
+    ),
+}
+
+
+class DiscreteSpring:
+    """The simulated (ZOH) operator spring of one axis as a 'human' for
+    human_phase_margin: compliance(omega) = 1 / K(e^{j omega T})."""
+
+    def __init__(self, spring_ss):
+        self.system = spring_ss
+
+    def stiffness_response(self, omega):
+        z = np.exp(1j * np.asarray(omega, float) * self.system.dt)
+        return np.atleast_1d(np.squeeze(self.system(z)))
+
+    def compliance(self, omega):
+        return 1.0 / self.stiffness_response(omega)
+
+
+@dataclass
+class ExoLoopLinearization:
+    """One linearization of the exoskeleton loop (see the module docstring).
+
+    loop: G, python-control discrete StateSpace, 6 inputs (N m, N: the
+    force added to the operator's) to 6 outputs (rad, m: reference - pose),
+    hip frame, torque first. springs: the simulated spring per axis
+    (discrete ss, N m/rad or N/m). humans: the scenario's
+    ComplexStiffnessHuman per axis."""
+
+    loop: control.StateSpace
+    springs: list
+    humans: list
+    bandwidth: float
+    operating_point: str
+    _modal: tuple = field(default=None, repr=False)
+
+    @property
+    def period(self):
+        return self.loop.dt
+
+    def poles_s(self):
+        """Closed-loop poles as s-plane equivalents log(z) / T, 1/s."""
+        with np.errstate(divide="ignore"):  # z = 0 (pure delays): -inf
+            return np.log(self.loop.poles().astype(complex)) / self.period
+
+    def growth_rate(self, min_frequency=0.0):
+        """The largest real part of the poles (1/s) among those oscillating
+        at >= min_frequency rad/s: > 0 means a growing mode."""
+        s = self.poles_s()
+        s = s[np.abs(s.imag) >= min_frequency]
+        return float(s.real.max()) if s.size else -np.inf
+
+    def compliance(self, axis):
+        """C_H of `axis` (one of tx..fz) as a discrete python-control ss."""
+        i = _AXES.index(axis)
+        return control.feedback(self.loop[i, i], self.springs[i], sign=1)
+
+    def compliance_response(self, axis, omega):
+        """C_H(e^{j omega T}) on a grid, from the loop's eigenvectors (fast;
+        direct solves when they are ill-conditioned)."""
+        i = _AXES.index(axis)
+        z = np.exp(1j * np.asarray(omega, float) * self.period)
+        G = self._loop_response(i, z)
+        K = DiscreteSpring(self.springs[i]).stiffness_response(omega)
+        return G / (1.0 - G * K)
+
+    def _loop_response(self, i, z):
+        A, B, C, D = self.loop.A, self.loop.B, self.loop.C, self.loop.D
+        if self._modal is None:
+            values, vectors = np.linalg.eig(A)
+            well = np.linalg.cond(vectors) < 1e8
+            inverse = np.linalg.solve(vectors, B) if well else None
+            self._modal = (values, C @ vectors, inverse) if well else (None,)
+        if self._modal[0] is None:
+            eye = np.eye(A.shape[0])
+            return np.array(
+                [C[i] @ np.linalg.solve(zk * eye - A, B[:, i]) + D[i, i] for zk in z]
+            )
+        values, CV, VB = self._modal
+        residues = CV[i] * VB[:, i]
+        return (residues[None, :] / (z[:, None] - values[None, :])).sum(1) + D[i, i]
+
+    def margin(self, axis, human=None, omega=None):
+        """The human phase margin of `axis` (HumanPhaseMargin) against
+        `human` (default: the scenario's ComplexStiffnessHuman of that axis;
+        DiscreteSpring(spring) for the simulated one)."""
+        i = _AXES.index(axis)
+        omega = _grid(self.period) if omega is None else np.asarray(omega, float)
+        response = self.compliance_response(axis, omega)
+        human = self.humans[i] if human is None else human
+        return human_phase_margin(control.frd(response, omega), human, omega=omega)
+
+    def open_loop_unstable_poles(self, axis):
+        """Poles of C_H outside the unit circle (the human loop opened at
+        `axis`): Definition 2 presumes none."""
+        poles = self.compliance(axis).poles()
+        return poles[np.abs(poles) > 1.0 + 1e-9]
+
+
+def _grid(period, points_per_decade=200):
+    high = 0.95 * np.pi / period
+    return np.geomspace(0.1, high, int(np.log10(high / 0.1) * points_per_decade))
+
+
+class ExoLoopLinearizer:
+    """Settles a scenario's loop once at an operating point; linearizes it
+    at any bandwidth <= bandwidth_ceiling (rad/s)."""
+
+    def __init__(
+        self,
+        scenario,
+        operating_point="standing",
+        *,
+        bandwidth_ceiling=10.0,
+        settle_bandwidth=0.8,
+        step=1e-6,
+    ):
+        from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+
+        point = OPERATING_POINTS.get(operating_point, operating_point)
+        if not isinstance(point, OperatingPoint):
+            raise ValueError(
+                f"operating_point must be one of {sorted(OPERATING_POINTS)} or an "
+                f"OperatingPoint, got {operating_point!r}"
+            )
+        if not 0.0 < settle_bandwidth <= bandwidth_ceiling:
+            raise ValueError(
+                "settle_bandwidth must be in (0, bandwidth_ceiling], got "
+                f"{settle_bandwidth}"
+            )
+        self.scenario = linearizable_scenario(scenario, point, bandwidth_ceiling)
+        self.operating_point = point
+        self.ceiling = float(bandwidth_ceiling)
+        self.step = step
+        self.exo = MakeExoskeletonDiagram(self.scenario, operator_wrench_input=True)
+        diagram = self.exo.diagram
+        self.context = self.exo.create_context()
+        self._filter = diagram.GetSubsystemByName("amplification_filter")
+        self._filter_context = self._filter.GetMyMutableContextFromRoot(self.context)
+        self._set_bandwidth(settle_bandwidth)
+        simulator = Simulator(diagram, self.context)
+        simulator.AdvanceTo(point.settle_time)
+        period = self.scenario.plant.time_step
+        self.springs = [
+            s.state_space().discretized(period, "zoh").to_control()
+            for s in self.scenario.backpack_springs()
+        ]
+        h = self.scenario.human
+        self.humans = [ComplexStiffnessHuman(k, h.phase_lag_deg) for k in h.stiffness]
+
+    def _set_bandwidth(self, bandwidth):
+        if not 0.0 < bandwidth <= self.ceiling:
+            raise ValueError(
+                f"bandwidth must be in (0, {self.ceiling:g}] rad/s (the "
+                f"linearizer's bandwidth_ceiling), got {bandwidth}"
+            )
+        port = self._filter.get_bandwidth_scale_input_port()
+        port.FixValue(self._filter_context, [bandwidth / self.ceiling])
+
+    def linearize(self, bandwidth):
+        """ExoLoopLinearization at `bandwidth` rad/s (the settled state)."""
+        self._set_bandwidth(bandwidth)
+        loop = LinearizeByDifferences(
+            self.exo.diagram,
+            self.context,
+            _INPUT,
+            _OUTPUT,
+            exclude=["safety_monitor"],
+            step=self.step,
+        )
+        return ExoLoopLinearization(
+            loop, self.springs, self.humans, bandwidth, self.operating_point.name
+        )
+
+    def max_stable_bandwidth(
+        self, low=0.5, high=None, *, min_frequency=1.0, rel_tol=0.01
+    ):
+        """(lambda_max, its ExoLoopLinearization or None): the bandwidth at
+        which a closed-loop mode oscillating at >= min_frequency rad/s starts
+        to grow, by bisection in log bandwidth to `rel_tol`. Slow real modes
+        (the posture's drift, rates ~1e-3 /s at every bandwidth) are not the
+        amplification's and are left out by min_frequency. Returns (high,
+        None) when stable up to `high` (default: the ceiling), (low, None)
+        when unstable already at `low`."""
+        high = self.ceiling if high is None else high
+        if self.linearize(high).growth_rate(min_frequency) <= 0.0:
+            return high, None
+        if self.linearize(low).growth_rate(min_frequency) > 0.0:
+            return low, None
+        while high / low > 1.0 + rel_tol:
+            middle = np.sqrt(low * high)
+            if self.linearize(middle).growth_rate(min_frequency) > 0.0:
+                high = middle
+            else:
+                low = middle
+        return float(np.sqrt(low * high)), self.linearize(np.sqrt(low * high))
+
+
+def linearizable_scenario(scenario, point, bandwidth_ceiling):
+    """A copy of `scenario` set up for linearization (module docstring)."""
+    s = replace(
+        scenario,
+        plant=replace(scenario.plant, use_sampled_output_ports=False),
+        operator=replace(scenario.operator, keyframes=list(point.keyframes)),
+        sensors=replace(
+            scenario.sensors,
+            **{
+                name: replace(getattr(scenario.sensors, name), noise_std=0.0)
+                for name in ("backpack", "fsr", "encoders", "actuator_torque")
+            },
+        ),
+        controller=replace(
+            scenario.controller,
+            enabled=True,
+            bandwidth=float(bandwidth_ceiling),
+            watchdog=replace(scenario.controller.watchdog, enabled=False),
+            bandwidth_steps=[],
+        ),
+        probe=replace(scenario.probe, axis=""),
+        simulation=replace(
+            scenario.simulation, duration=point.settle_time, meshcat_replay=False
+        ),
+    )
+    return s.validate()

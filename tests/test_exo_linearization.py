@@ -1,0 +1,214 @@
+"""Linearizing the simulated exoskeleton loop: the difference routine
+against Drake's Linearize and AutoDiff, the exoskeleton's C_H against its
+inertia, the margin's verdict against the closed-loop eigenvalues, and the
+LP's Jacobian on the exoskeleton loop against re-solved central differences."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Linearize
+
+from exo_drake.diagrams.testbed_1dof import MakeTestbedDiagram, TestbedScenario
+from exo_drake.exo_linearization import LINEARIZED_AXES, DiscreteSpring
+from exo_drake.linearization import LinearizeByDifferences, LinearizeDiscretePorts
+
+AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+
+
+def test_differences_match_drakes_linearize_on_the_one_dof_testbed():
+    testbed = MakeTestbedDiagram(TestbedScenario(), open_human_loop=True)
+    context = testbed.create_context()
+    ours = LinearizeByDifferences(
+        testbed.diagram, context, "human_force", "position", step=1e-6
+    )
+    port = testbed.diagram.GetInputPort("human_force").get_index()
+    output = testbed.diagram.GetOutputPort("position").get_index()
+    drake = Linearize(
+        testbed.diagram, context, input_port_index=port, output_port_index=output
+    )
+    assert ours.dt == 0 and ours.nstates == drake.A().shape[0]
+    for mine, theirs in (
+        (ours.A, drake.A()),
+        (ours.B, drake.B()),
+        (ours.C, drake.C()),
+        (ours.D, drake.D()),
+    ):
+        scale = max(1.0, np.abs(theirs).max())
+        np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-6 * scale)
+
+
+def _held_exoskeleton():
+    """The exoskeleton on its feet held by the operator's springs, zero
+    torque: plant (SAP contact) + pose error + spring + wrench map, all
+    AutoDiff-convertible, two discrete groups."""
+    from exo_drake.diagrams.exo_scenario import ExoScenario
+    from exo_drake.exoskeleton import AddExoskeleton
+    from exo_drake.human import HumanSpring
+    from exo_drake.operator import BackpackPoseError, BackpackWrenchToGeneralizedForce
+
+    scenario = ExoScenario()
+    scenario.plant.use_sampled_output_ports = False
+    builder = DiagramBuilder()
+    exo = AddExoskeleton(builder, scenario.plant)
+    plant = exo.plant
+    q0 = exo.standing_positions(0.2, plant.CreateDefaultContext())
+    base = exo.base_joint()
+    pose = q0[base.position_start() : base.position_start() + 7]
+    nx, nv = plant.num_multibody_states(), plant.num_velocities()
+    error = builder.AddSystem(BackpackPoseError(nx, base.position_start()))
+    spring = builder.AddSystem(HumanSpring(scenario.backpack_springs(), period=1e-3))
+    wrench = builder.AddSystem(
+        BackpackWrenchToGeneralizedForce(
+            nx, nv, base.position_start(), base.velocity_start()
+        )
+    )
+    builder.Connect(plant.get_state_output_port(), error.get_input_port(0))
+    builder.ExportInput(error.get_input_port(1), "pelvis_reference_W")
+    builder.ExportInput(spring.get_input_port(0), "human_equilibrium")
+    builder.Connect(error.get_output_port(), spring.get_input_port(1))
+    builder.Connect(plant.get_state_output_port(), wrench.get_input_port(0))
+    builder.Connect(spring.get_output_port(), wrench.get_input_port(1))
+    builder.Connect(
+        wrench.get_output_port(), plant.get_applied_generalized_force_input_port()
+    )
+    builder.ExportInput(plant.get_actuation_input_port(), "actuation")
+    builder.ExportOutput(error.get_output_port(), "pose_error")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), q0)
+    diagram.GetInputPort("pelvis_reference_W").FixValue(context, pose)
+    diagram.GetInputPort("human_equilibrium").FixValue(context, np.zeros(6))
+    diagram.GetInputPort("actuation").FixValue(context, np.zeros(8))
+    Simulator(diagram, context).AdvanceTo(1.0)
+    return diagram, context
+
+
+def test_differences_through_sap_contact_match_autodiff():
+    diagram, context = _held_exoskeleton()
+    ours = LinearizeByDifferences(diagram, context, "actuation", "pose_error")
+    ad = LinearizeDiscretePorts(diagram, context, "actuation", "pose_error")
+    # AutoDiff runs in the full quaternion coordinates, the differences on
+    # the quaternion's tangent space: x = T z, z = T+ x.
+    from exo_drake.linearization import _StepMap
+
+    T, T_plus = _StepMap(diagram, context, ()).tangent()
+    assert ad.nstates - ours.nstates == 1  # the norm direction dropped
+    for mine, theirs in (
+        (ours.A, T_plus @ ad.A @ T),
+        (ours.B, T_plus @ ad.B),
+        (ours.C, ad.C @ T),
+        (ours.D, ad.D),
+    ):
+        scale = max(1.0, np.abs(theirs).max())
+        np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-7 * scale)
+
+
+def test_refuses_what_it_cannot_linearize():
+    testbed = MakeTestbedDiagram(TestbedScenario(), open_human_loop=True)
+    context = testbed.create_context()
+    with pytest.raises(ValueError, match="no subsystem named"):
+        LinearizeByDifferences(
+            testbed.diagram, context, "human_force", "position", exclude=["nope"]
+        )
+    names = [s.get_name() for s in testbed.diagram.GetSystems()]
+    feeding = [n for n in names if "amplification" in n]
+    with pytest.raises(ValueError, match="feed the kept states"):
+        LinearizeByDifferences(
+            testbed.diagram, context, "human_force", "position", exclude=feeding
+        )
+
+
+def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_linearizer):
+    from exo_drake.tuning import task_space_inertia
+
+    lin = standing_linearizer.linearize(0.8)
+    scenario = standing_linearizer.scenario
+    Lam_inv = np.linalg.inv(
+        task_space_inertia(scenario.plant, scenario.simulation.knee_bend)
+    )
+    w = 150.0  # above the amplification band and the springs' corners
+    for axis in LINEARIZED_AXES:
+        i = AXES.index(axis)
+        C = lin.compliance_response(axis, [w])[0]
+        np.testing.assert_allclose(abs(C) * w**2, Lam_inv[i, i], rtol=0.15)
+        # the fast modal response is the state-space compliance itself
+        direct = complex(np.squeeze(lin.compliance(axis)(np.exp(1j * w * 1e-3))))
+        np.testing.assert_allclose(C, direct, rtol=1e-8)
+
+
+def test_margin_sign_agrees_with_the_closed_loop_eigenvalues(standing_linearizer):
+    """Against the simulated (realized) spring, whose loop the eigenvalues
+    are of: stable (no mode oscillating at >= 1 rad/s grows) exactly when
+    every applicable axis's margin is positive. An axis is applicable when
+    its C_H has no unstable oscillating pole (Definition 2 presumes a stable
+    human-removed loop; C_H's slow real drift poles, < 0.3 /s, are far
+    below the crossovers)."""
+    verdicts = []
+    for bandwidth in (1.2, 2.2, 2.6, 2.9, 3.4, 4.5):
+        lin = standing_linearizer.linearize(bandwidth)
+        stable = lin.growth_rate(min_frequency=1.0) <= 0.0
+        for axis in LINEARIZED_AXES:
+            unstable = lin.open_loop_unstable_poles(axis)
+            if np.any(np.abs(np.angle(unstable)) / 1e-3 >= 1.0):
+                continue
+            spring = DiscreteSpring(lin.springs[AXES.index(axis)])
+            margin = lin.margin(axis, spring).margin_deg
+            verdicts.append((bandwidth, axis, margin, stable))
+    for bandwidth in {v[0] for v in verdicts}:
+        rows = [v for v in verdicts if v[0] == bandwidth]
+        stable = rows[0][3]
+        assert stable == all(m > 0 for _, _, m, _ in rows), rows
+    assert {v[3] for v in verdicts} == {True, False}  # both kinds sampled
+
+
+def test_lp_jacobian_on_the_exoskeleton_loop_matches_re_solved_differences(
+    standing_linearizer,
+):
+    """At the settled loop's own LP inputs: the AutoDiff tick's derivatives
+    (the optimal basis held) against central differences of LPs solved
+    afresh, for steps that stay on the basis's linear piece (the quotients
+    of two step sizes agree)."""
+    from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
+
+    diagram = standing_linearizer.exo.diagram
+    sbc = diagram.GetSubsystemByName("shared_body_controller")
+    root = standing_linearizer.context
+    context = sbc.GetMyContextFromRoot(root)
+    names = [sbc.get_input_port(i).get_name() for i in range(sbc.num_input_ports())]
+    inputs = {n: sbc.GetInputPort(n).Eval(context).copy() for n in names}
+    state = context.get_discrete_state_vector().CopyToVector()
+
+    def tick(values):
+        local = sbc.CreateDefaultContext()
+        local.SetDiscreteState(state)
+        for name, value in values.items():
+            sbc.GetInputPort(name).FixValue(local, value)
+        return sbc.EvalUniquePeriodicDiscreteUpdate(local).value().ravel()[:8]
+
+    seeds = [("desired_task_wrench", 1), ("desired_task_wrench", 5)]
+    seeds += [("plant_state", k) for k in (9, 12, 16)]  # leg joint angles
+    ad = sbc.ToAutoDiffXd()
+    ad_context = ad.CreateDefaultContext()
+    ad_context.SetDiscreteState(InitializeAutoDiff(state, np.zeros((45, len(seeds)))))
+    for name, value in inputs.items():
+        derivative = np.zeros((value.size, len(seeds)))
+        for j, (seed_name, k) in enumerate(seeds):
+            if seed_name == name:
+                derivative[k, j] = 1.0
+        ad.GetInputPort(name).FixValue(
+            ad_context, InitializeAutoDiff(value, derivative)
+        )
+    gradient = ExtractGradient(ad.EvalUniquePeriodicDiscreteUpdate(ad_context).value())
+    assert np.abs(gradient[:8]).max() > 0.0
+    for j, (name, k) in enumerate(seeds):
+        quotients = []
+        for h in (1e-5, 1e-6):
+            plus = {n: v.copy() for n, v in inputs.items()}
+            minus = {n: v.copy() for n, v in inputs.items()}
+            plus[name][k] += h
+            minus[name][k] -= h
+            quotients.append((tick(plus) - tick(minus)) / (2 * h))
+        scale = max(1.0, np.abs(quotients[0]).max())
+        np.testing.assert_allclose(quotients[0], quotients[1], atol=1e-6 * scale)
+        np.testing.assert_allclose(gradient[:8, j], quotients[1], atol=1e-5 * scale)
