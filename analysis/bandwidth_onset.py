@@ -8,7 +8,12 @@ whether the oscillation dies out. A trial oscillates when its last window
 still holds more than SETTLED_FZ_P2P_N of Fz and has not fallen to half of
 the largest window since (a fast-saturating limit cycle has no growth rate
 to measure, so the rate alone is not the test). The onset is bracketed by
-bisection between a settling and an oscillating trial.
+bisection between a settling and an oscillating trial. With --protocol
+step a trial instead settles at 0.8 rad/s for 3 s, steps to its bandwidth
+and oscillates when the Fz peak-to-peak grows from 1 s after the step (the
+small-signal question the linearization answers, without the start-up
+transient's large motion); --unsampled runs the plant's outputs unsampled
+as the linearized diagram has them.
 Beside it: the one-DOF prediction at the task-space inertia
 (exo_drake.tuning) for the same operator. Trials run through any
 concurrent.futures.Executor (a process pool by default; a Dask cluster
@@ -30,6 +35,7 @@ from exo_drake.analysis.reproduce_results import (
 )
 
 AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
+SETTLE_BANDWIDTH, STEP_TIME = 0.8, 3.0  # rad/s, s (the "step" protocol)
 
 
 def oscillates(log, *, start=2.0, window=1.0):
@@ -41,30 +47,67 @@ def oscillates(log, *, start=2.0, window=1.0):
     return verdict, rate
 
 
+def grows_after_step(log, *, step_time, window=1.0):
+    """(oscillating, rate 1/s) of a step trial: the slope of log(Fz
+    peak-to-peak) over the 1 s windows from 1 s after the step; growing
+    (rate > 0) is oscillating."""
+    starts, p2p = windowed_peak_to_peak(
+        log, "backpack_fz", start=step_time + 1.0, window=window
+    )
+    rate = float(np.polyfit(starts, np.log(np.maximum(p2p, 1e-12)), 1)[0])
+    return rate > 0.0, rate
+
+
 def trial(args):
-    """(axes, bandwidth, oscillating, rate) of one simulation (picklable)."""
+    """(axes, bandwidth, oscillating, rate) of one simulation (picklable).
+
+    protocol "startup": the loop starts at `bandwidth` (the module
+    docstring's verdict); "step": it settles at SETTLE_BANDWIDTH for
+    STEP_TIME s and then steps to `bandwidth` (the filter's equilibrium is
+    the same at every bandwidth, so the step only changes the loop's
+    dynamics): small-signal growth, the linearization's question."""
     from exo_drake.diagrams.exo_scenario import LoadExoScenario
     from exo_drake.diagrams.simulate_exo import SimulateScenario
 
-    scenario_file, axes, bandwidth, duration = args
+    scenario_file, axes, bandwidth, duration, protocol, sampled = args
     scenario = LoadExoScenario(scenario_file)
-    scenario.controller.amplified_axes = list(axes)
-    scenario.controller.bandwidth = float(bandwidth)
-    scenario.controller.watchdog = replace(scenario.controller.watchdog, enabled=False)
+    c = scenario.controller
+    c.amplified_axes = list(axes)
+    c.bandwidth = float(bandwidth)
+    c.watchdog = replace(c.watchdog, enabled=False)
+    scenario.plant.use_sampled_output_ports = sampled
     scenario.operator.keyframes = scenario.operator.keyframes[:1]  # stand still
     scenario.simulation.duration = duration
     scenario.simulation.meshcat_replay = False
+    if protocol == "step":
+        c.bandwidth_steps = [[0.0, min(1.0, SETTLE_BANDWIDTH / bandwidth)]]
+        c.bandwidth_steps.append([STEP_TIME, 1.0])
+        scenario.simulation.duration = STEP_TIME + duration
     log, _ = SimulateScenario(scenario)
+    if protocol == "step":
+        return axes, float(bandwidth), *grows_after_step(log, step_time=STEP_TIME)
     return axes, float(bandwidth), *oscillates(log)
 
 
-def onsets(scenario_file, axis_sets, *, low, high, rounds, duration, executor):
+def onsets(
+    scenario_file,
+    axis_sets,
+    *,
+    low,
+    high,
+    rounds,
+    duration,
+    executor,
+    protocol="startup",
+    sampled=True,
+):
     """{axes: (settling bandwidth, oscillating bandwidth, trials)} by
     bisection in log bandwidth; a set that settles at `high` reports (high,
     inf), one that oscillates at `low` reports (0, low)."""
     brackets = {axes: [low, high] for axes in axis_sets}
     history = {axes: [] for axes in axis_sets}
-    first = [(scenario_file, a, b, duration) for a in axis_sets for b in (low, high)]
+    options = (duration, protocol, sampled)
+    first = [(scenario_file, a, b, *options) for a in axis_sets for b in (low, high)]
     for axes, bandwidth, verdict, rate in executor.map(trial, first):
         history[axes].append((bandwidth, verdict, rate))
     live = [
@@ -72,7 +115,7 @@ def onsets(scenario_file, axis_sets, *, low, high, rounds, duration, executor):
     ]
     for _ in range(rounds):
         jobs = [
-            (scenario_file, a, math.sqrt(brackets[a][0] * brackets[a][1]), duration)
+            (scenario_file, a, math.sqrt(brackets[a][0] * brackets[a][1]), *options)
             for a in live
         ]
         for axes, bandwidth, verdict, rate in executor.map(trial, jobs):
@@ -118,6 +161,8 @@ def run(
     high=8.0,
     rounds=4,
     duration=8.0,
+    protocol="startup",
+    sampled=True,
     out_dir="out/onset",
     scheduler=None,
 ):
@@ -134,6 +179,8 @@ def run(
             rounds=rounds,
             duration=duration,
             executor=executor or pool,
+            protocol=protocol,
+            sampled=sampled,
         )
     finally:
         if pool is not None:
@@ -168,6 +215,18 @@ def main(argv=None):
     parser.add_argument("--high", type=float, default=8.0, help="rad/s")
     parser.add_argument("--rounds", type=int, default=4)
     parser.add_argument("--duration", type=float, default=8.0, help="s per trial")
+    parser.add_argument(
+        "--protocol",
+        choices=("startup", "step"),
+        default="startup",
+        help="start at the trial bandwidth, or settle and step to it",
+    )
+    parser.add_argument(
+        "--unsampled",
+        dest="sampled",
+        action="store_false",
+        help="the plant's outputs unsampled (as the linearization has them)",
+    )
     parser.add_argument("--scheduler", help="Dask scheduler address")
     parser.add_argument("--out", dest="out_dir", default="out/onset")
     run(**vars(parser.parse_args(argv)))

@@ -3,7 +3,11 @@
 Runs the scenarios of RUNS (diagrams/exo_<run>.yaml), writes each run's
 logs, Fig. 8 rows, scenario.yaml (as run) and replay under DIR/<run>/, the
 Fig. 8 analog (columns A-D) as DIR/fig8.png, the weight-shift figure as
-DIR/weight_shift.png, and DIR/results.json and DIR/report.md: each of the
+DIR/weight_shift.png, the watchdog run as DIR/watchdog.png, the one-DOF
+tuning under DIR/tune/ (stability map, per-axis C_H), the simulated loop
+linearized under DIR/linearize/ (linearized_compliance.png: per-axis C_H
+Bode plots against the operator range at every operating point, and
+linearize.json), and DIR/results.json and DIR/report.md: each of the
 paper's numbers beside ours, with the scenario that produced it and whether
 the acceptance criterion holds. Every number is computed from the saved
 logs and scenarios by `results_from_logs`, so the report can be recomputed
@@ -142,9 +146,12 @@ def run(*, out_dir="out/reproduce", duration=None, replay=True):
     plot_fig8(out_dir)
     plot_weight_shifts(out_dir)
     plot_watchdog(out_dir)
-    from exo_drake.analysis import tune  # issue 7: the one-DOF tuning figures
+    from exo_drake.analysis import linearize, tune  # issue 7
 
-    tune.run(out_dir=Path(out_dir) / "tune")
+    tune.run(out_dir=Path(out_dir) / "tune")  # the one-DOF tuning figures
+    # The simulated loop linearized: C_H Bode plots per operating point,
+    # margins, bandwidth limits and recommendations.
+    linearize.run(out_dir=Path(out_dir) / "linearize")
     print(report.read_text())
     return results
 

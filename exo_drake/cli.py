@@ -9,6 +9,8 @@ Subcommands:
   simulate  run an exoskeleton scenario: logs, Fig. 8 rows, Meshcat replay
   tune      robust amplification bandwidth per axis (one-DOF per axis at the
             task-space inertia; local process pool or a Dask cluster)
+  linearize the simulated loop linearized: per-axis C_H, human phase margins,
+            max stable bandwidth, recommended bandwidth per operating point
   reproduce the paper's experiments (Table VI, Figs. 2-3, 8-10): report.md,
             results.json, fig8.png, weight_shift.png, per-run logs and replays
 """
@@ -49,7 +51,7 @@ def main(argv=None):
     )
     p.add_argument(
         "--suite",
-        choices=("all", "margins", "plant", "sbc", "closed_loop"),
+        choices=("all", "margins", "plant", "sbc", "closed_loop", "linearize"),
         default="all",
     )
 
@@ -68,6 +70,14 @@ def main(argv=None):
     tune.add_arguments(
         sub.add_parser(
             "tune", help="robust bandwidth per axis over operators, poses, payloads"
+        )
+    )
+
+    from exo_drake.analysis import linearize
+
+    linearize.add_arguments(
+        sub.add_parser(
+            "linearize", help="the simulated loop linearized: C_H, margins, limits"
         )
     )
 
@@ -139,6 +149,12 @@ def _dispatch(args):
         from exo_drake.analysis import tune
 
         tune.run_from_args(args)
+    elif args.command == "linearize":
+        from exo_drake.analysis import linearize
+
+        options = vars(args).copy()
+        options.pop("command")
+        linearize.run(**options)
     elif args.command == "reproduce":
         from exo_drake.analysis import reproduce
 
@@ -162,6 +178,10 @@ def _dispatch(args):
             from exo_drake.analysis import bench_sbc
 
             bench_sbc.run()
+        if args.suite in ("all", "linearize"):
+            from exo_drake.analysis import bench_linearize
+
+            bench_linearize.run()
     return 0
 
 

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field, replace
 import control
 import numpy as np
 from pydrake.systems.analysis import Simulator
+from scipy.linalg import schur
 
 from exo_drake.human import ComplexStiffnessHuman
 from exo_drake.linearization import LinearizeByDifferences
@@ -118,6 +119,13 @@ class ExoLoopLinearization:
     def period(self):
         return self.loop.dt
 
+    @property
+    def kinks(self):
+        """Columns (state or input labels) at whose operating point the
+        step has a kink (LinearizeByDifferences' nonsmooth_columns): when
+        any, the linearization is not a small-signal model there."""
+        return list(getattr(self.loop, "nonsmooth_columns", []))
+
     def poles_s(self):
         """Closed-loop poles as s-plane equivalents log(z) / T, 1/s."""
         with np.errstate(divide="ignore"):  # z = 0 (pure delays): -inf
@@ -136,8 +144,7 @@ class ExoLoopLinearization:
         return control.feedback(self.loop[i, i], self.springs[i], sign=1)
 
     def compliance_response(self, axis, omega):
-        """C_H(e^{j omega T}) on a grid, from the loop's eigenvectors (fast;
-        direct solves when they are ill-conditioned)."""
+        """C_H(e^{j omega T}) on a grid (fast: see _loop_response)."""
         i = _AXES.index(axis)
         z = np.exp(1j * np.asarray(omega, float) * self.period)
         G = self._loop_response(i, z)
@@ -145,20 +152,18 @@ class ExoLoopLinearization:
         return G / (1.0 - G * K)
 
     def _loop_response(self, i, z):
-        A, B, C, D = self.loop.A, self.loop.B, self.loop.C, self.loop.D
+        """G_ii(z) from the complex Schur form A = Q T Q^H (well-conditioned
+        even where A is defective, e.g. the actuators' delay chains): one
+        back substitution for all frequencies at once."""
         if self._modal is None:
-            values, vectors = np.linalg.eig(A)
-            well = np.linalg.cond(vectors) < 1e8
-            inverse = np.linalg.solve(vectors, B) if well else None
-            self._modal = (values, C @ vectors, inverse) if well else (None,)
-        if self._modal[0] is None:
-            eye = np.eye(A.shape[0])
-            return np.array(
-                [C[i] @ np.linalg.solve(zk * eye - A, B[:, i]) + D[i, i] for zk in z]
-            )
-        values, CV, VB = self._modal
-        residues = CV[i] * VB[:, i]
-        return (residues[None, :] / (z[:, None] - values[None, :])).sum(1) + D[i, i]
+            T, Q = schur(self.loop.A.astype(complex), output="complex")
+            self._modal = (T, Q.conj().T @ self.loop.B, self.loop.C @ Q)
+        T, QB, CQ = self._modal
+        n = T.shape[0]
+        X = np.zeros((n, z.size), complex)
+        for k in range(n - 1, -1, -1):
+            X[k] = (QB[k, i] + T[k, k + 1 :] @ X[k + 1 :]) / (z - T[k, k])
+        return CQ[i] @ X + self.loop.D[i, i]
 
     def margin(self, axis, human=None, omega=None):
         """The human phase margin of `axis` (HumanPhaseMargin) against
@@ -172,9 +177,18 @@ class ExoLoopLinearization:
 
     def open_loop_unstable_poles(self, axis):
         """Poles of C_H outside the unit circle (the human loop opened at
-        `axis`): Definition 2 presumes none."""
+        `axis`), as s-plane equivalents (1/s): Definition 2 presumes none."""
         poles = self.compliance(axis).poles()
-        return poles[np.abs(poles) > 1.0 + 1e-9]
+        return np.log(poles[np.abs(poles) > 1.0 + 1e-9].astype(complex)) / self.period
+
+    def margin_applicable(self, axis, min_frequency=1.0):
+        """Whether the human phase margin of `axis` decides stability: C_H
+        has no unstable pole oscillating at >= min_frequency rad/s. (Slow
+        real drift poles, rates < 0.3 /s far below the crossovers, are
+        tolerated; an unstable oscillating pole makes the phase wind the
+        other way and the margin meaningless.)"""
+        poles = self.open_loop_unstable_poles(axis)
+        return not np.any(np.abs(poles.imag) >= min_frequency)
 
 
 def _grid(period, points_per_decade=200):
@@ -184,7 +198,21 @@ def _grid(period, points_per_decade=200):
 
 class ExoLoopLinearizer:
     """Settles a scenario's loop once at an operating point; linearizes it
-    at any bandwidth <= bandwidth_ceiling (rad/s)."""
+    at any bandwidth <= bandwidth_ceiling (rad/s).
+
+    `step`, `one_sided_tolerance`: the differences start at 1e-4 (rad, m,
+    rad/s, m/s; relative above magnitude 1) and shrink tenfold while a
+    column's forward and backward quotients disagree by more than 1e-3 of
+    it, so each column stays on one linear piece of the LP (its optimum is
+    piecewise linear in the state). Measured: in the squat without payload
+    1e-4 steps straddle active-set changes in 16 columns (margins 8.9 /
+    10.5 / 5.0 deg; on the piece 20.2 / 18.8 / 26.6, and the probe measures
+    19.6 for ty); in single support with the payload the operating point
+    sits on a kink itself (the base's roll and one more column never agree
+    down to 1e-8): `kinks` lists such columns, and there the linearization
+    is not a small-signal model (its piece has a mode growing at 3.7 /s;
+    the simulation from that state decays).
+    """
 
     def __init__(
         self,
@@ -193,7 +221,8 @@ class ExoLoopLinearizer:
         *,
         bandwidth_ceiling=10.0,
         settle_bandwidth=0.8,
-        step=1e-6,
+        step=1e-4,
+        one_sided_tolerance=1e-3,
     ):
         from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
 
@@ -212,6 +241,7 @@ class ExoLoopLinearizer:
         self.operating_point = point
         self.ceiling = float(bandwidth_ceiling)
         self.step = step
+        self.one_sided_tolerance = one_sided_tolerance
         self.exo = MakeExoskeletonDiagram(self.scenario, operator_wrench_input=True)
         diagram = self.exo.diagram
         self.context = self.exo.create_context()
@@ -247,6 +277,7 @@ class ExoLoopLinearizer:
             _OUTPUT,
             exclude=["safety_monitor"],
             step=self.step,
+            one_sided_tolerance=self.one_sided_tolerance,
         )
         return ExoLoopLinearization(
             loop, self.springs, self.humans, bandwidth, self.operating_point.name

@@ -92,7 +92,15 @@ def LinearizeDiscretePorts(system, context, input_name, output_name):
 
 
 def LinearizeByDifferences(
-    system, context, input_name, output_name, *, exclude=(), step=1e-6
+    system,
+    context,
+    input_name,
+    output_name,
+    *,
+    exclude=(),
+    step=1e-6,
+    one_sided_tolerance=None,
+    min_step=1e-8,
 ):
     """The first-order model of `system` (a Diagram) from one named input
     port to one named output port by central differences of the whole
@@ -107,9 +115,19 @@ def LinearizeByDifferences(
     output). The unit quaternions of MultibodyPlant floating bodies are
     perturbed on their tangent space, so A has 3 rotation states per body
     (body-frame rotation vector, rad) and no redundant norm direction.
-    Steps are `step` x max(1, |value|). Returns a python-control StateSpace
-    (discrete with the update's period, or continuous) whose `state_labels`
-    name each state `system_name/index`.
+    Steps are `step` x max(1, |value|).
+
+    `one_sided_tolerance`: for a piecewise-smooth step (an LP's optimum is
+    piecewise linear), each column's forward and backward quotients are
+    compared; while they differ by more than this fraction of the column
+    (the step straddles a kink), the step shrinks tenfold, down to
+    `min_step`. The result's `difference_steps` holds each column's step
+    (states, then inputs) and `nonsmooth_columns` the labels of those that
+    never agreed (a kink at the operating point itself).
+
+    Returns a python-control StateSpace (discrete with the update's period,
+    or continuous) whose `state_labels` name each state
+    `system_name/index`.
     """
     map_ = _StepMap(system, context, exclude)
     port = system.GetInputPort(input_name)
@@ -118,39 +136,52 @@ def LinearizeByDifferences(
     x0 = map_.x0
     work = context.Clone()
 
-    def evaluate(x, u):
-        map_.set(work, x)
-        port.FixValue(work, u)
-        return map_.step(work), np.array(out_port.Eval(work), float)
+    def evaluate(dx, du):
+        map_.set(work, x0 + dx)
+        port.FixValue(work, u0 + du)
+        return np.concatenate([map_.step(work), np.array(out_port.Eval(work), float)])
 
     tangent, cotangent = map_.tangent()
-    n_red = tangent.shape[1]
-    columns = [(tangent[:, k], None) for k in range(n_red)]
-    columns += [(None, e) for e in np.eye(u0.size)]
-    columns += [(map_.unit(i), None) for i in map_.excluded]
-    jac_f, jac_y = [], []
-    for dx, du in columns:
-        if dx is not None:
-            h = step * max(1.0, float(np.abs(x0) @ np.abs(dx) / np.abs(dx).sum()))
-            plus, minus = evaluate(x0 + h * dx, u0), evaluate(x0 - h * dx, u0)
-        else:
-            h = step * max(1.0, float(np.abs(u0 @ du)))
-            plus, minus = evaluate(x0, u0 + h * du), evaluate(x0, u0 - h * du)
-        jac_f.append((plus[0] - minus[0]) / (2 * h))
-        jac_y.append((plus[1] - minus[1]) / (2 * h))
+    n_red, nu, nx = tangent.shape[1], u0.size, x0.size
+    directions = [(tangent[:, k], np.zeros(nu)) for k in range(n_red)]
+    directions += [(np.zeros(nx), e) for e in np.eye(nu)]
+    if map_.excluded:  # all at once: a state that feeds nothing changes nothing
+        directions.append((sum(map_.unit(i) for i in map_.excluded), np.zeros(nu)))
+    base = evaluate(np.zeros(nx), np.zeros(nu)) if one_sided_tolerance else None
+    columns, steps, rough = [], [], []
+    for k, (dx, du) in enumerate(directions):
+        weights = np.abs(np.concatenate([dx, du]))
+        magnitude = np.abs(np.concatenate([x0, u0])) @ weights / weights.sum()
+        h = step * max(1.0, float(magnitude))
+        while True:
+            plus, minus = evaluate(h * dx, h * du), evaluate(-h * dx, -h * du)
+            central = (plus - minus) / (2 * h)
+            if base is None or k >= n_red + nu:
+                break
+            gap = np.abs((plus - base) - (base - minus)).max() / h
+            if gap <= one_sided_tolerance * max(np.abs(central).max(), 1e-300):
+                break
+            if h / 10 < min_step:
+                rough.append(k)
+                break
+            h /= 10
+        columns.append(central)
+        steps.append(h)
     map_.set(work, x0)
-    F, Y = np.array(jac_f).T, np.array(jac_y).T
-    nu = u0.size
-    F_kept = cotangent @ F
+    J = np.array(columns).T
+    F_kept, Y = cotangent @ J[:nx], J[nx:]
     # A state that feeds nothing leaves every kept value bitwise unchanged.
     leak = np.abs(np.vstack([F_kept, Y])[:, n_red + nu :])
     if leak.size and leak.max() > 0.0:
         raise ValueError(f"excluded systems {list(exclude)} feed the kept states")
     A, B = F_kept[:, :n_red], F_kept[:, n_red : n_red + nu]
     C, D = Y[:, :n_red], Y[:, n_red : n_red + nu]
-    return control.ss(
-        A, B, C, D, map_.period, states=map_.labels(n_red), name=system.get_name()
-    )
+    labels = map_.labels(n_red)
+    linear = control.ss(A, B, C, D, map_.period, states=labels, name=system.get_name())
+    linear.difference_steps = np.array(steps[: n_red + nu])
+    inputs = [f"{input_name}[{i}]" for i in range(nu)]
+    linear.nonsmooth_columns = [(labels + inputs)[k] for k in rough]
+    return linear
 
 
 def _leaves(system):

@@ -11,8 +11,8 @@ a target human phase margin; the recommendation per axis is the smallest.
 
 The sweep runs through any concurrent.futures.Executor (a process pool by
 default; `dask.distributed.Client(address).get_executor()` for a cluster).
-Note: this is the one-DOF theory at each pose; linearizing the full
-closed-loop diagram per axis is not implemented yet.
+This is the one-DOF theory at each pose; exo_drake.exo_linearization
+linearizes the simulated closed-loop diagram itself.
 """
 
 from concurrent.futures import ProcessPoolExecutor

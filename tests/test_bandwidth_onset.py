@@ -32,7 +32,7 @@ def test_bisection_brackets_a_known_onset(monkeypatch):
     onset = {("ty",): 3.3, ("fz",): 5.9, ("fx",): math.inf}
 
     def fake_trial(args):
-        _, axes, bandwidth, _ = args
+        _, axes, bandwidth, *_ = args
         return axes, bandwidth, bandwidth > onset[axes], 0.0
 
     class Serial:
@@ -53,3 +53,11 @@ def test_bisection_brackets_a_known_onset(monkeypatch):
         assert low < onset[axes] <= high
         np.testing.assert_allclose(high / low, 8.0 ** (1 / 2**6), rtol=1e-9)
     assert found[("fx",)][:2] == (8.0, math.inf)  # never oscillates below 8
+
+
+def test_step_verdict_is_the_sign_of_the_growth_after_the_step():
+    for rate in (-0.3, 0.25):
+        log = _log(lambda t, r=rate: 4.0 * np.exp(r * t))
+        growing, measured = bandwidth_onset.grows_after_step(log, step_time=1.0)
+        assert growing == (rate > 0)
+        np.testing.assert_allclose(measured, rate, atol=0.05)

@@ -6,7 +6,7 @@ LP's Jacobian on the exoskeleton loop against re-solved central differences."""
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Linearize
 
 from exo_drake.diagrams.testbed_1dof import MakeTestbedDiagram, TestbedScenario
@@ -149,8 +149,7 @@ def test_margin_sign_agrees_with_the_closed_loop_eigenvalues(standing_linearizer
         lin = standing_linearizer.linearize(bandwidth)
         stable = lin.growth_rate(min_frequency=1.0) <= 0.0
         for axis in LINEARIZED_AXES:
-            unstable = lin.open_loop_unstable_poles(axis)
-            if np.any(np.abs(np.angle(unstable)) / 1e-3 >= 1.0):
+            if not lin.margin_applicable(axis):
                 continue
             spring = DiscreteSpring(lin.springs[AXES.index(axis)])
             margin = lin.margin(axis, spring).margin_deg
@@ -212,3 +211,49 @@ def test_lp_jacobian_on_the_exoskeleton_loop_matches_re_solved_differences(
         scale = max(1.0, np.abs(quotients[0]).max())
         np.testing.assert_allclose(quotients[0], quotients[1], atol=1e-6 * scale)
         np.testing.assert_allclose(gradient[:8, j], quotients[1], atol=1e-5 * scale)
+
+
+class _Kinked(LeafSystem):
+    """x+ = 0.5 x + 0.3 max(0, x - kink) + u; y = x (one discrete group)."""
+
+    def __init__(self, kink):
+        super().__init__()
+        self.kink = kink
+        self.DeclareVectorInputPort("u", 1)
+        index = self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(0.01, 0.0, self._update)
+        self.DeclareStateOutputPort("y", index)
+
+    def _update(self, context, state):
+        x = context.get_discrete_state_vector().GetAtIndex(0)
+        u = self.get_input_port().Eval(context)[0]
+        state.get_mutable_vector().SetAtIndex(
+            0, 0.5 * x + 0.3 * max(0.0, x - self.kink) + u
+        )
+
+
+def _kinked_diagram(kink):
+    builder = DiagramBuilder()
+    system = builder.AddNamedSystem("kinked", _Kinked(kink))
+    builder.ExportInput(system.get_input_port(), "u")
+    builder.ExportOutput(system.get_output_port(), "y")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    diagram.GetInputPort("u").FixValue(context, [0.0])
+    return diagram, context
+
+
+def test_one_sided_check_keeps_each_column_on_one_piece():
+    diagram, context = _kinked_diagram(kink=3e-6)  # a kink inside 1e-4
+    plain = LinearizeByDifferences(diagram, context, "u", "y", step=1e-4)
+    assert plain.A[0, 0] > 0.5 + 0.1  # straddles: (0.5 + 0.8) / 2 - ...
+    piece = LinearizeByDifferences(
+        diagram, context, "u", "y", step=1e-4, one_sided_tolerance=1e-3
+    )
+    np.testing.assert_allclose(piece.A, [[0.5]], atol=1e-12)
+    assert piece.difference_steps[0] <= 3e-6 and piece.nonsmooth_columns == []
+    diagram, context = _kinked_diagram(kink=0.0)  # on the kink itself
+    on_kink = LinearizeByDifferences(
+        diagram, context, "u", "y", step=1e-4, one_sided_tolerance=1e-3
+    )
+    assert on_kink.nonsmooth_columns == ["kinked/0"]

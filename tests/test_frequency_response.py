@@ -53,11 +53,16 @@ def test_estimator_recovers_a_known_compliance_through_the_operator_spring():
         estimate_compliance(SimulationLog(t[:5000], columns), scenario)
 
 
-def test_simulated_high_frequency_compliance_is_the_task_space_inertia():
+@pytest.fixture(scope="module")
+def measured_ty():
+    return measure("exo_vi_d4_shared_slow.yaml", "ty")
+
+
+def test_simulated_high_frequency_compliance_is_the_task_space_inertia(measured_ty):
     from exo_drake.tuning import task_space_inertia
 
     scenario = LoadExoScenario("exo_vi_d4_shared_slow.yaml")
-    result = measure("exo_vi_d4_shared_slow.yaml", "ty")
+    result = measured_ty
     # Above the amplification band and the springs' corners, C_H -> 1 / (J w^2)
     # with J the y-torque inertia with the other axes free (1 / Lambda^-1_ii).
     Lam = task_space_inertia(scenario.plant, scenario.simulation.knee_bend)
@@ -65,3 +70,20 @@ def test_simulated_high_frequency_compliance_is_the_task_space_inertia():
     w = result.omega[-1]
     np.testing.assert_allclose(np.abs(result.compliance[-1]) * J * w**2, 1.0, rtol=0.1)
     assert 0.0 < result.margin_deg < 90.0 and 5.0 < result.crossover_rad_s < 30.0
+
+
+def test_linearized_compliance_matches_the_measured_frequency_response(
+    measured_ty, standing_linearizer
+):
+    """Two independent routes to the same C_H: the probe's response in a
+    simulation (12 frequencies, 1.6-63 rad/s) and the linearized diagram."""
+    lin = standing_linearizer.linearize(0.8)  # the scenario's bandwidth
+    linear = lin.compliance_response("ty", measured_ty.omega)
+    np.testing.assert_allclose(
+        np.abs(measured_ty.compliance) / np.abs(linear), 1.0, rtol=0.1
+    )
+    phase_gap = np.angle(measured_ty.compliance / linear, deg=True)
+    np.testing.assert_allclose(phase_gap, 0.0, atol=5.0)
+    np.testing.assert_allclose(
+        measured_ty.margin_deg, lin.margin("ty").margin_deg, atol=2.0
+    )

@@ -1,0 +1,303 @@
+"""exo-drake linearize: the simulated loop's C_H, margins and bandwidth limits.
+
+Linearizes the exoskeleton diagram that is simulated
+(exo_drake.exo_linearization) and reports:
+
+1. The maximum stable bandwidth from the linearized loop for each amplified
+   axis alone and for all three, at each operating point: the bandwidth at
+   which a closed-loop mode oscillating at >= 1 rad/s starts to grow.
+   Beside it the one-DOF theory at the task-space inertia (exo_drake.tuning)
+   and, given --onset (an onset.json of exo_drake.analysis.bandwidth_onset),
+   the simulated onset and the ratio linearized / simulated.
+2. Per operating point (standing, squat, single support) and payload (off,
+   on), all three axes amplified: per axis the human phase margin at the
+   scenario's bandwidth against the scenario's operator and against the
+   simulated spring, and the recommended bandwidth: the largest on a
+   bandwidth grid below which every operator of the set (stiffness scales x
+   phase lags, as `exo-drake tune`) keeps the target margin and the loop
+   is stable. An axis whose C_H has an unstable oscillating pole (e.g. fx
+   in single support: the exoskeleton sways without the operator's fx
+   spring) has no meaningful margin (reported NaN, `applicable` false):
+   there only the closed loop's stability counts. A point whose loop is
+   unstable at every bandwidth of the grid is reported (growth rate,
+   dominant pole) and left out of the overall recommendation, as is one
+   whose step has a kink at the operating point (`kinks`: the LP's active
+   set changes there, so no linearization is a small-signal model).
+3. DIR/linearized_compliance.png: per axis, C_H of the linearized loop at
+   the scenario's bandwidth for every operating point against the
+   operators' compliances (dashed: 1/K_h; dotted: phi - 180 deg).
+
+Jobs (one per settled operating point) run on a local process pool, or a
+Dask cluster with --scheduler. Writes DIR/linearize.json.
+"""
+
+import argparse
+import json
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from exo_drake.analysis._common import print_figures, save_figure, write_json
+from exo_drake.analysis.tune import DEFAULTS as TUNE_DEFAULTS
+from exo_drake.analysis.tune import executor_for
+
+AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
+POINTS = ("standing", "squat", "single_support")
+
+
+def _linearizer(scenario_file, axes, point, payload=None):
+    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.exo_linearization import ExoLoopLinearizer
+
+    scenario = LoadExoScenario(scenario_file)
+    scenario.controller.amplified_axes = list(axes)
+    if payload is not None:
+        scenario.plant.payload_attached = bool(payload)
+    return ExoLoopLinearizer(scenario, point)
+
+
+def onset_job(args):
+    """(axes, point, lambda_max rad/s, oscillation frequency rad/s, kinks)."""
+    scenario_file, axes, point = args
+    linearizer = _linearizer(scenario_file, axes, point)
+    bandwidth, lin = linearizer.max_stable_bandwidth(0.5, linearizer.ceiling)
+    frequency, kinks = np.nan, []
+    if lin is not None:
+        frequency, kinks = _dominant(lin)[1], lin.kinks
+    return tuple(axes), point, float(bandwidth), frequency, len(kinks)
+
+
+def _operators(scenario, i):
+    from exo_drake.human import ComplexStiffnessHuman
+
+    k = scenario.human.stiffness[i]
+    return [
+        ComplexStiffnessHuman(k * scale, phi)
+        for scale in TUNE_DEFAULTS["stiffness_scales"]
+        for phi in TUNE_DEFAULTS["phase_lags_deg"]
+    ]
+
+
+def point_job(args):
+    """Margins, recommendation and C_H of one operating point (dict)."""
+    from exo_drake.exo_linearization import LINEARIZED_AXES, DiscreteSpring
+
+    scenario_file, point, payload, grid, target, omega = args
+    linearizer = _linearizer(scenario_file, LINEARIZED_AXES, point, payload)
+    scenario = linearizer.scenario
+    axes = ("tx", "ty", "tz", "fx", "fy", "fz")
+    nominal = scenario_from(scenario_file).controller.bandwidth
+    out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
+    lin = linearizer.linearize(nominal)
+    out["growth_rate"] = lin.growth_rate(1.0)
+    out["dominant_pole"] = _dominant(lin)
+    out["kinks"] = lin.kinks
+    for axis in LINEARIZED_AXES:
+        i = axes.index(axis)
+        exact = lin.margin(axis)
+        realized = lin.margin(axis, DiscreteSpring(lin.springs[i]))
+        response = lin.compliance_response(axis, omega)
+        unstable = lin.open_loop_unstable_poles(axis)
+        out[axis] = dict(
+            applicable=lin.margin_applicable(axis),
+            margin_deg=exact.margin_deg,
+            crossover_rad_s=exact.crossover_rad_s,
+            realized_margin_deg=realized.margin_deg,
+            compliance_unstable_poles=[[p.real, p.imag] for p in unstable],
+            compliance=[response.real.tolist(), response.imag.tolist()],
+        )
+    worst = {a: [] for a in LINEARIZED_AXES}
+    for bandwidth in grid:
+        lin = linearizer.linearize(bandwidth)
+        stable = lin.growth_rate(1.0) <= 0.0
+        for axis in LINEARIZED_AXES:
+            i = axes.index(axis)
+            if not stable:
+                worst[axis].append(-np.inf)
+            elif not lin.margin_applicable(axis):
+                worst[axis].append(np.nan)  # stable; the margin decides nothing
+            else:
+                humans = _operators(scenario, i)
+                worst[axis].append(min(lin.margin(axis, h).margin_deg for h in humans))
+    for axis in LINEARIZED_AXES:
+        out[axis]["recommended_bandwidth"] = recommend(grid, worst[axis], target)
+        out[axis]["worst_margin_deg"] = list(worst[axis])
+    out["unstable_at_every_bandwidth"] = bool(np.isneginf(worst["ty"][0]))
+    return out
+
+
+def recommend(grid, worst_margins, target):
+    """The largest bandwidth of the increasing `grid` below which (itself
+    included) every worst margin keeps `target` (-inf: unstable; NaN: stable,
+    margin not applicable); 0 when the first already fails."""
+    margins = np.asarray(worst_margins, float)
+    keeps = np.isnan(margins) | (margins >= target)
+    n = len(keeps) if keeps.all() else int(np.argmin(keeps))
+    return float(grid[n - 1]) if n else 0.0
+
+
+def _dominant(lin):
+    s = lin.poles_s()
+    s = s[np.abs(s.imag) >= 1.0]
+    p = s[np.argmax(s.real)]
+    return [float(p.real), float(abs(p.imag))]
+
+
+def scenario_from(scenario_file):
+    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+
+    return LoadExoScenario(scenario_file)
+
+
+def plot_compliances(points, omega, out_dir):
+    """Per axis: the linearized C_H of every operating point against the
+    operators' compliances (|H| = 1/K_h dashed, phi - 180 deg dotted)."""
+    import matplotlib.pyplot as plt
+
+    from exo_drake.margins import unwrapped_phase_deg
+    from exo_drake.plotting import plot_bode
+
+    axes_list = ("ty", "fx", "fz")
+    fig, axes = plt.subplots(2, 3, figsize=(15, 6), sharex=True)
+    for col, axis in enumerate(axes_list):
+        ax_mag, ax_phase = axes[0, col], axes[1, col]
+        for row in points:
+            re, im = row[axis]["compliance"]
+            response = np.asarray(re) + 1j * np.asarray(im)
+            load = "payload" if row["payload"] else "no payload"
+            plot_bode(
+                ax_mag,
+                ax_phase,
+                omega,
+                response,
+                phase_deg=unwrapped_phase_deg(omega, response),
+                label=f"{row['point']}, {load}: {row[axis]['margin_deg']:.1f} deg",
+            )
+        i = ("tx", "ty", "tz", "fx", "fy", "fz").index(axis)
+        k = scenario_from(points[0]["scenario"]).human.stiffness[i]
+        for scale in TUNE_DEFAULTS["stiffness_scales"]:
+            ax_mag.axhline(1.0 / (k * scale), color="0.6", lw=0.8, ls="--")
+        for phi in TUNE_DEFAULTS["phase_lags_deg"]:
+            ax_phase.axhline(phi - 180.0, color="0.6", lw=0.8, ls=":")
+        ax_mag.set_title(
+            f"{axis}: linearized C_H at {points[0]['bandwidth']:.3g} rad/s"
+        )
+        ax_mag.legend(fontsize=6)
+    axes[0, 0].set_ylabel("|C_H| (rad/N m, m/N)")
+    axes[1, 0].set_ylabel("phase (deg)")
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "linearized_compliance.png")
+
+
+def run(
+    *,
+    scenario_file="exo_vi_d4_shared_slow.yaml",
+    points=POINTS,
+    onset_points=("standing",),
+    target_margin_deg=30.0,
+    onset=None,
+    out_dir="out/linearize",
+    scheduler=None,
+):
+    from exo_drake.analysis.bandwidth_onset import one_dof_predictions
+
+    grid = np.geomspace(0.1, 4.0, 14)
+    omega = np.geomspace(0.3, 300.0, 300)
+    jobs = [(scenario_file, axes, p) for p in onset_points for axes in AXIS_SETS]
+    point_jobs = [
+        (scenario_file, p, payload, grid, target_margin_deg, omega)
+        for p in points
+        for payload in (False, True)
+    ]
+    executor = executor_for(scheduler)
+    pool = ProcessPoolExecutor() if executor is None else None
+    try:
+        run_on = executor or pool
+        limits = list(run_on.map(onset_job, jobs))
+        rows = list(run_on.map(point_job, point_jobs))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    for row in rows:
+        row["scenario"] = scenario_file
+    figures = {}
+    for axes, point, bandwidth, frequency, kinks in limits:
+        name = "_".join(axes)
+        figures[f"linearized_lambda_max_{point}_{name}"] = bandwidth
+        figures[f"linearized_onset_frequency_{point}_{name}"] = frequency
+        figures[f"linearized_onset_kinks_{point}_{name}"] = kinks
+    for axis, bandwidth in one_dof_predictions(scenario_file).items():
+        figures[f"one_dof_lambda_max_{axis}"] = bandwidth
+    if onset:
+        simulated = json.loads(Path(onset).read_text())["figures"]
+        for axes in AXIS_SETS:
+            name = "_".join(axes)
+            lo = simulated[f"simulated_onset_{name}_low"]
+            hi = simulated[f"simulated_onset_{name}_high"]
+            mid = float(np.sqrt(lo * hi))
+            figures[f"simulated_onset_{name}"] = mid
+            linear = figures[f"linearized_lambda_max_standing_{name}"]
+            figures[f"linearized_over_simulated_{name}"] = linear / mid
+    for row in rows:
+        tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
+        figures[f"growth_rate_{tag}"] = row["growth_rate"]
+        for axis in ("ty", "fx", "fz"):
+            applicable = row[axis]["applicable"]
+            figures[f"margin_deg_{tag}_{axis}"] = (
+                row[axis]["margin_deg"] if applicable else np.nan
+            )
+            figures[f"recommended_bandwidth_{tag}_{axis}"] = row[axis][
+                "recommended_bandwidth"
+            ]
+    # Points whose loop is unstable at every bandwidth (not the amplification's
+    # doing) or whose step has a kink at the operating point (no small-signal
+    # model) are reported and left out of the recommendation.
+    usable = []
+    for row in rows:
+        tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
+        figures[f"kinks_{tag}"] = len(row["kinks"])
+        if not (row["unstable_at_every_bandwidth"] or row["kinks"]):
+            usable.append(row)
+    figures["operating_points_used"] = len(usable)
+    for axis in ("ty", "fx", "fz"):
+        figures[f"recommended_bandwidth_{axis}"] = min(
+            (row[axis]["recommended_bandwidth"] for row in usable), default=0.0
+        )
+    print_figures(figures)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(
+        {"figures": figures, "points": rows, "bandwidth_grid": grid.tolist()},
+        out / "linearize.json",
+    )
+    plot_compliances(rows, omega, out)
+    return figures, rows
+
+
+def add_arguments(parser):
+    parser.add_argument(
+        "--scenario", dest="scenario_file", default="exo_vi_d4_shared_slow.yaml"
+    )
+    parser.add_argument("--points", nargs="+", default=list(POINTS))
+    parser.add_argument("--onset-points", nargs="+", default=["standing"])
+    parser.add_argument(
+        "--target-margin",
+        dest="target_margin_deg",
+        type=float,
+        default=30.0,
+        help="degrees",
+    )
+    parser.add_argument("--onset", help="onset.json of bandwidth_onset to compare")
+    parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
+    parser.add_argument("--out", dest="out_dir", default="out/linearize")
+    return parser
+
+
+def main(argv=None):
+    args = add_arguments(argparse.ArgumentParser(description=__doc__)).parse_args(argv)
+    run(**vars(args))
+
+
+if __name__ == "__main__":
+    main()
