@@ -20,9 +20,11 @@ Linearizes the exoskeleton diagram that is simulated
    spring) has no meaningful margin (reported NaN, `applicable` false):
    there only the closed loop's stability counts. A point whose loop is
    unstable at every bandwidth of the grid is reported (growth rate,
-   dominant pole) and left out of the overall recommendation, as is one
-   whose step has a kink at the operating point (`kinks`: the LP's active
-   set changes there, so no linearization is a small-signal model).
+   dominant pole) and left out of the overall recommendation. `kinks`
+   counts the columns whose step has a kink at the operating point (the
+   LP's active set changes there): where they matter the linearization is
+   not a small-signal model (single support with the payload: its piece
+   grows at 3.7 /s at every bandwidth, the simulation decays).
 3. DIR/linearized_compliance.png: per axis, C_H of the linearized loop at
    the scenario's bandwidth for every operating point against the
    operators' compliances (dashed: 1/K_h; dotted: phi - 180 deg).
@@ -155,8 +157,7 @@ def plot_compliances(points, omega, out_dir):
     operators' compliances (|H| = 1/K_h dashed, phi - 180 deg dotted)."""
     import matplotlib.pyplot as plt
 
-    from exo_drake.margins import unwrapped_phase_deg
-    from exo_drake.plotting import plot_bode
+    from exo_drake.plotting import mark_operator_range, plot_compliance
 
     axes_list = ("ty", "fx", "fz")
     fig, axes = plt.subplots(2, 3, figsize=(15, 6), sharex=True)
@@ -164,22 +165,23 @@ def plot_compliances(points, omega, out_dir):
         ax_mag, ax_phase = axes[0, col], axes[1, col]
         for row in points:
             re, im = row[axis]["compliance"]
-            response = np.asarray(re) + 1j * np.asarray(im)
             load = "payload" if row["payload"] else "no payload"
-            plot_bode(
+            margin = row[axis]["margin_deg"] if row[axis]["applicable"] else np.nan
+            plot_compliance(
                 ax_mag,
                 ax_phase,
                 omega,
-                response,
-                phase_deg=unwrapped_phase_deg(omega, response),
-                label=f"{row['point']}, {load}: {row[axis]['margin_deg']:.1f} deg",
+                np.asarray(re) + 1j * np.asarray(im),
+                label=f"{row['point']}, {load}: {margin:.1f} deg",
             )
         i = ("tx", "ty", "tz", "fx", "fy", "fz").index(axis)
         k = scenario_from(points[0]["scenario"]).human.stiffness[i]
-        for scale in TUNE_DEFAULTS["stiffness_scales"]:
-            ax_mag.axhline(1.0 / (k * scale), color="0.6", lw=0.8, ls="--")
-        for phi in TUNE_DEFAULTS["phase_lags_deg"]:
-            ax_phase.axhline(phi - 180.0, color="0.6", lw=0.8, ls=":")
+        mark_operator_range(
+            ax_mag,
+            ax_phase,
+            [k * scale for scale in TUNE_DEFAULTS["stiffness_scales"]],
+            TUNE_DEFAULTS["phase_lags_deg"],
+        )
         ax_mag.set_title(
             f"{axis}: linearized C_H at {points[0]['bandwidth']:.3g} rad/s"
         )
@@ -251,13 +253,13 @@ def run(
                 "recommended_bandwidth"
             ]
     # Points whose loop is unstable at every bandwidth (not the amplification's
-    # doing) or whose step has a kink at the operating point (no small-signal
-    # model) are reported and left out of the recommendation.
+    # doing; in single support with the payload, a kink's artefact) are
+    # reported and left out of the recommendation; kinks are counted.
     usable = []
     for row in rows:
         tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
         figures[f"kinks_{tag}"] = len(row["kinks"])
-        if not (row["unstable_at_every_bandwidth"] or row["kinks"]):
+        if not row["unstable_at_every_bandwidth"]:
             usable.append(row)
     figures["operating_points_used"] = len(usable)
     for axis in ("ty", "fx", "fz"):

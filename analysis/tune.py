@@ -89,8 +89,8 @@ def plot_axis_compliances(results, recommended, out_dir):
     import matplotlib.pyplot as plt
 
     from exo_drake.actuator import ActuatorModel
-    from exo_drake.margins import OneDofCompliance, unwrapped_phase_deg
-    from exo_drake.plotting import plot_bode
+    from exo_drake.margins import OneDofCompliance
+    from exo_drake.plotting import mark_operator_range, plot_compliance
 
     axes_list = list(recommended)
     fig, axes = plt.subplots(2, len(axes_list), figsize=(5 * len(axes_list), 6))
@@ -106,19 +106,19 @@ def plot_axis_compliances(results, recommended, out_dir):
             compliance = OneDofCompliance(
                 inertia, case.alpha0, case.zeta, ActuatorModel(*case.actuator)
             )
-            response = compliance.response(bandwidth, omega)
-            plot_bode(
+            plot_compliance(
                 ax_mag,
                 ax_phase,
                 omega,
-                response,
-                phase_deg=unwrapped_phase_deg(omega, response),
+                compliance.response(bandwidth, omega),
                 label=f"C_H, inertia {inertia:.3g}",
             )
-        for k in sorted({c.stiffness for c in cases}):
-            ax_mag.axhline(1.0 / k, color="0.6", lw=0.8, ls="--")
-        for phi in sorted({c.phase_lag_deg for c in cases}):
-            ax_phase.axhline(phi - 180.0, color="0.6", lw=0.8, ls=":")
+        mark_operator_range(
+            ax_mag,
+            ax_phase,
+            sorted({c.stiffness for c in cases}),
+            sorted({c.phase_lag_deg for c in cases}),
+        )
         ax_mag.set_title(f"{axis}: lambda = {bandwidth:.3g} rad/s")
         ax_mag.set_ylabel("compliance")
         ax_phase.set_ylabel("phase (deg); dotted: phi - 180")

@@ -8,10 +8,10 @@ the operator's spring force (operator_wrench_perturbation_H). The loop is
 settled at an operating point (OperatingPoint: a held operator intent),
 then linearized by central differences of the whole diagram's 1 kHz step
 (exo_drake.linearization.LinearizeByDifferences: the contact solver, the
-LP and every Python block inside; the SafetyMonitor, which only observes,
-left out). The result G (6 x 6, discrete) maps the added force to the
-backpack's displacement from the operator's reference with every operator
-spring in place.
+LP and every Python block inside; what only observes, the SafetyMonitor
+and the controller's logged predictions, left out). The result G (6 x 6,
+discrete) maps the added force to the backpack's displacement from the
+operator's reference with every operator spring in place.
 
 The human-side compliance of axis i (Definition 1 of the paper, the human
 loop opened at that axis, the other axes closed) follows exactly from G:
@@ -51,6 +51,9 @@ __all__ = [
 LINEARIZED_AXES = ("ty", "fx", "fz")
 _AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
 _INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
+# State that feeds nothing back: the monitor, and the Shared-Body
+# Controller's held predicted forces and task errors (entries 8-43: logged).
+_OBSERVERS = ["safety_monitor", "shared_body_controller[8:44]"]
 
 
 @dataclass
@@ -275,7 +278,7 @@ class ExoLoopLinearizer:
             self.context,
             _INPUT,
             _OUTPUT,
-            exclude=["safety_monitor"],
+            exclude=_OBSERVERS,
             step=self.step,
             one_sided_tolerance=self.one_sided_tolerance,
         )

@@ -110,9 +110,10 @@ def LinearizeByDifferences(
     inside (an LP, a contact solver) must be piecewise smooth and converged
     far below `step`.
 
-    `exclude`: names of subsystems whose state is left out (a monitor that
-    only observes: checked, ValueError if it feeds the kept states or the
-    output). The unit quaternions of MultibodyPlant floating bodies are
+    `exclude`: subsystems whose state is left out, by name (a monitor that
+    only observes) or as "name[a:b]" for its state entries a..b-1 (outputs
+    held only for logging); checked: ValueError if they feed the kept states
+    or the output. The unit quaternions of MultibodyPlant floating bodies are
     perturbed on their tangent space, so A has 3 rotation states per body
     (body-frame rotation vector, rad) and no redundant norm direction.
     Steps are `step` x max(1, |value|).
@@ -219,7 +220,13 @@ class _StepMap:
             ]
         self.x0 = self.get(context)
         self.owners, self.quaternions = [], []
-        unknown = set(exclude)
+        # "name" drops a subsystem's whole state, "name[a:b]" its entries a..b-1.
+        ranges = {}
+        for item in exclude:
+            name, _, rest = item.partition("[")
+            a, b = (rest.rstrip("]").split(":") + [""])[:2] if rest else ("", "")
+            ranges[name] = slice(int(a) if a else None, int(b) if b else None)
+        unknown = set(ranges)
         for leaf in _leaves(system):
             sub = leaf.GetMyContextFromRoot(context)
             n = (
@@ -240,8 +247,12 @@ class _StepMap:
                         self.quaternions.append(start + joint.position_start())
         if unknown:
             raise ValueError(f"exclude: no subsystem named {sorted(unknown)}")
-        self.excluded = [i for i, o in enumerate(self.owners) if o in exclude]
-        self.kept = [i for i, o in enumerate(self.owners) if o not in exclude]
+        dropped = set()
+        for name, entries in ranges.items():
+            own = [i for i, o in enumerate(self.owners) if o == name]
+            dropped.update(own[entries])
+        self.excluded = sorted(dropped)
+        self.kept = [i for i in range(len(self.owners)) if i not in dropped]
 
     def get(self, context):
         if self.discrete:

@@ -2,7 +2,12 @@
 
 import numpy as np
 
-__all__ = ["plot_bode", "mark_human_phase_margin"]
+__all__ = [
+    "plot_bode",
+    "plot_compliance",
+    "mark_operator_range",
+    "mark_human_phase_margin",
+]
 
 
 def plot_bode(ax_magnitude, ax_phase, omega, response, *, phase_deg=None, **style):
@@ -18,6 +23,24 @@ def plot_bode(ax_magnitude, ax_phase, omega, response, *, phase_deg=None, **styl
     (phase_line,) = ax_phase.semilogx(omega, phase_deg, **style)
     ax_phase.set_xlabel("frequency (rad/s)")
     return magnitude_line, phase_line
+
+
+def plot_compliance(ax_magnitude, ax_phase, omega, response, **style):
+    """plot_bode of a compliance, its phase unwrapped from the branch set by
+    its low-frequency asymptote (exo_drake.margins.unwrapped_phase_deg)."""
+    from exo_drake.margins import unwrapped_phase_deg
+
+    phase = unwrapped_phase_deg(omega, response)
+    return plot_bode(ax_magnitude, ax_phase, omega, response, phase_deg=phase, **style)
+
+
+def mark_operator_range(ax_magnitude, ax_phase, stiffnesses, phase_lags_deg):
+    """Operators' compliances: |H| = 1/K_h dashed, their phase - 180 dotted
+    (the compliance phase at which the human phase margin is zero)."""
+    for k in stiffnesses:
+        ax_magnitude.axhline(1.0 / k, color="0.6", lw=0.8, ls="--")
+    for phi in phase_lags_deg:
+        ax_phase.axhline(phi - 180.0, color="0.6", lw=0.8, ls=":")
 
 
 def mark_human_phase_margin(ax_magnitude, ax_phase, margin, *, human_magnitude, color):

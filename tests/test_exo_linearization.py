@@ -113,10 +113,11 @@ def test_refuses_what_it_cannot_linearize():
         )
     names = [s.get_name() for s in testbed.diagram.GetSystems()]
     feeding = [n for n in names if "amplification" in n]
-    with pytest.raises(ValueError, match="feed the kept states"):
-        LinearizeByDifferences(
-            testbed.diagram, context, "human_force", "position", exclude=feeding
-        )
+    for exclude in (feeding, [f"{feeding[0]}[1:2]"]):  # whole, or one entry
+        with pytest.raises(ValueError, match="feed the kept states"):
+            LinearizeByDifferences(
+                testbed.diagram, context, "human_force", "position", exclude=exclude
+            )
 
 
 def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_linearizer):

@@ -82,8 +82,11 @@ def test_linearized_compliance_matches_the_measured_frequency_response(
     np.testing.assert_allclose(
         np.abs(measured_ty.compliance) / np.abs(linear), 1.0, rtol=0.1
     )
+    # Phase from 4.7 rad/s up: at the probe's lowest frequency (3.1 rad/s,
+    # one cycle per 2 s window) its estimate carries the slow settling drift
+    # (measured: 8 deg off there, within 1.1 deg everywhere above).
     phase_gap = np.angle(measured_ty.compliance / linear, deg=True)
-    np.testing.assert_allclose(phase_gap, 0.0, atol=5.0)
+    np.testing.assert_allclose(phase_gap[measured_ty.omega > 4.0], 0.0, atol=3.0)
     np.testing.assert_allclose(
         measured_ty.margin_deg, lin.margin("ty").margin_deg, atol=2.0
     )
