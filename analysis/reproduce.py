@@ -128,7 +128,13 @@ def plot_watchdog(out_dir):
     return save_figure(fig, out_dir, "watchdog.png")
 
 
-def run(*, out_dir="out/reproduce", duration=None, replay=True):
+def run(
+    *,
+    out_dir="out/reproduce",
+    duration=None,
+    replay=True,
+    linearize_points=("standing", "squat", "single_support"),
+):
     from exo_drake.analysis import simulate
 
     start = time.perf_counter()
@@ -151,7 +157,11 @@ def run(*, out_dir="out/reproduce", duration=None, replay=True):
     tune.run(out_dir=Path(out_dir) / "tune")  # the one-DOF tuning figures
     # The simulated loop linearized: C_H Bode plots per operating point,
     # margins, bandwidth limits and recommendations.
-    linearize.run(out_dir=Path(out_dir) / "linearize")
+    linearize.run(
+        out_dir=Path(out_dir) / "linearize",
+        points=tuple(linearize_points),
+        onset_points=("standing",) if "standing" in linearize_points else (),
+    )
     print(report.read_text())
     return results
 

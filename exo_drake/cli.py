@@ -88,6 +88,13 @@ def main(argv=None):
     p.add_argument("--out", default="out/reproduce", help="output directory")
     p.add_argument("--duration", type=float, help="override every run's duration, s")
     p.add_argument("--no-replay", action="store_true", help="skip replay.html files")
+    p.add_argument(
+        "--linearize-points",
+        nargs="+",
+        default=["standing", "squat", "single_support"],
+        help="operating points linearized (linearize/); 'standing' adds the "
+        "bandwidth limits",
+    )
 
     args = parser.parse_args(argv)
     try:
@@ -161,7 +168,10 @@ def _dispatch(args):
         for module in (fig2_shaping, fig3_tuning):  # the 1-DOF figures too
             print(module.run(scenario_file=args.scenario, out_dir=args.out))
         reproduce.run(
-            out_dir=args.out, duration=args.duration, replay=not args.no_replay
+            out_dir=args.out,
+            duration=args.duration,
+            replay=not args.no_replay,
+            linearize_points=args.linearize_points,
         )
     elif args.command == "bench":
         if args.suite in ("all", "margins"):

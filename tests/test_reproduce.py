@@ -11,7 +11,19 @@ from exo_drake.cli import main
 def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
     out = tmp_path / "reproduce"
     assert (
-        main(["reproduce", "--out", str(out), "--duration", "1.5", "--no-replay"]) == 0
+        main(
+            [
+                "reproduce",
+                "--out",
+                str(out),
+                "--duration",
+                "1.5",
+                "--no-replay",
+                "--linearize-points",
+                "standing",
+            ]
+        )
+        == 0
     )
     saved = json.loads((out / "results.json").read_text())
     recomputed = reproduce.results_from_logs(out)
@@ -42,6 +54,7 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
         "watchdog.png",
         "tune/stability_map.png",
         "tune/axis_compliance.png",
+        "linearize/linearized_compliance.png",
     ):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     assert set(saved["per_tick"]) == set(reproduce.RUNS)
