@@ -27,7 +27,9 @@ Linearizes the exoskeleton diagram that is simulated
    grows at 3.7 /s at every bandwidth, the simulation decays).
 3. DIR/linearized_compliance.png: per axis, C_H of the linearized loop at
    the scenario's bandwidth for every operating point against the
-   operators' compliances (dashed: 1/K_h; dotted: phi - 180 deg).
+   operators' compliances (dashed: 1/K_h; dotted: phi - 180 deg); and
+   DIR/linearized_stability_map.png: per axis, the margin over bandwidth x
+   operator stiffness (standing, the scenario's payload).
 
 Jobs (one per settled operating point) run on a local process pool, or a
 Dask cluster with --scheduler. Writes DIR/linearize.json.
@@ -46,6 +48,7 @@ from exo_drake.analysis.tune import executor_for
 
 AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
 POINTS = ("standing", "squat", "single_support")
+MAP_SCALES = np.geomspace(0.25, 4.0, 13)  # of the operator's stiffness
 
 
 def _linearizer(scenario_file, axes, point, payload=None):
@@ -87,7 +90,6 @@ def point_job(args):
 
     scenario_file, point, payload, grid, target, omega = args
     linearizer = _linearizer(scenario_file, LINEARIZED_AXES, point, payload)
-    scenario = linearizer.scenario
     axes = ("tx", "ty", "tz", "fx", "fy", "fz")
     nominal = scenario_from(scenario_file).controller.bandwidth
     out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
@@ -109,24 +111,81 @@ def point_job(args):
             compliance_unstable_poles=[[p.real, p.imag] for p in unstable],
             compliance=[response.real.tolist(), response.imag.tolist()],
         )
+    worst, maps = _scan(linearizer, grid)
+    for axis in LINEARIZED_AXES:
+        out[axis]["recommended_bandwidth"] = recommend(grid, worst[axis], target)
+        out[axis]["worst_margin_deg"] = list(worst[axis])
+        out[axis]["margin_map_deg"] = maps[axis]
+    out["unstable_at_every_bandwidth"] = bool(np.isneginf(worst["ty"][0]))
+    return out
+
+
+def _scan(linearizer, grid):
+    """Per axis, over the bandwidth grid: the worst margin over the `tune`
+    operator set, and the margin against the scenario's operator at
+    MAP_SCALES of its stiffness (the other axes' operators as they are);
+    -inf where the loop is unstable, NaN where the margin does not apply."""
+    from exo_drake.exo_linearization import LINEARIZED_AXES
+    from exo_drake.human import ComplexStiffnessHuman
+
+    scenario = linearizer.scenario
+    axes = ("tx", "ty", "tz", "fx", "fy", "fz")
     worst = {a: [] for a in LINEARIZED_AXES}
+    maps = {a: [] for a in LINEARIZED_AXES}
     for bandwidth in grid:
         lin = linearizer.linearize(bandwidth)
         stable = lin.growth_rate(1.0) <= 0.0
         for axis in LINEARIZED_AXES:
             i = axes.index(axis)
-            if not stable:
-                worst[axis].append(-np.inf)
-            elif not lin.margin_applicable(axis):
-                worst[axis].append(np.nan)  # stable; the margin decides nothing
-            else:
-                humans = _operators(scenario, i)
-                worst[axis].append(min(lin.margin(axis, h).margin_deg for h in humans))
-    for axis in LINEARIZED_AXES:
-        out[axis]["recommended_bandwidth"] = recommend(grid, worst[axis], target)
-        out[axis]["worst_margin_deg"] = list(worst[axis])
-    out["unstable_at_every_bandwidth"] = bool(np.isneginf(worst["ty"][0]))
-    return out
+            if not (stable and lin.margin_applicable(axis)):
+                value = np.nan if stable else -np.inf
+                worst[axis].append(value)
+                maps[axis].append([value] * len(MAP_SCALES))
+                continue
+            humans = _operators(scenario, i)
+            worst[axis].append(min(lin.margin(axis, h).margin_deg for h in humans))
+            k, phi = scenario.human.stiffness[i], scenario.human.phase_lag_deg
+            maps[axis].append(
+                [
+                    lin.margin(axis, ComplexStiffnessHuman(k * m, phi)).margin_deg
+                    for m in MAP_SCALES
+                ]
+            )
+    return worst, maps
+
+
+def plot_stability_maps(rows, grid, out_dir):
+    """Per axis: the linearized margin over bandwidth x operator stiffness at
+    the standing point with the scenario's payload (red where the loop is
+    unstable, blank where the margin does not apply; black: margin 0)."""
+    import matplotlib.pyplot as plt
+
+    payload = scenario_from(rows[0]["scenario"]).plant.payload_attached
+    row = next(
+        (r for r in rows if r["point"] == "standing" and r["payload"] == payload),
+        rows[0],
+    )
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+    k = scenario_from(row["scenario"]).human.stiffness
+    for ax, axis in zip(axes, ("ty", "fx", "fz"), strict=True):
+        margins = np.ma.masked_invalid(
+            np.clip(np.array(row[axis]["margin_map_deg"], float), -60, 60)
+        ).T
+        stiffness = MAP_SCALES * k[("tx", "ty", "tz", "fx", "fy", "fz").index(axis)]
+        mesh = ax.pcolormesh(
+            grid, stiffness, margins, cmap="RdYlGn", vmin=-60, vmax=60, shading="auto"
+        )
+        if margins.min() < 0 < margins.max():
+            ax.contour(grid, stiffness, margins, levels=[0.0], colors="k")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("amplification bandwidth (rad/s)")
+        ax.set_ylabel(f"operator stiffness, {axis}")
+        load = "payload" if row["payload"] else "no payload"
+        ax.set_title(f"{axis}: linearized loop, {row['point']}, {load}")
+        fig.colorbar(mesh, ax=ax, label="human phase margin (deg)")
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "linearized_stability_map.png")
 
 
 def recommend(grid, worst_margins, target):
@@ -274,6 +333,7 @@ def run(
         out / "linearize.json",
     )
     plot_compliances(rows, omega, out)
+    plot_stability_maps(rows, grid, out)
     return figures, rows
 
 
@@ -282,7 +342,9 @@ def add_arguments(parser):
         "--scenario", dest="scenario_file", default="exo_vi_d4_shared_slow.yaml"
     )
     parser.add_argument("--points", nargs="+", default=list(POINTS))
-    parser.add_argument("--onset-points", nargs="+", default=["standing"])
+    parser.add_argument(
+        "--onset-points", nargs="*", default=["standing"], help="none: skip"
+    )
     parser.add_argument(
         "--target-margin",
         dest="target_margin_deg",

@@ -6,12 +6,12 @@ Fig. 8 analog (columns A-D) as DIR/fig8.png, the weight-shift figure as
 DIR/weight_shift.png, the watchdog run as DIR/watchdog.png, the one-DOF
 tuning under DIR/tune/ (stability map, per-axis C_H), the simulated loop
 linearized under DIR/linearize/ (linearized_compliance.png: per-axis C_H
-Bode plots against the operator range at every operating point, and
-linearize.json), and DIR/results.json and DIR/report.md: each of the
-paper's numbers beside ours, with the scenario that produced it and whether
-the acceptance criterion holds. Every number is computed from the saved
-logs and scenarios by `results_from_logs`, so the report can be recomputed
-from DIR alone.
+Bode plots against the operator range at every operating point;
+linearized_stability_map.png; linearize.json), and DIR/results.json and
+DIR/report.md: each of the paper's numbers beside ours, with the scenario
+that produced it and whether the acceptance criterion holds. Every number
+is computed from the saved logs and scenarios by `results_from_logs`, so
+the report can be recomputed from DIR alone.
 """
 
 import argparse

@@ -55,6 +55,7 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
         "tune/stability_map.png",
         "tune/axis_compliance.png",
         "linearize/linearized_compliance.png",
+        "linearize/linearized_stability_map.png",
     ):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     assert set(saved["per_tick"]) == set(reproduce.RUNS)
