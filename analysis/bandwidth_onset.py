@@ -41,8 +41,7 @@ SETTLE_BANDWIDTH, STEP_TIME = 0.8, 3.0  # rad/s, s (the "step" protocol)
 def oscillates(log, *, start=2.0, window=1.0):
     """(oscillating, rate 1/s): the verdict of the module docstring, and the
     slope of log(Fz peak-to-peak) over the windows from `start`."""
-    starts, p2p = windowed_peak_to_peak(log, "backpack_fz", start=start, window=window)
-    rate = float(np.polyfit(starts, np.log(np.maximum(p2p, 1e-9)), 1)[0])
+    p2p, rate = _fz_growth(log, start, window, floor=1e-9)
     verdict = bool(p2p[-1] > SETTLED_FZ_P2P_N and p2p[-1] > 0.5 * p2p.max())
     return verdict, rate
 
@@ -51,11 +50,15 @@ def grows_after_step(log, *, step_time, window=1.0):
     """(oscillating, rate 1/s) of a step trial: the slope of log(Fz
     peak-to-peak) over the 1 s windows from 1 s after the step; growing
     (rate > 0) is oscillating."""
-    starts, p2p = windowed_peak_to_peak(
-        log, "backpack_fz", start=step_time + 1.0, window=window
-    )
-    rate = float(np.polyfit(starts, np.log(np.maximum(p2p, 1e-12)), 1)[0])
+    _, rate = _fz_growth(log, step_time + 1.0, window, floor=1e-12)
     return rate > 0.0, rate
+
+
+def _fz_growth(log, start, window, *, floor):
+    """(Fz peak-to-peak per window from `start`, the slope of its log, 1/s;
+    peak-to-peaks below `floor` N count as `floor`)."""
+    starts, p2p = windowed_peak_to_peak(log, "backpack_fz", start=start, window=window)
+    return p2p, float(np.polyfit(starts, np.log(np.maximum(p2p, floor)), 1)[0])
 
 
 def trial(args):

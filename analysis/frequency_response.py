@@ -39,12 +39,12 @@ class MeasuredCompliance:
 
 def _spring_response(scenario, axis, omega):
     """K_r(e^{j w T}) of the simulated (ZOH-discrete) operator spring."""
-    period = scenario.plant.time_step
-    spring = scenario.backpack_springs()[axis].state_space()
-    system = spring.discretized(period, "zoh").to_control()
-    return np.array(
-        [complex(np.squeeze(system(np.exp(1j * w * period)))) for w in omega]
-    )
+    from exo_drake.exo_linearization import DiscreteSpring
+    from exo_drake.human import HumanSpring
+
+    spring = HumanSpring(scenario.backpack_springs(), period=scenario.plant.time_step)
+    system = spring.axis_state_space(axis).to_control()
+    return DiscreteSpring(system).stiffness_response(omega)
 
 
 def estimate_compliance(log, scenario, *, periods=2):

@@ -45,6 +45,8 @@ import numpy as np
 from exo_drake.analysis._common import print_figures, save_figure, write_json
 from exo_drake.analysis.tune import DEFAULTS as TUNE_DEFAULTS
 from exo_drake.analysis.tune import executor_for
+from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.spatial_force import BACKPACK_AXES
 
 AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
 POINTS = ("standing", "squat", "single_support")
@@ -52,7 +54,6 @@ MAP_SCALES = np.geomspace(0.25, 4.0, 13)  # of the operator's stiffness
 
 
 def _linearizer(scenario_file, axes, point, payload=None):
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
     from exo_drake.exo_linearization import ExoLoopLinearizer
 
     scenario = LoadExoScenario(scenario_file)
@@ -90,15 +91,14 @@ def point_job(args):
 
     scenario_file, point, payload, grid, target, omega = args
     linearizer = _linearizer(scenario_file, LINEARIZED_AXES, point, payload)
-    axes = ("tx", "ty", "tz", "fx", "fy", "fz")
-    nominal = scenario_from(scenario_file).controller.bandwidth
+    nominal = LoadExoScenario(scenario_file).controller.bandwidth
     out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
     lin = linearizer.linearize(nominal)
     out["growth_rate"] = lin.growth_rate(1.0)
     out["dominant_pole"] = _dominant(lin)
     out["kinks"] = lin.kinks
     for axis in LINEARIZED_AXES:
-        i = axes.index(axis)
+        i = BACKPACK_AXES.index(axis)
         exact = lin.margin(axis)
         realized = lin.margin(axis, DiscreteSpring(lin.springs[i]))
         response = lin.compliance_response(axis, omega)
@@ -129,14 +129,13 @@ def _scan(linearizer, grid):
     from exo_drake.human import ComplexStiffnessHuman
 
     scenario = linearizer.scenario
-    axes = ("tx", "ty", "tz", "fx", "fy", "fz")
     worst = {a: [] for a in LINEARIZED_AXES}
     maps = {a: [] for a in LINEARIZED_AXES}
     for bandwidth in grid:
         lin = linearizer.linearize(bandwidth)
         stable = lin.growth_rate(1.0) <= 0.0
         for axis in LINEARIZED_AXES:
-            i = axes.index(axis)
+            i = BACKPACK_AXES.index(axis)
             if not (stable and lin.margin_applicable(axis)):
                 value = np.nan if stable else -np.inf
                 worst[axis].append(value)
@@ -160,18 +159,18 @@ def plot_stability_maps(rows, grid, out_dir):
     unstable, blank where the margin does not apply; black: margin 0)."""
     import matplotlib.pyplot as plt
 
-    payload = scenario_from(rows[0]["scenario"]).plant.payload_attached
+    payload = LoadExoScenario(rows[0]["scenario"]).plant.payload_attached
     row = next(
         (r for r in rows if r["point"] == "standing" and r["payload"] == payload),
         rows[0],
     )
     fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-    k = scenario_from(row["scenario"]).human.stiffness
+    k = LoadExoScenario(row["scenario"]).human.stiffness
     for ax, axis in zip(axes, ("ty", "fx", "fz"), strict=True):
         margins = np.ma.masked_invalid(
             np.clip(np.array(row[axis]["margin_map_deg"], float), -60, 60)
         ).T
-        stiffness = MAP_SCALES * k[("tx", "ty", "tz", "fx", "fy", "fz").index(axis)]
+        stiffness = MAP_SCALES * k[BACKPACK_AXES.index(axis)]
         mesh = ax.pcolormesh(
             grid, stiffness, margins, cmap="RdYlGn", vmin=-60, vmax=60, shading="auto"
         )
@@ -205,12 +204,6 @@ def _dominant(lin):
     return [float(p.real), float(abs(p.imag))]
 
 
-def scenario_from(scenario_file):
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
-
-    return LoadExoScenario(scenario_file)
-
-
 def plot_compliances(points, omega, out_dir):
     """Per axis: the linearized C_H of every operating point against the
     operators' compliances (|H| = 1/K_h dashed, phi - 180 deg dotted)."""
@@ -233,8 +226,8 @@ def plot_compliances(points, omega, out_dir):
                 np.asarray(re) + 1j * np.asarray(im),
                 label=f"{row['point']}, {load}: {margin:.1f} deg",
             )
-        i = ("tx", "ty", "tz", "fx", "fy", "fz").index(axis)
-        k = scenario_from(points[0]["scenario"]).human.stiffness[i]
+        i = BACKPACK_AXES.index(axis)
+        k = LoadExoScenario(points[0]["scenario"]).human.stiffness[i]
         mark_operator_range(
             ax_mag,
             ax_phase,

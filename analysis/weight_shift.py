@@ -9,7 +9,7 @@ Windows are read from the scenario's keyframes: every interval where the
 operator's intent holds still with both feet down, after `settle` seconds.
 """
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
@@ -64,14 +64,8 @@ def steady_windows(keyframes, duration, *, settle=0.5, min_length=0.2):
 
 
 def _same_intent(a, b):
-    fields = (
-        "left_share",
-        "pelvis_offset",
-        "pelvis_pitch",
-        "cop_offset",
-        "foot_advance",
-    )
-    return all(getattr(a, f) == getattr(b, f) for f in fields + ("swing_height",))
+    """Every Keyframe field but the time is equal."""
+    return replace(a, time=b.time) == b
 
 
 def stance_windows(keyframes, duration, **kwargs):

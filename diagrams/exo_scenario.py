@@ -19,6 +19,7 @@ from exo_drake.probe import ProbeConfig
 from exo_drake.resources import diagrams_path
 from exo_drake.sbc import SbcLimits, SbcWeights
 from exo_drake.sensors import SensorChannelConfig
+from exo_drake.spatial_force import BACKPACK_AXES
 from exo_drake.watchdog import WatchdogConfig
 
 __all__ = [
@@ -34,8 +35,8 @@ __all__ = [
     "BACKPACK_AXES",
 ]
 
-#: Order of the backpack wrench and the human spring axes (torque first).
-BACKPACK_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+# BACKPACK_AXES: the order of the backpack wrench and the human spring
+# axes (torque first), exo_drake.spatial_force's.
 
 
 @dataclass

@@ -37,6 +37,7 @@ from exo_drake.human import ComplexStiffnessHuman
 from exo_drake.linearization import LinearizeByDifferences
 from exo_drake.margins import human_phase_margin
 from exo_drake.operator import Keyframe
+from exo_drake.spatial_force import BACKPACK_AXES
 
 __all__ = [
     "OperatingPoint",
@@ -49,7 +50,6 @@ __all__ = [
 
 #: The amplified backpack axes a linearization reports (torque first).
 LINEARIZED_AXES = ("ty", "fx", "fz")
-_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
 _INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
 # State that feeds nothing back: the monitor, and the Shared-Body
 # Controller's held predicted forces and task errors (entries 8-43: logged).
@@ -143,12 +143,12 @@ class ExoLoopLinearization:
 
     def compliance(self, axis):
         """C_H of `axis` (one of tx..fz) as a discrete python-control ss."""
-        i = _AXES.index(axis)
+        i = BACKPACK_AXES.index(axis)
         return control.feedback(self.loop[i, i], self.springs[i], sign=1)
 
     def compliance_response(self, axis, omega):
         """C_H(e^{j omega T}) on a grid (fast: see _loop_response)."""
-        i = _AXES.index(axis)
+        i = BACKPACK_AXES.index(axis)
         z = np.exp(1j * np.asarray(omega, float) * self.period)
         G = self._loop_response(i, z)
         K = DiscreteSpring(self.springs[i]).stiffness_response(omega)
@@ -172,7 +172,7 @@ class ExoLoopLinearization:
         """The human phase margin of `axis` (HumanPhaseMargin) against
         `human` (default: the scenario's ComplexStiffnessHuman of that axis;
         DiscreteSpring(spring) for the simulated one)."""
-        i = _AXES.index(axis)
+        i = BACKPACK_AXES.index(axis)
         omega = _grid(self.period) if omega is None else np.asarray(omega, float)
         response = self.compliance_response(axis, omega)
         human = self.humans[i] if human is None else human
@@ -253,10 +253,9 @@ class ExoLoopLinearizer:
         self._set_bandwidth(settle_bandwidth)
         simulator = Simulator(diagram, self.context)
         simulator.AdvanceTo(point.settle_time)
-        period = self.scenario.plant.time_step
+        spring = diagram.GetSubsystemByName("backpack_spring")
         self.springs = [
-            s.state_space().discretized(period, "zoh").to_control()
-            for s in self.scenario.backpack_springs()
+            spring.axis_state_space(i).to_control() for i in range(len(BACKPACK_AXES))
         ]
         h = self.scenario.human
         self.humans = [ComplexStiffnessHuman(k, h.phase_lag_deg) for k in h.stiffness]

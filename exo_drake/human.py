@@ -281,6 +281,14 @@ def HumanSpring_(T):
         def stiffnesses(self):
             return self._stiffnesses
 
+        def axis_state_space(self, i):
+            """Z_i as this system realizes it (StateSpaceMatrices: discrete
+            by zero-order hold at its period, or continuous)."""
+            matrices = self._stiffnesses[i].state_space()
+            if self._period > 0.0:
+                matrices = matrices.discretized(self._period, "zoh")
+            return matrices
+
         def get_human_equilibrium_position_input_port(self):
             return self._equilibrium_port
 

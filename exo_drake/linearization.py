@@ -247,6 +247,7 @@ class _StepMap:
                         self.quaternions.append(start + joint.position_start())
         if unknown:
             raise ValueError(f"exclude: no subsystem named {sorted(unknown)}")
+        self.quaternion_entries = {q + k for q in self.quaternions for k in range(4)}
         dropped = set()
         for name, entries in ranges.items():
             own = [i for i, o in enumerate(self.owners) if o == name]
@@ -291,9 +292,8 @@ class _StepMap:
         back; a unit quaternion q's block is 0.5 L(q)[:, 1:] (dq = q (x)
         [0, dtheta] / 2) and its inverse 2 L(q)^T[1:, :]."""
         columns, rows = [], []
-        quaternion_entries = {q + k for q in self.quaternions for k in range(4)}
         for i in self.kept:
-            if i in quaternion_entries:
+            if i in self.quaternion_entries:
                 if i in self.quaternions:
                     block = 0.5 * _left_product(self.x0[i : i + 4])[:, 1:]
                     for k in range(3):
@@ -307,14 +307,11 @@ class _StepMap:
         return np.array(columns).T, np.array(rows)
 
     def labels(self, n_reduced):
-        names, quaternion_entries = (
-            [],
-            {q + k for q in self.quaternions for k in range(4)},
-        )
+        names = []
         for i in self.kept:
             if i in self.quaternions:
                 names += [f"{self.owners[i]}/rotation_{a}" for a in "xyz"]
-            elif i not in quaternion_entries:
+            elif i not in self.quaternion_entries:
                 names.append(
                     f"{self.owners[i]}/{i - self.owners.index(self.owners[i])}"
                 )

@@ -10,6 +10,7 @@ from pydrake.systems.framework import LeafSystem
 
 from exo_drake.exoskeleton import SIDES
 from exo_drake.sbc import contact_rows, scale_rows
+from exo_drake.sbc_system import SbcStatus
 
 __all__ = [
     "SafetyMonitor",
@@ -124,9 +125,9 @@ class SafetyMonitor(LeafSystem):
         self._update_feet(context, x)
         if self._status.HasValue(context):
             status = int(round(self._status.Eval(context)[0]))
-            if status == 0:
+            if status == SbcStatus.OPTIMAL:
                 figures[1] = max(figures[1], self._contact_violation(context, x))
-            elif status == 1:
+            elif status == SbcStatus.RELAXED:
                 figures[5] += 1
             else:
                 figures[6] += 1

@@ -295,6 +295,8 @@ class OperatorFootLoads(LeafSystem):
         self._weight = operator_mass * GRAVITY
         self._k, self._d = strap_stiffness, strap_damping
         self._feet = [plant.GetBodyByName(f"{side}_foot") for side in SIDES]
+        self._sole_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])  # per tick
+        self._no_advance = np.zeros(2)
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
         self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)
         self._swing = self.DeclareVectorInputPort("swing_heights", 2)
@@ -328,9 +330,9 @@ class OperatorFootLoads(LeafSystem):
         advances = (
             self._advance.Eval(context)
             if self._advance.HasValue(context)
-            else np.zeros(2)
+            else self._no_advance
         )
-        sole = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+        sole = self._sole_F
         forces = []
         for i, foot in enumerate(self._feet):
             load = ExternallyAppliedSpatialForce()

@@ -15,10 +15,11 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from exo_drake._validation import require_in_range
+from exo_drake.spatial_force import BACKPACK_AXES
 
 __all__ = ["ProbeConfig", "MultisineProbe", "PROBE_AXES"]
 
-PROBE_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+PROBE_AXES = BACKPACK_AXES
 
 
 @dataclass

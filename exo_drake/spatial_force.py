@@ -14,7 +14,12 @@ Every function here accepts float or AutoDiffXd (numpy object) arrays.
 import numpy as np
 from pydrake.math import inv as _drake_inv
 
+#: Names of a spatial force's entries in SpatialForce order (torque first):
+#: the backpack wrench, the human spring and the probe axes.
+BACKPACK_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+
 __all__ = [
+    "BACKPACK_AXES",
     "skew",
     "rotation_from_quaternion",
     "force_transform",

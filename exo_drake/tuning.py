@@ -26,6 +26,7 @@ from exo_drake.actuator import ActuatorModel
 from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X, AddExoskeleton
 from exo_drake.human import ComplexStiffnessHuman
 from exo_drake.margins import OneDofCompliance, human_phase_margin, max_stable_bandwidth
+from exo_drake.spatial_force import BACKPACK_AXES
 
 __all__ = [
     "AXES",
@@ -38,7 +39,7 @@ __all__ = [
     "stability_map",
 ]
 
-AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
+AXES = BACKPACK_AXES
 
 
 def task_space_inertia(plant_config, knee_bend):

@@ -111,6 +111,7 @@ class VibrationWatchdog(LeafSystem):
         self._hp = tau / (tau + self._period)  # backward-Euler high-pass
         self._ms = min(1.0, self._period / config.envelope_time)
         self._thresholds = np.asarray(config.thresholds, float)
+        self._watched_thresholds = self._thresholds[self._axes]  # per tick
         self._input = self.DeclareVectorInputPort("desired_task_wrench", 6)
         initial = np.zeros(_NUM_STATES)
         initial[_SCALE] = 1.0
@@ -131,8 +132,8 @@ class VibrationWatchdog(LeafSystem):
         )
 
     def _ratio(self, x):
-        rms = np.sqrt(np.maximum(x[_MS], 0.0))
-        return float(np.max(rms[self._axes] / self._thresholds[self._axes]))
+        rms = np.sqrt(np.maximum(x[_MS][self._axes], 0.0))
+        return float(np.max(rms / self._watched_thresholds))
 
     def _CalcState(self, context, output):
         x = context.get_discrete_state_vector().value()
