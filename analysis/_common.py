@@ -1,7 +1,28 @@
 """Shared plumbing of the figure programs: saving and the command line."""
 
 import argparse
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
+
+#: A 1 s window is still oscillating while its Fz peak-to-peak exceeds this, N
+#: (the watchdog's settling verdict and the simulated onset's).
+SETTLED_FZ_P2P_N = 10.0
+
+
+@contextmanager
+def parallel_executor(scheduler=None):
+    """A concurrent.futures executor for a program's jobs: a Dask cluster's
+    (`Client(scheduler).get_executor()`) for a scheduler address, else a
+    local process pool; closed on exit."""
+    if scheduler is None:
+        with ProcessPoolExecutor() as pool:
+            yield pool
+        return
+    from dask.distributed import Client
+
+    with Client(scheduler) as client:
+        yield client.get_executor()
 
 
 def save_figure(fig, out_dir, filename, dpi=110):

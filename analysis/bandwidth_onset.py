@@ -15,26 +15,28 @@ small-signal question the linearization answers, without the start-up
 transient's large motion); --unsampled runs the plant's outputs unsampled
 as the linearized diagram has them.
 Beside it: the one-DOF prediction at the task-space inertia
-(exo_drake.tuning) for the same operator. Trials run through any
+(exo_drake.frequency.tuning) for the same operator. Trials run through any
 concurrent.futures.Executor (a process pool by default; a Dask cluster
 with --scheduler), one bisection round at a time.
 """
 
 import argparse
 import math
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from exo_drake.analysis._common import print_figures, write_json
-from exo_drake.analysis.reproduce_results import (
+from exo_drake.analysis._common import (
     SETTLED_FZ_P2P_N,
-    windowed_peak_to_peak,
+    parallel_executor,
+    print_figures,
+    write_json,
 )
+from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.frequency.exo_linearization import AXIS_SETS
+from exo_drake.frequency.tuning import one_dof_predictions
 
-AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
 SETTLE_BANDWIDTH, STEP_TIME = 0.8, 3.0  # rad/s, s (the "step" protocol)
 
 
@@ -57,7 +59,7 @@ def grows_after_step(log, *, step_time, window=1.0):
 def _fz_growth(log, start, window, *, floor):
     """(Fz peak-to-peak per window from `start`, the slope of its log, 1/s;
     peak-to-peaks below `floor` N count as `floor`)."""
-    starts, p2p = windowed_peak_to_peak(log, "backpack_fz", start=start, window=window)
+    starts, p2p = log.windowed_peak_to_peak("backpack_fz", start=start, window=window)
     return p2p, float(np.polyfit(starts, np.log(np.maximum(p2p, floor)), 1)[0])
 
 
@@ -139,24 +141,6 @@ def _grows(history, bandwidth):
     return any(b == bandwidth and verdict for b, verdict, _ in history)
 
 
-def one_dof_predictions(scenario_file, axes=("ty", "fx", "fz")):
-    """lambda_max per axis from the one-DOF model (target margin 0)."""
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
-    from exo_drake.tuning import evaluate_case, sweep_cases
-
-    scenario = LoadExoScenario(scenario_file)
-    cases = sweep_cases(
-        scenario,
-        axes=axes,
-        stiffness_scales=(1.0,),
-        phase_lags_deg=(scenario.human.phase_lag_deg,),
-        knee_bends=(scenario.simulation.knee_bend,),
-        payloads=(scenario.plant.payload_attached,),
-        target_margin_deg=0.0,
-    )
-    return {case.axis: evaluate_case(case).bandwidth for case in cases}
-
-
 def run(
     *,
     scenario_file="exo_vi_d4_shared_slow.yaml",
@@ -169,11 +153,7 @@ def run(
     out_dir="out/onset",
     scheduler=None,
 ):
-    from exo_drake.analysis.tune import executor_for
-
-    executor = executor_for(scheduler)
-    pool = ProcessPoolExecutor() if executor is None else None
-    try:
+    with parallel_executor(scheduler) as executor:
         found = onsets(
             scenario_file,
             AXIS_SETS,
@@ -181,14 +161,11 @@ def run(
             high=high,
             rounds=rounds,
             duration=duration,
-            executor=executor or pool,
+            executor=executor,
             protocol=protocol,
             sampled=sampled,
         )
-    finally:
-        if pool is not None:
-            pool.shutdown()
-    theory = one_dof_predictions(scenario_file)
+    theory = one_dof_predictions(LoadExoScenario(scenario_file))
     figures = {}
     for axes, (lo, hi, _) in found.items():
         name = "_".join(axes)

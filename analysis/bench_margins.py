@@ -16,7 +16,7 @@ from exo_drake.diagrams.testbed_1dof import (
     MakeTestbedDiagram,
     TestbedCompliance,
 )
-from exo_drake.margins import (
+from exo_drake.frequency.margins import (
     human_phase_margin,
     human_side_compliance,
     max_stable_bandwidth,

@@ -20,20 +20,20 @@ from pydrake.systems.framework import DiagramBuilder
 from scipy.optimize import linprog
 
 from exo_drake.analysis._common import print_figures
-from exo_drake.exoskeleton import AddExoskeleton
-from exo_drake.interfoot import (
+from exo_drake.control.interfoot import (
     InterFootConfig,
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
-from exo_drake.sbc import SbcWeights, SharedBodyLP
-from exo_drake.sbc_lexicographic import (
+from exo_drake.control.sbc import SbcWeights, SharedBodyLP
+from exo_drake.control.sbc_lexicographic import (
     CompareWithLexicographic,
     SolveLexicographic,
     priority_levels,
     program_to_dense,
 )
-from exo_drake.sbc_model import ExoControllerModel
+from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.machine.exoskeleton import AddExoskeleton
 
 
 def sample_states(n, seed=0):

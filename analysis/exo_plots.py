@@ -5,7 +5,7 @@ Row 2: sagittal joint torques (hip flexion, knee, ankle flexion; both legs).
 Row 3: sagittal joint angles (the same joints).
 """
 
-from exo_drake.exoskeleton import SIDES
+from exo_drake.machine.exoskeleton import SIDES
 
 SAGITTAL_JOINTS = ("hip_flexion", "knee", "ankle_flexion")
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from exo_drake.analysis._common import figure_main, save_figure
 from exo_drake.diagrams.testbed_1dof import LoadTestbedScenario, MakeTestbedDiagram
-from exo_drake.margins import human_side_compliance, unwrapped_phase_deg
+from exo_drake.frequency.margins import human_side_compliance, unwrapped_phase_deg
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ def compute_fig2(scenario, omega=None):
 
 def plot_fig2(data, axes):
     """Draws the four panels on a 2 x 4 array of axes (magnitude, phase)."""
-    from exo_drake.plotting import plot_bode
+    from exo_drake.frequency.plotting import plot_bode
 
     for column, (letter, curves) in enumerate(data.panels.items()):
         ax_m, ax_p = axes[0, column], axes[1, column]

@@ -16,7 +16,7 @@ from exo_drake.diagrams.testbed_1dof import (
     MakeTestbedDiagram,
     TestbedCompliance,
 )
-from exo_drake.margins import (
+from exo_drake.frequency.margins import (
     human_phase_margin,
     human_side_compliance,
     max_stable_bandwidth,
@@ -65,7 +65,7 @@ def compute_fig3(scenario, fractions=DEFAULT_FRACTIONS, omega=None):
 
 def plot_fig3(data, axes):
     """Draws each tuning step on a column of a 2 x n array of axes."""
-    from exo_drake.plotting import mark_human_phase_margin, plot_bode
+    from exo_drake.frequency.plotting import mark_human_phase_margin, plot_bode
 
     for column, step in enumerate(data.steps):
         ax_m, ax_p = axes[0, column], axes[1, column]

@@ -1,7 +1,7 @@
 """The human-side compliance of the simulated closed loop, measured.
 
 Runs a scenario with a multisine probe on one backpack axis (ProbeConfig,
-exo_drake.probe), and from the logged probe force F and backpack
+exo_drake.frequency.probe), and from the logged probe force F and backpack
 displacement X over whole probe periods estimates G = X/F at each excited
 frequency, then C_H = G / (1 - G K_r) with K_r the operator spring's own
 (discrete, ZOH) stiffness on that axis, and the human phase margin of C_H
@@ -17,9 +17,9 @@ import control
 import numpy as np
 
 from exo_drake.analysis._common import print_figures
-from exo_drake.human import ComplexStiffnessHuman
-from exo_drake.margins import human_phase_margin
-from exo_drake.probe import PROBE_AXES
+from exo_drake.frequency.margins import human_phase_margin
+from exo_drake.frequency.probe import PROBE_AXES
+from exo_drake.human.stiffness import ComplexStiffnessHuman
 
 __all__ = ["MeasuredCompliance", "estimate_compliance", "measure"]
 
@@ -39,8 +39,8 @@ class MeasuredCompliance:
 
 def _spring_response(scenario, axis, omega):
     """K_r(e^{j w T}) of the simulated (ZOH-discrete) operator spring."""
-    from exo_drake.exo_linearization import DiscreteSpring
-    from exo_drake.human import HumanSpring
+    from exo_drake.frequency.exo_linearization import DiscreteSpring
+    from exo_drake.human.stiffness import HumanSpring
 
     spring = HumanSpring(scenario.backpack_springs(), period=scenario.plant.time_step)
     system = spring.axis_state_space(axis).to_control()

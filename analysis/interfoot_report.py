@@ -15,7 +15,11 @@ import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
 
 from exo_drake.analysis._common import write_json
-from exo_drake.interfoot import FootPose, InterFootConfig, MakeInterFootDecomposition
+from exo_drake.control.interfoot import (
+    FootPose,
+    InterFootConfig,
+    MakeInterFootDecomposition,
+)
 
 _SCALE = np.diag([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])  # torque at a 0.1 m lever
 

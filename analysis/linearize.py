@@ -1,12 +1,12 @@
 """exo-drake linearize: the simulated loop's C_H, margins and bandwidth limits.
 
 Linearizes the exoskeleton diagram that is simulated
-(exo_drake.exo_linearization) and reports:
+(exo_drake.frequency.exo_linearization) and reports:
 
 1. The maximum stable bandwidth from the linearized loop for each amplified
    axis alone and for all three, at each operating point: the bandwidth at
    which a closed-loop mode oscillating at >= 1 rad/s starts to grow.
-   Beside it the one-DOF theory at the task-space inertia (exo_drake.tuning)
+   Beside it the one-DOF theory at the task-space inertia (exo_drake.frequency.tuning)
    and, given --onset (an onset.json of exo_drake.analysis.bandwidth_onset),
    the simulated onset and the ratio linearized / simulated.
 2. Per operating point (standing, squat, single support) and payload (off,
@@ -37,30 +37,34 @@ Dask cluster with --scheduler. Writes DIR/linearize.json.
 
 import argparse
 import json
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from exo_drake.analysis._common import print_figures, save_figure, write_json
-from exo_drake.analysis.tune import DEFAULTS as TUNE_DEFAULTS
-from exo_drake.analysis.tune import executor_for
+from exo_drake.analysis._common import (
+    parallel_executor,
+    print_figures,
+    save_figure,
+    write_json,
+)
 from exo_drake.diagrams.exo_scenario import LoadExoScenario
-from exo_drake.spatial_force import BACKPACK_AXES
+from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.frequency.exo_linearization import AXIS_SETS
+from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions
+from exo_drake.math.spatial_force import BACKPACK_AXES
 
-AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
 POINTS = ("standing", "squat", "single_support")
 MAP_SCALES = np.geomspace(0.25, 4.0, 13)  # of the operator's stiffness
 
 
 def _linearizer(scenario_file, axes, point, payload=None):
-    from exo_drake.exo_linearization import ExoLoopLinearizer
+    from exo_drake.frequency.exo_linearization import ExoLoopLinearizer
 
     scenario = LoadExoScenario(scenario_file)
     scenario.controller.amplified_axes = list(axes)
     if payload is not None:
         scenario.plant.payload_attached = bool(payload)
-    return ExoLoopLinearizer(scenario, point)
+    return ExoLoopLinearizer(scenario, point, make_diagram=MakeExoskeletonDiagram)
 
 
 def onset_job(args):
@@ -75,19 +79,19 @@ def onset_job(args):
 
 
 def _operators(scenario, i):
-    from exo_drake.human import ComplexStiffnessHuman
+    from exo_drake.human.stiffness import ComplexStiffnessHuman
 
     k = scenario.human.stiffness[i]
     return [
         ComplexStiffnessHuman(k * scale, phi)
-        for scale in TUNE_DEFAULTS["stiffness_scales"]
-        for phi in TUNE_DEFAULTS["phase_lags_deg"]
+        for scale in DEFAULT_SWEEP["stiffness_scales"]
+        for phi in DEFAULT_SWEEP["phase_lags_deg"]
     ]
 
 
 def point_job(args):
     """Margins, recommendation and C_H of one operating point (dict)."""
-    from exo_drake.exo_linearization import LINEARIZED_AXES, DiscreteSpring
+    from exo_drake.frequency.exo_linearization import LINEARIZED_AXES, DiscreteSpring
 
     scenario_file, point, payload, grid, target, omega = args
     linearizer = _linearizer(scenario_file, LINEARIZED_AXES, point, payload)
@@ -125,8 +129,8 @@ def _scan(linearizer, grid):
     operator set, and the margin against the scenario's operator at
     MAP_SCALES of its stiffness (the other axes' operators as they are);
     -inf where the loop is unstable, NaN where the margin does not apply."""
-    from exo_drake.exo_linearization import LINEARIZED_AXES
-    from exo_drake.human import ComplexStiffnessHuman
+    from exo_drake.frequency.exo_linearization import LINEARIZED_AXES
+    from exo_drake.human.stiffness import ComplexStiffnessHuman
 
     scenario = linearizer.scenario
     worst = {a: [] for a in LINEARIZED_AXES}
@@ -209,7 +213,7 @@ def plot_compliances(points, omega, out_dir):
     operators' compliances (|H| = 1/K_h dashed, phi - 180 deg dotted)."""
     import matplotlib.pyplot as plt
 
-    from exo_drake.plotting import mark_operator_range, plot_compliance
+    from exo_drake.frequency.plotting import mark_operator_range, plot_compliance
 
     axes_list = ("ty", "fx", "fz")
     fig, axes = plt.subplots(2, 3, figsize=(15, 6), sharex=True)
@@ -231,8 +235,8 @@ def plot_compliances(points, omega, out_dir):
         mark_operator_range(
             ax_mag,
             ax_phase,
-            [k * scale for scale in TUNE_DEFAULTS["stiffness_scales"]],
-            TUNE_DEFAULTS["phase_lags_deg"],
+            [k * scale for scale in DEFAULT_SWEEP["stiffness_scales"]],
+            DEFAULT_SWEEP["phase_lags_deg"],
         )
         ax_mag.set_title(
             f"{axis}: linearized C_H at {points[0]['bandwidth']:.3g} rad/s"
@@ -254,8 +258,6 @@ def run(
     out_dir="out/linearize",
     scheduler=None,
 ):
-    from exo_drake.analysis.bandwidth_onset import one_dof_predictions
-
     grid = np.geomspace(0.1, 4.0, 14)
     omega = np.geomspace(0.3, 300.0, 300)
     jobs = [(scenario_file, axes, p) for p in onset_points for axes in AXIS_SETS]
@@ -264,15 +266,9 @@ def run(
         for p in points
         for payload in (False, True)
     ]
-    executor = executor_for(scheduler)
-    pool = ProcessPoolExecutor() if executor is None else None
-    try:
-        run_on = executor or pool
-        limits = list(run_on.map(onset_job, jobs))
-        rows = list(run_on.map(point_job, point_jobs))
-    finally:
-        if pool is not None:
-            pool.shutdown()
+    with parallel_executor(scheduler) as executor:
+        limits = list(executor.map(onset_job, jobs))
+        rows = list(executor.map(point_job, point_jobs))
     for row in rows:
         row["scenario"] = scenario_file
     figures = {}
@@ -281,7 +277,7 @@ def run(
         figures[f"linearized_lambda_max_{point}_{name}"] = bandwidth
         figures[f"linearized_onset_frequency_{point}_{name}"] = frequency
         figures[f"linearized_onset_kinks_{point}_{name}"] = kinks
-    for axis, bandwidth in one_dof_predictions(scenario_file).items():
+    for axis, bandwidth in one_dof_predictions(LoadExoScenario(scenario_file)).items():
         figures[f"one_dof_lambda_max_{axis}"] = bandwidth
     if onset:
         simulated = json.loads(Path(onset).read_text())["figures"]

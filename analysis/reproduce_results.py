@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from exo_drake.analysis._common import SETTLED_FZ_P2P_N
 from exo_drake.analysis.weight_shift import share_checks, steady_windows
-from exo_drake.monitor import MONITOR_FIGURES as MONITOR_NAMES
-from exo_drake.monitor import tilt_deg
+from exo_drake.control.monitor import MONITOR_FIGURES as MONITOR_NAMES
+from exo_drake.control.monitor import tilt_deg
 
 #: Run directory -> scenario file. Table VI first, then the VI-D.4 variant
 #: and the weight shifts of Figs. 9-10.
@@ -82,18 +83,13 @@ def squat_windows(log, scenario):
     ]
 
 
-def _window(log, window, name):
-    start, stop = window
-    return log[name][(log.time >= start) & (log.time <= stop)]
-
-
 def table_vi_figures(logs):
     """Backpack means and spreads of every run in its standing window."""
     mean, spread = {}, {}
     for run, (log, scenario) in logs.items():
         window = standing_window(log, scenario)
         for axis in ("fz", "ty"):
-            values = _window(log, window, f"backpack_{axis}")
+            values = log.window(f"backpack_{axis}", window)
             mean[f"{run}_{axis}"] = float(np.mean(values))
             spread[f"{run}_{axis}"] = float(np.ptp(values))
     return mean, spread
@@ -151,7 +147,7 @@ def _amplification_rows(run, logs, mean, spread):
         )
     )
     for k, window in enumerate(squat_windows(log, scenario)):
-        ty = float(np.mean(_window(log, window, "backpack_ty")))
+        ty = float(np.mean(log.window("backpack_ty", window)))
         rows.append(
             (
                 f"{label} backpack Ty, squat {k + 1} (N m)",
@@ -169,8 +165,8 @@ def _force_leak_rows(run_data, mean):
     """The Sec. VI-E anomaly: the payload's Fz is felt but not sensed."""
     log, scenario = run_data
     window = standing_window(log, scenario)
-    sensed = float(np.mean(_window(log, window, "backpack_fz"))) - mean["vi_d2_fz"]
-    true = float(np.mean(_window(log, window, "backpack_true_fz"))) - mean["vi_d2_fz"]
+    sensed = float(np.mean(log.window("backpack_fz", window))) - mean["vi_d2_fz"]
+    true = float(np.mean(log.window("backpack_true_fz", window))) - mean["vi_d2_fz"]
     leak = scenario.sensors.force_leak[5]
     return [
         (
@@ -185,8 +181,6 @@ def _force_leak_rows(run_data, mean):
     ]
 
 
-#: A 1 s window is still oscillating while its Fz peak-to-peak exceeds this, N.
-SETTLED_FZ_P2P_N = 10.0
 #: Runs whose loop is stable at their bandwidth: the watchdog must not trip
 #: (VI-D.4 at the paper's bandwidth is not, on this model).
 NOMINAL_RUNS = tuple(r for r in RUNS if r not in ("vi_d4", "vi_d4_watchdog"))
@@ -194,19 +188,10 @@ NOMINAL_RUNS = tuple(r for r in RUNS if r not in ("vi_d4", "vi_d4_watchdog"))
 WATCHDOG_SETTLE_LIMIT_S = 8.0
 
 
-def windowed_peak_to_peak(log, name, *, start=0.0, window=1.0):
-    """(window starts, peak-to-peak of log[name] over each [a, a + window])
-    for the whole windows from `start` to the end of the log."""
-    starts = np.arange(start, log.time[-1] - window + 1e-9, window)
-    return starts, np.array(
-        [np.ptp(_window(log, (a, a + window), name)) for a in starts]
-    )
-
-
 def settle_time(log, *, window=1.0, limit=SETTLED_FZ_P2P_N):
     """Start of the first `window` after which every window's backpack Fz
     peak-to-peak stays under `limit` (inf if the run never settles)."""
-    starts, p2p = windowed_peak_to_peak(log, "backpack_fz", window=window)
+    starts, p2p = log.windowed_peak_to_peak("backpack_fz", window=window)
     quiet = p2p < limit
     for k in range(len(starts)):
         if np.all(quiet[k:]):

@@ -2,7 +2,7 @@
 
 For every combination of operator stiffness (scales of the scenario's
 backpack stiffness), operator phase lag, pose (knee bend) and payload, the
-one-DOF model of each axis (exo_drake.tuning) gives the largest bandwidth
+one-DOF model of each axis (exo_drake.frequency.tuning) gives the largest bandwidth
 keeping the target human phase margin; the recommendation per axis is the
 smallest over the set. A margin of 30 degrees needs operators with a phase
 lag beyond -30 degrees (the margin tends to |phi| as the bandwidth goes to
@@ -23,26 +23,19 @@ from pathlib import Path
 
 import numpy as np
 
-from exo_drake.analysis._common import print_figures, save_figure, write_json
-from exo_drake.diagrams.exo_scenario import LoadExoScenario
-from exo_drake.tuning import robust_tuning, stability_map, sweep_cases
-
-DEFAULTS = dict(
-    axes=("ty", "fx", "fz"),
-    stiffness_scales=(0.5, 1.0, 2.0),
-    phase_lags_deg=(-35.0, -45.0, -60.0),
-    knee_bends=(0.2, 0.5),
-    payloads=(False, True),
+from exo_drake.analysis._common import (
+    parallel_executor,
+    print_figures,
+    save_figure,
+    write_json,
 )
-
-
-def executor_for(scheduler=None):
-    """A Dask cluster's executor for an address, else None (a local pool)."""
-    if scheduler is None:
-        return None
-    from dask.distributed import Client
-
-    return Client(scheduler).get_executor()
+from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.frequency.tuning import (
+    DEFAULT_SWEEP,
+    robust_tuning,
+    stability_map,
+    sweep_cases,
+)
 
 
 def plot_stability_maps(results, axes_list, out_dir):
@@ -88,9 +81,9 @@ def plot_axis_compliances(results, recommended, out_dir):
     the operator compliances of the sweep (|H| = 1/K_h, phase phi)."""
     import matplotlib.pyplot as plt
 
-    from exo_drake.actuator import ActuatorModel
-    from exo_drake.margins import OneDofCompliance
-    from exo_drake.plotting import mark_operator_range, plot_compliance
+    from exo_drake.frequency.margins import OneDofCompliance
+    from exo_drake.frequency.plotting import mark_operator_range, plot_compliance
+    from exo_drake.machine.actuator import ActuatorModel
 
     axes_list = list(recommended)
     fig, axes = plt.subplots(2, len(axes_list), figsize=(5 * len(axes_list), 6))
@@ -136,9 +129,10 @@ def run(
     **sweep,
 ):
     scenario = LoadExoScenario(scenario_file)
-    options = DEFAULTS | {k: v for k, v in sweep.items() if v is not None}
+    options = DEFAULT_SWEEP | {k: v for k, v in sweep.items() if v is not None}
     cases = sweep_cases(scenario, target_margin_deg=target_margin_deg, **options)
-    recommended, results = robust_tuning(cases, executor_for(scheduler))
+    with parallel_executor(scheduler) as executor:
+        recommended, results = robust_tuning(cases, executor)
     figures = {f"recommended_bandwidth_{a}": recommended[a] for a in options["axes"]}
     figures["cases"] = len(results)
     figures["target_margin_deg"] = target_margin_deg

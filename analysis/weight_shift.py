@@ -14,8 +14,8 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
-from exo_drake.exoskeleton import AddExoskeleton
-from exo_drake.operator import GRAVITY, UNLOADED_SHARE
+from exo_drake.human.operator import UNLOADED_SHARE
+from exo_drake.machine.exoskeleton import AddExoskeleton, gravity_acceleration
 
 __all__ = [
     "ShareWindow",
@@ -81,7 +81,7 @@ def exoskeleton_weight(plant_config):
     """The simulated exoskeleton's weight (with any payload), N."""
     exo = AddExoskeleton(DiagramBuilder(), plant_config)
     context = exo.plant.CreateDefaultContext()
-    return exo.plant.CalcTotalMass(context) * GRAVITY
+    return exo.plant.CalcTotalMass(context) * gravity_acceleration(exo.plant)
 
 
 def exo_normal_forces(log):

@@ -5,22 +5,21 @@ rejects unknown keys and bad values, naming them.
 """
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
-from exo_drake._validation import require_in_range
-from exo_drake.actuator import ActuatorModel
-from exo_drake.exoskeleton import ExoPlantConfig
-from exo_drake.human import ComplexStiffnessHuman
-from exo_drake.operator import Keyframe
-from exo_drake.probe import ProbeConfig
-from exo_drake.resources import diagrams_path
-from exo_drake.sbc import SbcLimits, SbcWeights
-from exo_drake.sensors import SensorChannelConfig
-from exo_drake.spatial_force import BACKPACK_AXES
-from exo_drake.watchdog import WatchdogConfig
+from exo_drake.control.sbc import SbcLimits, SbcWeights
+from exo_drake.control.watchdog import WatchdogConfig
+from exo_drake.diagrams import resolve_scenario_path
+from exo_drake.frequency.probe import ProbeConfig
+from exo_drake.human.operator import Keyframe
+from exo_drake.human.stiffness import ComplexStiffnessHuman
+from exo_drake.machine.actuator import ActuatorModel
+from exo_drake.machine.exoskeleton import ExoPlantConfig
+from exo_drake.machine.sensors import SensorChannelConfig
+from exo_drake.math.spatial_force import BACKPACK_AXES
+from exo_drake.math.validation import require_in_range
 
 __all__ = [
     "BackpackHumanConfig",
@@ -36,7 +35,7 @@ __all__ = [
 ]
 
 # BACKPACK_AXES: the order of the backpack wrench and the human spring
-# axes (torque first), exo_drake.spatial_force's.
+# axes (torque first), exo_drake.math.spatial_force's.
 
 
 @dataclass
@@ -223,9 +222,7 @@ class ExoScenario:
 
 def LoadExoScenario(filename):
     """Loads an ExoScenario from YAML (unknown keys are errors)."""
-    path = Path(filename)
-    if not path.exists() and (diagrams_path() / path.name).exists():
-        path = diagrams_path() / path.name  # an installed scenario by name
+    path = resolve_scenario_path(filename)
     try:
         scenario = yaml_load_typed(
             schema=ExoScenario, filename=str(path), defaults=ExoScenario()

@@ -27,8 +27,12 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-from exo_drake.actuator import ActuatorDynamics
-from exo_drake.amplification import AmplificationFilter, AmplificationShape
+from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
+from exo_drake.control.interfoot import FootSole, InterFootConfig
+from exo_drake.control.interfoot_system import InterFootTask
+from exo_drake.control.monitor import SafetyMonitor
+from exo_drake.control.sbc_system import SharedBodyController
+from exo_drake.control.watchdog import VibrationWatchdog
 from exo_drake.diagrams.exo_scenario import (  # noqa: F401 (re-exported)
     BACKPACK_AXES,
     ActuatorsConfig,
@@ -41,35 +45,32 @@ from exo_drake.diagrams.exo_scenario import (  # noqa: F401 (re-exported)
     SensorsConfig,
     SimulationConfig,
 )
-from exo_drake.exoskeleton import (
-    ANKLE_HEIGHT,
-    SOLE_CENTRE_X,
-    AddExoskeleton,
-    FootContactForces,
-    FootSolePoses,
-    actuated_joint_names,
-)
-from exo_drake.human import HumanSpring
-from exo_drake.interfoot import FootSole, InterFootConfig
-from exo_drake.interfoot_system import InterFootTask
-from exo_drake.monitor import SafetyMonitor
-from exo_drake.operator import (
+from exo_drake.frequency.probe import MultisineProbe
+from exo_drake.human.operator import (
     BackpackPoseError,
     BackpackWrenchToGeneralizedForce,
     ExternalPush,
     OperatorFootLoads,
     OperatorSchedule,
 )
-from exo_drake.probe import MultisineProbe
-from exo_drake.sbc_system import SharedBodyController
-from exo_drake.sensors import (
+from exo_drake.human.stiffness import HumanSpring
+from exo_drake.machine.actuator import ActuatorDynamics
+from exo_drake.machine.exoskeleton import (
+    ANKLE_HEIGHT,
+    SOLE_CENTRE_X,
+    AddExoskeleton,
+    FootContactForces,
+    FootSolePoses,
+    actuated_joint_names,
+    gravity_acceleration,
+)
+from exo_drake.machine.sensors import (
     AddSensorChannel,
     BackpackForceSensor,
     CopEstimator,
     FsrInsoles,
     OperatorFootWrenches,
 )
-from exo_drake.watchdog import VibrationWatchdog
 
 __all__ = [
     "BackpackHumanConfig",
@@ -127,7 +128,7 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
 
     With `operator_wrench_input`, the diagram has an input
     `operator_wrench_perturbation_H` (hip frame, [N m x3; N x3]) added to
-    the operator's spring force: where exo_drake.exo_linearization opens
+    the operator's spring force: where exo_drake.frequency.exo_linearization opens
     the human loop."""
     scenario.validate()
     builder = DiagramBuilder()
@@ -257,7 +258,7 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
         from pydrake.geometry import MeshcatVisualizer
         from pydrake.multibody.meshcat import ContactVisualizer
 
-        from exo_drake.visualization import AddCopMarkers
+        from exo_drake.machine.visualization import AddCopMarkers
 
         visualizer = MeshcatVisualizer.AddToBuilder(builder, exo.scene_graph, meshcat)
         # The contact forces (arrows at every sole contact) and the centres
@@ -319,7 +320,9 @@ def _add_sensors(builder, exo, scenario, schedule):
     )
     builder.ExportOutput(backpack_reading, "backpack_wrench_H")
 
-    fsr = builder.AddNamedSystem("fsr_insoles", FsrInsoles(scenario.operator.mass))
+    fsr = builder.AddNamedSystem(
+        "fsr_insoles", FsrInsoles(scenario.operator.mass * gravity_acceleration(plant))
+    )
     for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
         builder.Connect(schedule.GetOutputPort(name), fsr.GetInputPort(name))
     fsr_reading = AddSensorChannel(

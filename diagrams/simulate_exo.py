@@ -10,10 +10,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
+from exo_drake.control.monitor import MONITOR_FIGURES
+from exo_drake.control.watchdog import WATCHDOG_FIGURES
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
-from exo_drake.exoskeleton import SIDES, actuated_joint_names, joint_names
-from exo_drake.monitor import MONITOR_FIGURES
-from exo_drake.watchdog import WATCHDOG_FIGURES
+from exo_drake.machine.exoskeleton import SIDES, actuated_joint_names, joint_names
 
 __all__ = [
     "SimulationLog",
@@ -126,6 +126,19 @@ class SimulationLog:
     def mean(self, name, since=0.0):
         """Mean of a column over t >= since."""
         return float(np.mean(self.columns[name][self.time >= since]))
+
+    def window(self, name, span):
+        """The samples of a column with start <= t <= stop, span = (start, stop)."""
+        start, stop = span
+        return self.columns[name][(self.time >= start) & (self.time <= stop)]
+
+    def windowed_peak_to_peak(self, name, *, start=0.0, window=1.0):
+        """(window starts, peak-to-peak of the column over each [a, a + window])
+        for the whole windows from `start` to the end of the log."""
+        starts = np.arange(start, self.time[-1] - window + 1e-9, window)
+        return starts, np.array(
+            [np.ptp(self.window(name, (a, a + window))) for a in starts]
+        )
 
 
 def _progress(fraction):

@@ -23,16 +23,17 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Demultiplexer
 
-from exo_drake._validation import require_in_range
-from exo_drake.actuator import ActuatorDynamics, ActuatorModel
-from exo_drake.amplification import AmplificationFilter, AmplificationShape
-from exo_drake.human import ComplexStiffnessHuman, HumanSpring
-from exo_drake.margins import (
+from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
+from exo_drake.diagrams import SCENARIOS_DIR
+from exo_drake.frequency.margins import (
     OneDofCompliance,
     human_phase_margin,
     human_side_compliance,
 )
-from exo_drake.resources import AddExoDrakeModels, diagrams_path
+from exo_drake.human.stiffness import ComplexStiffnessHuman, HumanSpring
+from exo_drake.machine.actuator import ActuatorDynamics, ActuatorModel
+from exo_drake.math.validation import require_in_range
+from exo_drake.resources import AddExoDrakeModels
 
 __all__ = [
     "AmplificationConfig",
@@ -118,7 +119,7 @@ class TestbedScenario:
 
     def one_dof_compliance(self, exact_delay=True):
         """The analytic C_H(s) of eqs. 7-9 for this scenario (a callable of
-        the bandwidth; see exo_drake.margins.OneDofCompliance)."""
+        the bandwidth; see exo_drake.frequency.margins.OneDofCompliance)."""
         a = self.amplification
         return OneDofCompliance(
             self.mass, a.alpha0, a.zeta, self.actuator_model(), exact_delay=exact_delay
@@ -157,7 +158,7 @@ def LoadTestbedScenario(filename=None, *, defaults=None):
         filename: a path, or None for the installed default scenario.
         defaults: a TestbedScenario the file's keys are merged onto.
     """
-    path = Path(filename) if filename else diagrams_path() / DEFAULT_SCENARIO
+    path = Path(filename) if filename else SCENARIOS_DIR / DEFAULT_SCENARIO
     try:
         scenario = yaml_load_typed(
             schema=TestbedScenario,
@@ -273,7 +274,7 @@ def MakeTestbedDiagram(scenario, *, open_human_loop=False, human_stiffness=None)
 class TestbedCompliance:
     """lambda -> C_H(s) linearized from the open-loop testbed diagram.
 
-    A callable for exo_drake.margins.max_stable_bandwidth: each call builds
+    A callable for exo_drake.frequency.margins.max_stable_bandwidth: each call builds
     the scenario's diagram at that bandwidth and linearizes it. The human
     spring is off the C_H path (the loop is open), so one realization,
     made once, serves every bandwidth.

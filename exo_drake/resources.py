@@ -1,9 +1,9 @@
-"""Locating the installed models and scenario files."""
+"""Locating the installed models (models/package.xml)."""
 
 from importlib.resources import files
 from pathlib import Path
 
-__all__ = ["models_path", "diagrams_path", "AddExoDrakeModels", "MODELS_PACKAGE"]
+__all__ = ["models_path", "AddExoDrakeModels", "MODELS_PACKAGE"]
 
 #: The ROS-style package name of models/ (package://exo_drake_models/...).
 MODELS_PACKAGE = "exo_drake_models"
@@ -12,11 +12,6 @@ MODELS_PACKAGE = "exo_drake_models"
 def models_path() -> Path:
     """The directory holding models/package.xml."""
     return Path(str(files("exo_drake.models")))
-
-
-def diagrams_path() -> Path:
-    """The directory holding the scenario files (diagrams/*.yaml)."""
-    return Path(str(files("exo_drake.diagrams")))
 
 
 def AddExoDrakeModels(package_map):

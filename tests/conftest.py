@@ -10,6 +10,10 @@ def standing_linearizer():
     """The VI-D.4 variant's loop (alpha0 3, payload, optimistic contact, all
     three sagittal axes amplified) settled standing, ready to linearize."""
     from exo_drake.diagrams.exo_scenario import LoadExoScenario
-    from exo_drake.exo_linearization import ExoLoopLinearizer
+    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.frequency.exo_linearization import ExoLoopLinearizer
 
-    return ExoLoopLinearizer(LoadExoScenario("exo_vi_d4_shared_slow.yaml"))
+    return ExoLoopLinearizer(
+        LoadExoScenario("exo_vi_d4_shared_slow.yaml"),
+        make_diagram=MakeExoskeletonDiagram,
+    )

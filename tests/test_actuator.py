@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from pydrake.systems.primitives import Linearize
 
-from exo_drake.actuator import ActuatorDynamics, ActuatorModel
+from exo_drake.machine.actuator import ActuatorDynamics, ActuatorModel
 
 MODEL = ActuatorModel(2 * math.pi * 20, 0.7, 0.003, pade_order=4)
 

@@ -16,12 +16,12 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from exo_drake.actuator import ActuatorModel
-from exo_drake.amplification import (
+from exo_drake.control.amplification import (
     AmplificationFilter,
     AmplificationShape,
     lag_compensator_equivalent,
 )
+from exo_drake.machine.actuator import ActuatorModel
 
 OMEGA = np.geomspace(0.01, 1000.0, 60)
 

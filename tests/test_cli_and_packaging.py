@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from exo_drake.cli import main
+from exo_drake.analysis.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -77,14 +77,14 @@ def test_wheel_carries_models_scenarios_and_entry_point(installed):
         assert required in names
     (entry_points,) = [n for n in names if n.endswith("entry_points.txt")]
     text = zipfile.ZipFile(wheel).read(entry_points).decode()
-    assert "exo-drake = exo_drake.cli:main" in text
+    assert "exo-drake = exo_drake.analysis.cli:main" in text
 
 
 def test_installed_copy_runs_from_anywhere(installed, tmp_path):
     _, target = installed
     env = dict(os.environ, PYTHONPATH=str(target))
     script = (
-        "import exo_drake, sys; from exo_drake.cli import main;"
+        "import exo_drake, sys; from exo_drake.analysis.cli import main;"
         "print(exo_drake.__file__); sys.exit(main(['margins']))"
     )
     result = subprocess.run(

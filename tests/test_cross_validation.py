@@ -22,14 +22,14 @@ from exo_drake.diagrams.testbed_1dof import (
     TestbedCompliance,
     TestbedScenario,
 )
-from exo_drake.linearization import LinearizePorts
-from exo_drake.margins import (
+from exo_drake.frequency.linearization import LinearizePorts
+from exo_drake.frequency.margins import (
     human_phase_margin,
     human_side_compliance,
     max_stable_bandwidth,
 )
 
-REALIZATION_PHASE_ACCURACY_DEG = 0.6  # stated in exo_drake.human
+REALIZATION_PHASE_ACCURACY_DEG = 0.6  # stated in exo_drake.human.stiffness
 
 
 def _random_scenario(rng):

@@ -10,8 +10,11 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Linearize
 
 from exo_drake.diagrams.testbed_1dof import MakeTestbedDiagram, TestbedScenario
-from exo_drake.exo_linearization import LINEARIZED_AXES, DiscreteSpring
-from exo_drake.linearization import LinearizeByDifferences, LinearizeDiscretePorts
+from exo_drake.frequency.exo_linearization import LINEARIZED_AXES, DiscreteSpring
+from exo_drake.frequency.linearization import (
+    LinearizeByDifferences,
+    LinearizeDiscretePorts,
+)
 
 AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
 
@@ -43,9 +46,12 @@ def _held_exoskeleton():
     torque: plant (SAP contact) + pose error + spring + wrench map, all
     AutoDiff-convertible, two discrete groups."""
     from exo_drake.diagrams.exo_scenario import ExoScenario
-    from exo_drake.exoskeleton import AddExoskeleton
-    from exo_drake.human import HumanSpring
-    from exo_drake.operator import BackpackPoseError, BackpackWrenchToGeneralizedForce
+    from exo_drake.human.operator import (
+        BackpackPoseError,
+        BackpackWrenchToGeneralizedForce,
+    )
+    from exo_drake.human.stiffness import HumanSpring
+    from exo_drake.machine.exoskeleton import AddExoskeleton
 
     scenario = ExoScenario()
     scenario.plant.use_sampled_output_ports = False
@@ -90,7 +96,7 @@ def test_differences_through_sap_contact_match_autodiff():
     ad = LinearizeDiscretePorts(diagram, context, "actuation", "pose_error")
     # AutoDiff runs in the full quaternion coordinates, the differences on
     # the quaternion's tangent space: x = T z, z = T+ x.
-    from exo_drake.linearization import _StepMap
+    from exo_drake.frequency.linearization import _StepMap
 
     T, T_plus = _StepMap(diagram, context, ()).tangent()
     assert ad.nstates - ours.nstates == 1  # the norm direction dropped
@@ -121,7 +127,7 @@ def test_refuses_what_it_cannot_linearize():
 
 
 def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_linearizer):
-    from exo_drake.tuning import task_space_inertia
+    from exo_drake.frequency.tuning import task_space_inertia
 
     lin = standing_linearizer.linearize(0.8)
     scenario = standing_linearizer.scenario

@@ -16,15 +16,18 @@ from exo_drake.diagrams.exoskeleton import (
     PushConfig,
 )
 from exo_drake.diagrams.simulate_exo import SimulateScenario
-from exo_drake.exoskeleton import (
+from exo_drake.human.operator import Keyframe
+from exo_drake.machine.exoskeleton import (
     AddExoskeleton,
     ExoPlantConfig,
     actuated_joint_names,
     joint_names,
 )
-from exo_drake.operator import GRAVITY, Keyframe
-from exo_drake.sensors import FSR_LOCATIONS_F, SensorChannelConfig
-from exo_drake.spatial_force import rotation_from_quaternion
+from exo_drake.machine.sensors import FSR_LOCATIONS_F, SensorChannelConfig
+from exo_drake.math.spatial_force import rotation_from_quaternion
+
+#: Standard gravity, m/s^2 (Drake's default field).
+GRAVITY = 9.81
 
 REPO = Path(__file__).resolve().parents[1]
 LINK_MASSES = {  # models/make_exo_sdf.py: backpack, interface, 2 x leg links
@@ -272,7 +275,7 @@ def test_scenario_errors_name_the_field(tmp_path, text, message):
 
 
 def test_simulate_command_writes_logs_plots_and_replay(tmp_path):
-    from exo_drake.cli import main
+    from exo_drake.analysis.cli import main
 
     out = tmp_path / "run"
     assert (

@@ -12,7 +12,7 @@ from exo_drake.analysis.frequency_response import (
 )
 from exo_drake.diagrams.exo_scenario import LoadExoScenario
 from exo_drake.diagrams.simulate_exo import SimulationLog
-from exo_drake.probe import MultisineProbe, ProbeConfig
+from exo_drake.frequency.probe import MultisineProbe, ProbeConfig
 
 
 def test_probe_is_zero_before_its_start_then_the_multisine():
@@ -59,7 +59,7 @@ def measured_ty():
 
 
 def test_simulated_high_frequency_compliance_is_the_task_space_inertia(measured_ty):
-    from exo_drake.tuning import task_space_inertia
+    from exo_drake.frequency.tuning import task_space_inertia
 
     scenario = LoadExoScenario("exo_vi_d4_shared_slow.yaml")
     result = measured_ty

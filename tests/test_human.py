@@ -7,7 +7,11 @@ import numpy as np
 import pytest
 from pydrake.systems.primitives import Linearize
 
-from exo_drake.human import ComplexStiffnessHuman, ConstantPhaseStiffness, HumanSpring
+from exo_drake.human.stiffness import (
+    ComplexStiffnessHuman,
+    ConstantPhaseStiffness,
+    HumanSpring,
+)
 
 PHASE_LAGS = [-2.0, -5.0, -20.0, -45.0, -80.0]
 
@@ -43,7 +47,7 @@ def test_realization_phase_within_stated_accuracy_over_two_decades(phase):
     realization = human.realize(12.0)
     accuracy = realization.accuracy()
     assert accuracy.band_rad_s == pytest.approx((1.2, 120.0))
-    # Stated in exo_drake.human: 0.6 degrees over the two decades.
+    # Stated in exo_drake.human.stiffness: 0.6 degrees over the two decades.
     assert accuracy.max_phase_error_deg < 0.6
     # Magnitude: exact at the centre, and otherwise the slope Bode's
     # gain-phase relation forces on a constant phase: (omega/centre)^nu.

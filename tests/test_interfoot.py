@@ -8,7 +8,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialForce
 from pydrake.solvers import MathematicalProgram, Solve
 
-from exo_drake.interfoot import (
+from exo_drake.control.interfoot import (
     FootPose,
     FootSole,
     InterFootConfig,
@@ -16,7 +16,7 @@ from exo_drake.interfoot import (
     dead_zone_widths,
     weight_distribution,
 )
-from exo_drake.spatial_force import force_transform, inverse_force_transform
+from exo_drake.math.spatial_force import force_transform, inverse_force_transform
 
 CONFIG = InterFootConfig()
 SOLE = FootSole()

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 
-from exo_drake.interfoot import (
+from exo_drake.control.interfoot import (
     FootPose,
     FootSole,
     InterFootConfig,
     MakeInterFootDecomposition,
     weight_distribution,
 )
-from exo_drake.interfoot_system import InterFootStatus, InterFootTask
+from exo_drake.control.interfoot_system import InterFootStatus, InterFootTask
 
 POSE1 = np.array([math.cos(0.1), 0, 0, math.sin(0.1), 0.05, 0.14, 0.0])
 POSE2 = np.array([1.0, 0, 0, 0, -0.05, -0.15, 0.02])

@@ -6,9 +6,9 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Linearize
 
-from exo_drake.actuator import ActuatorDynamics, ActuatorModel
-from exo_drake.amplification import AmplificationFilter, AmplificationShape
-from exo_drake.linearization import LinearizeDiscretePorts
+from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
+from exo_drake.frequency.linearization import LinearizeDiscretePorts
+from exo_drake.machine.actuator import ActuatorDynamics, ActuatorModel
 
 T = 0.001
 SHAPE = AmplificationShape(3.0, 3.6, 0.7)

@@ -6,19 +6,19 @@ import control
 import numpy as np
 import pytest
 
-from exo_drake.actuator import ActuatorModel
 from exo_drake.diagrams.testbed_1dof import (
     LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
 )
-from exo_drake.human import ComplexStiffnessHuman
-from exo_drake.margins import (
+from exo_drake.frequency.margins import (
     OneDofCompliance,
     human_phase_margin,
     human_side_compliance,
     max_stable_bandwidth,
 )
+from exo_drake.human.stiffness import ComplexStiffnessHuman
+from exo_drake.machine.actuator import ActuatorModel
 
 HUMAN = ComplexStiffnessHuman(10000.0, -20.0)
 

@@ -4,14 +4,14 @@ weight-shift and walking scenarios checked against issue 6's thresholds."""
 import numpy as np
 import pytest
 
-from exo_drake.monitor import (
+from exo_drake.control.monitor import (
     MONITOR_FIGURES,
     STANCE_FORCE,
     TOUCHDOWN_S,
     SafetyMonitor,
     monitor_value,
 )
-from exo_drake.sbc import SbcLimits
+from exo_drake.control.sbc import SbcLimits
 
 LIMITS = SbcLimits()
 TORQUE_LIMITS = [150.0, 200.0, 200.0, 120.0] * 2

@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from exo_drake.analysis import reproduce
-from exo_drake.cli import main
+from exo_drake.analysis.cli import main
 
 
 def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):

@@ -9,14 +9,14 @@ from hypothesis import strategies as st
 from pydrake.systems.framework import DiagramBuilder
 from scipy.optimize import linprog
 
-from exo_drake.exoskeleton import AddExoskeleton, joint_names
-from exo_drake.interfoot import (
+from exo_drake.control.interfoot import (
     InterFootConfig,
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
-from exo_drake.sbc import SbcLimits, SharedBodyLP
-from exo_drake.sbc_model import ExoControllerModel
+from exo_drake.control.sbc import SbcLimits, SharedBodyLP
+from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.machine.exoskeleton import AddExoskeleton, joint_names
 
 MODEL = ExoControllerModel()
 EXO = AddExoskeleton(DiagramBuilder())
@@ -49,7 +49,7 @@ def _task_map(reaction, G_inv, target):
 
 def _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded):
     """Eqs. 40-41 in the torques tau and one slack per error (not the
-    solved form of exo_drake.sbc), assembled independently, by HiGHS."""
+    solved form of exo_drake.control.sbc), assembled independently, by HiGHS."""
     A, b = _task_map(reaction, G_inv, target)
     bias = np.concatenate([np.zeros(12), widths])
     w = lp.weights
@@ -185,8 +185,8 @@ def test_property_no_limit_violation_and_finite(knee, w1, wrench, left, right):
 
 
 def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
+    from exo_drake.control.sbc_system import SbcStatus, SharedBodyController
     from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
-    from exo_drake.sbc_system import SbcStatus, SharedBodyController
 
     scenario = ExoScenario()
     exo = MakeExoskeletonDiagram(scenario)
@@ -246,7 +246,7 @@ def test_vi_d2_gravity_compensation_unloads_the_backpack_in_simulation():
 
 
 def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
-    from exo_drake.sbc_lexicographic import (
+    from exo_drake.control.sbc_lexicographic import (
         CompareWithLexicographic,
         SolveLexicographic,
         priority_levels,
@@ -281,8 +281,8 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
     difference quotients agree for two step sizes)."""
     from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 
+    from exo_drake.control.sbc_system import SharedBodyController
     from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
-    from exo_drake.sbc_system import SharedBodyController
 
     plant = MakeExoskeletonDiagram(ExoScenario()).plant
     controller = SharedBodyController(plant, limits=LIMITS)
@@ -360,7 +360,7 @@ def test_row_scaling_lets_clp_solve_an_ill_conditioned_tick():
     import json
     from pathlib import Path
 
-    from exo_drake.sbc_lexicographic import program_to_dense
+    from exo_drake.control.sbc_lexicographic import program_to_dense
 
     data = json.loads(
         (Path(__file__).parent / "data" / "sbc_ill_conditioned_tick.json").read_text()
@@ -410,8 +410,8 @@ def test_counting_the_operators_weight_relaxes_the_cop_limit():
 
 
 def test_operator_foot_wrenches_from_the_insoles():
-    from exo_drake.exoskeleton import SOLE_CENTRE_X
-    from exo_drake.sensors import FSR_LOCATIONS_F, OperatorFootWrenches
+    from exo_drake.machine.exoskeleton import SOLE_CENTRE_X
+    from exo_drake.machine.sensors import FSR_LOCATIONS_F, OperatorFootWrenches
 
     system = OperatorFootWrenches()
     context = system.CreateDefaultContext()
@@ -431,7 +431,7 @@ def test_operator_foot_wrenches_from_the_insoles():
 
 def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
     from exo_drake.analysis import bench_sbc
-    from exo_drake.sbc_lexicographic import priority_levels
+    from exo_drake.control.sbc_lexicographic import priority_levels
 
     results = bench_sbc.run(samples=20)
     printed = capsys.readouterr().out

@@ -97,10 +97,10 @@ def test_bandwidth_steps_schedule_the_filter_and_refuse_bad_input():
 
 
 def test_every_shipped_exoskeleton_scenario_loads_and_builds():
+    from exo_drake.diagrams import SCENARIOS_DIR
     from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
-    from exo_drake.resources import diagrams_path
 
-    files = sorted(diagrams_path().glob("exo_*.yaml"))
+    files = sorted(SCENARIOS_DIR.glob("exo_*.yaml"))
     assert len(files) >= 14
     for path in files:
         scenario = LoadExoScenario(path)

@@ -8,18 +8,18 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from exo_drake.actuator import ActuatorModel
 from exo_drake.diagrams.exo_scenario import LoadExoScenario
-from exo_drake.exoskeleton import SIDES, AddExoskeleton
-from exo_drake.human import ComplexStiffnessHuman
-from exo_drake.margins import OneDofCompliance, human_phase_margin
-from exo_drake.tuning import (
+from exo_drake.frequency.margins import OneDofCompliance, human_phase_margin
+from exo_drake.frequency.tuning import (
     TuningCase,
     evaluate_case,
     robust_tuning,
     sweep_cases,
     task_space_inertia,
 )
+from exo_drake.human.stiffness import ComplexStiffnessHuman
+from exo_drake.machine.actuator import ActuatorModel
+from exo_drake.machine.exoskeleton import SIDES, AddExoskeleton
 
 SCENARIO = LoadExoScenario("exo_vi_d4.yaml")
 
@@ -121,7 +121,7 @@ def test_the_sweep_on_a_dask_cluster_matches_a_local_pool():
 
 
 def test_tune_command_writes_the_cases_and_the_stability_map(tmp_path):
-    from exo_drake.cli import main
+    from exo_drake.analysis.cli import main
 
     out = tmp_path / "tune"
     argv = ["tune", "--axes", "ty", "--phase-lags", "-40", "--stiffness-scales", "1"]

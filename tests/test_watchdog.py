@@ -3,7 +3,11 @@
 import numpy as np
 import pytest
 
-from exo_drake.watchdog import WATCHDOG_FIGURES, VibrationWatchdog, WatchdogConfig
+from exo_drake.control.watchdog import (
+    WATCHDOG_FIGURES,
+    VibrationWatchdog,
+    WatchdogConfig,
+)
 
 PERIOD = 0.001
 

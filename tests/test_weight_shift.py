@@ -9,7 +9,7 @@ from exo_drake.analysis.weight_shift import (
 )
 from exo_drake.diagrams.exo_scenario import ExoScenario
 from exo_drake.diagrams.simulate_exo import SimulationLog
-from exo_drake.operator import Keyframe
+from exo_drake.human.operator import Keyframe
 
 FRAMES = [
     Keyframe(time=0.0, left_share=0.5),

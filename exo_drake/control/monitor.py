@@ -8,9 +8,9 @@ the last logged sample is the run's worst case.
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from exo_drake.exoskeleton import SIDES
-from exo_drake.sbc import contact_rows, scale_rows
-from exo_drake.sbc_system import SbcStatus
+from exo_drake.control.sbc import contact_rows, scale_rows
+from exo_drake.control.sbc_system import SbcStatus
+from exo_drake.machine.exoskeleton import SIDES
 
 __all__ = [
     "SafetyMonitor",

@@ -19,7 +19,12 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X, joint_names
+from exo_drake.machine.exoskeleton import (
+    ANKLE_HEIGHT,
+    SIDES,
+    SOLE_CENTRE_X,
+    joint_names,
+)
 from exo_drake.resources import AddExoDrakeModels
 
 __all__ = ["ExoControllerModel", "ReactionMap"]
@@ -31,7 +36,7 @@ SOLE_POINT_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
 class ReactionMap:
     """The statics J^T f = g_e - S tau at one pose (eq. 39), and its
     solution f(tau) = offset + gain @ tau (eq. 43), formed on first use
-    (the LP itself never inverts J: see exo_drake.sbc)."""
+    (the LP itself never inverts J: see exo_drake.control.sbc)."""
 
     J: np.ndarray  # (18, 18), rows: hip, left sole, right sole
     g_e: np.ndarray  # (18,) generalized gravity force, -tau_g
@@ -93,7 +98,7 @@ class ExoControllerModel:
 
     def sole_poses(self, q):
         """Both sole frames in world as FootPose (InterFootTask's inputs)."""
-        from exo_drake.interfoot import FootPose
+        from exo_drake.control.interfoot import FootPose
 
         plant, context = self.plant, self.context
         plant.SetPositions(context, q)

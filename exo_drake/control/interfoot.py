@@ -37,8 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from exo_drake._validation import require_in_range
-from exo_drake.spatial_force import (
+from exo_drake.math.spatial_force import (
     force_transform,
     matrix_inverse,
     relative_pose,
@@ -46,6 +45,7 @@ from exo_drake.spatial_force import (
     scalar_value,
     values_of,
 )
+from exo_drake.math.validation import require_in_range
 
 __all__ = [
     "FootSole",

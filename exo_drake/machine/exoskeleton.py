@@ -22,7 +22,7 @@ from pydrake.multibody.plant import (
 from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from exo_drake._validation import require_in_range
+from exo_drake.math.validation import require_in_range
 from exo_drake.resources import AddExoDrakeModels
 
 __all__ = [
@@ -31,6 +31,7 @@ __all__ = [
     "SIDES",
     "joint_names",
     "actuated_joint_names",
+    "gravity_acceleration",
     "ExoPlantConfig",
     "ExoskeletonPlant",
     "AddExoskeleton",
@@ -66,6 +67,14 @@ def actuated_joint_names():
         for joint in LEG_JOINTS
         if joint not in PASSIVE_LEG_JOINTS
     ]
+
+
+def gravity_acceleration(plant):
+    """The plant's gravitational acceleration, m/s^2 (its field is along -z)."""
+    g = plant.gravity_field().gravity_vector()
+    if g[0] != 0.0 or g[1] != 0.0:
+        raise ValueError(f"the plant's gravity must point along -z, got {g}")
+    return float(-g[2])
 
 
 @dataclass

@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake.interfoot import (
+from exo_drake.control.interfoot import (
     PROJECTIONS,
     FootPose,
     FootSole,
@@ -16,7 +16,7 @@ from exo_drake.interfoot import (
     dead_zone_widths,
     weight_distribution,
 )
-from exo_drake.spatial_force import scalar_value, values_of
+from exo_drake.math.spatial_force import scalar_value, values_of
 
 __all__ = ["InterFootStatus", "InterFootTask", "InterFootTask_"]
 
@@ -72,7 +72,7 @@ def InterFootTask_(T):
             nominal_pose1, nominal_pose2: 7-vectors of the stance used when
                 an input is not finite (see InterFootStatus).
             projection: "paper" (eq. 29 as printed) or "q_weighted"; see
-                exo_drake.interfoot.
+                exo_drake.control.interfoot.
         """
 
         def _construct(

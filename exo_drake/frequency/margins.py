@@ -18,8 +18,8 @@ import control
 import numpy as np
 from scipy.optimize import brentq
 
-from exo_drake._validation import require_in_range
-from exo_drake.amplification import AmplificationShape
+from exo_drake.control.amplification import AmplificationShape
+from exo_drake.math.validation import require_in_range
 
 __all__ = [
     "Crossover",
@@ -134,7 +134,7 @@ def human_phase_margin(compliance, human, omega=None):
 
     Example:
         >>> import control
-        >>> from exo_drake.human import ComplexStiffnessHuman
+        >>> from exo_drake.human.stiffness import ComplexStiffnessHuman
         >>> C = control.tf([1.0], [10.0, 0.0, 0.0])  # a 10 kg mass
         >>> m = human_phase_margin(C, ComplexStiffnessHuman(1000.0, -20.0))
         >>> round(m.margin_deg, 6), round(m.crossover_rad_s, 6)
@@ -220,7 +220,7 @@ def human_side_compliance(
     Returns a python-control StateSpace (continuous, or discrete with the
     diagram's period).
     """
-    from exo_drake.linearization import LinearizePorts
+    from exo_drake.frequency.linearization import LinearizePorts
 
     return LinearizePorts(diagram, context, human_force_input, position_output)
 
@@ -238,7 +238,7 @@ class OneDofCompliance:
     mass: float
     alpha0: float
     zeta: float
-    actuator: object  # exo_drake.actuator.ActuatorModel
+    actuator: object  # exo_drake.machine.actuator.ActuatorModel
     exact_delay: bool = True
     omega: np.ndarray | None = None
 

@@ -14,8 +14,7 @@ from pydrake.systems.primitives import (
     Saturation,
 )
 
-from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X
-from exo_drake.operator import GRAVITY
+from exo_drake.machine.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X
 
 __all__ = [
     "SensorChannelConfig",
@@ -166,9 +165,9 @@ class FsrInsoles(LeafSystem):
     only an estimate of the true COP (the kernel is sampled at 12 points).
     """
 
-    def __init__(self, operator_mass, spread=0.04):
+    def __init__(self, operator_weight, spread=0.04):
         super().__init__()
-        self._weight = operator_mass * GRAVITY
+        self._weight = float(operator_weight)
         self._spread = spread
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
         self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)

@@ -15,13 +15,13 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake._state_space import (
+from exo_drake.math.spatial_force import values_of
+from exo_drake.math.state_space import (
     DISCRETIZATION_METHODS,
     StateSpaceLeafMixin,
     StateSpaceMatrices,
 )
-from exo_drake._validation import require_in_range
-from exo_drake.spatial_force import values_of
+from exo_drake.math.validation import require_in_range
 
 __all__ = [
     "AmplificationShape",

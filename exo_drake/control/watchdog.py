@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from exo_drake._validation import require_in_range
+from exo_drake.math.validation import require_in_range
 
 __all__ = ["WatchdogConfig", "VibrationWatchdog", "WATCHDOG_FIGURES"]
 

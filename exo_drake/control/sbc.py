@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
-from exo_drake._validation import require_in_range
+from exo_drake.math.validation import require_in_range
 
 __all__ = [
     "SbcWeights",

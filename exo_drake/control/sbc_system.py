@@ -1,4 +1,4 @@
-"""SharedBodyController: the LP of exo_drake.sbc as a discrete Drake system."""
+"""SharedBodyController: the LP of exo_drake.control.sbc as a discrete Drake system."""
 
 import enum
 
@@ -7,15 +7,15 @@ from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoD
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake.exoskeleton import PASSIVE_LEG_JOINTS, joint_names
-from exo_drake.sbc import SharedBodyLP
-from exo_drake.sbc_jacobian import (
+from exo_drake.control.sbc import SharedBodyLP
+from exo_drake.control.sbc_jacobian import (
     active_basis,
     central_difference_jacobian,
     solution_on_basis,
 )
-from exo_drake.sbc_model import ExoControllerModel
-from exo_drake.spatial_force import values_of
+from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.machine.exoskeleton import PASSIVE_LEG_JOINTS, joint_names
+from exo_drake.math.spatial_force import values_of
 
 __all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
 
@@ -62,7 +62,7 @@ class _ControllerCore:
 
     def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts):
         reaction = self.model.reaction_map(x[: self.nq])
-        target = -wrench  # see exo_drake.sbc: the force on the exoskeleton
+        target = -wrench  # see exo_drake.control.sbc: the force on the exoskeleton
         self.lp.update(
             reaction,
             g_inv.reshape(12, 12),
@@ -131,7 +131,7 @@ def SharedBodyController_(T):
 
         AutoDiffXd form (for linearization): the tick is solved in double
         and the derivatives are those of the LP's local linear piece (its
-        optimal basis held fixed, exo_drake.sbc_jacobian); at a non-vertex
+        optimal basis held fixed, exo_drake.control.sbc_jacobian); at a non-vertex
         optimum the derivatives of the command are set to zero.
         """
 

@@ -27,8 +27,8 @@ def plot_bode(ax_magnitude, ax_phase, omega, response, *, phase_deg=None, **styl
 
 def plot_compliance(ax_magnitude, ax_phase, omega, response, **style):
     """plot_bode of a compliance, its phase unwrapped from the branch set by
-    its low-frequency asymptote (exo_drake.margins.unwrapped_phase_deg)."""
-    from exo_drake.margins import unwrapped_phase_deg
+    its low-frequency asymptote (exo_drake.frequency.margins.unwrapped_phase_deg)."""
+    from exo_drake.frequency.margins import unwrapped_phase_deg
 
     phase = unwrapped_phase_deg(omega, response)
     return plot_bode(ax_magnitude, ax_phase, omega, response, phase_deg=phase, **style)

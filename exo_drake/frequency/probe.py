@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from exo_drake._validation import require_in_range
-from exo_drake.spatial_force import BACKPACK_AXES
+from exo_drake.math.spatial_force import BACKPACK_AXES
+from exo_drake.math.validation import require_in_range
 
 __all__ = ["ProbeConfig", "MultisineProbe", "PROBE_AXES"]
 

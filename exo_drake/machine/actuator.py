@@ -20,8 +20,8 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake._state_space import StateSpaceLeafMixin, StateSpaceMatrices
-from exo_drake._validation import require_in_range, require_int_in_range
+from exo_drake.math.state_space import StateSpaceLeafMixin, StateSpaceMatrices
+from exo_drake.math.validation import require_in_range, require_int_in_range
 
 __all__ = ["ActuatorModel", "ActuatorDynamics", "ActuatorDynamics_"]
 

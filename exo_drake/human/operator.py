@@ -16,8 +16,13 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X
-from exo_drake.spatial_force import rotation_from_quaternion
+from exo_drake.machine.exoskeleton import (
+    ANKLE_HEIGHT,
+    SIDES,
+    SOLE_CENTRE_X,
+    gravity_acceleration,
+)
+from exo_drake.math.spatial_force import rotation_from_quaternion
 
 __all__ = [
     "Keyframe",
@@ -26,10 +31,7 @@ __all__ = [
     "BackpackWrenchToGeneralizedForce",
     "OperatorFootLoads",
     "ExternalPush",
-    "GRAVITY",
 ]
-
-GRAVITY = 9.81
 
 
 @dataclass
@@ -292,7 +294,7 @@ class OperatorFootLoads(LeafSystem):
         super().__init__()
         self._k_rot, self._d_rot = strap_rotational_stiffness, strap_rotational_damping
         self._stance = [np.asarray(p, float) for p in stance_sole_centres_W]
-        self._weight = operator_mass * GRAVITY
+        self._weight = operator_mass * gravity_acceleration(plant)
         self._k, self._d = strap_stiffness, strap_damping
         self._feet = [plant.GetBodyByName(f"{side}_foot") for side in SIDES]
         self._sole_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])  # per tick

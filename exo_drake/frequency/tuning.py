@@ -11,7 +11,7 @@ a target human phase margin; the recommendation per axis is the smallest.
 
 The sweep runs through any concurrent.futures.Executor (a process pool by
 default; `dask.distributed.Client(address).get_executor()` for a cluster).
-This is the one-DOF theory at each pose; exo_drake.exo_linearization
+This is the one-DOF theory at each pose; exo_drake.frequency.exo_linearization
 linearizes the simulated closed-loop diagram itself.
 """
 
@@ -22,11 +22,20 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
-from exo_drake.actuator import ActuatorModel
-from exo_drake.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X, AddExoskeleton
-from exo_drake.human import ComplexStiffnessHuman
-from exo_drake.margins import OneDofCompliance, human_phase_margin, max_stable_bandwidth
-from exo_drake.spatial_force import BACKPACK_AXES
+from exo_drake.frequency.margins import (
+    OneDofCompliance,
+    human_phase_margin,
+    max_stable_bandwidth,
+)
+from exo_drake.human.stiffness import ComplexStiffnessHuman
+from exo_drake.machine.actuator import ActuatorModel
+from exo_drake.machine.exoskeleton import (
+    ANKLE_HEIGHT,
+    SIDES,
+    SOLE_CENTRE_X,
+    AddExoskeleton,
+)
+from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = [
     "AXES",
@@ -112,14 +121,27 @@ def evaluate_case(case):
     return CaseResult(case, float(limit.bandwidth))
 
 
+#: The operators, poses and payloads a recommended bandwidth must hold for:
+#: operator stiffness x0.5/1/2 of the scenario's, phase lags -35/-45/-60 deg
+#: (stiffer and more lagging than the nominal operator), two knee bends
+#: (rad), payload off and on.
+DEFAULT_SWEEP = dict(
+    axes=("ty", "fx", "fz"),
+    stiffness_scales=(0.5, 1.0, 2.0),
+    phase_lags_deg=(-35.0, -45.0, -60.0),
+    knee_bends=(0.2, 0.5),
+    payloads=(False, True),
+)
+
+
 def sweep_cases(
     scenario,
     *,
-    axes,
-    stiffness_scales,
-    phase_lags_deg,
-    knee_bends,
-    payloads,
+    axes=DEFAULT_SWEEP["axes"],
+    stiffness_scales=DEFAULT_SWEEP["stiffness_scales"],
+    phase_lags_deg=DEFAULT_SWEEP["phase_lags_deg"],
+    knee_bends=DEFAULT_SWEEP["knee_bends"],
+    payloads=DEFAULT_SWEEP["payloads"],
     target_margin_deg,
 ):
     """Every combination as TuningCase, from an ExoScenario's human,
@@ -152,6 +174,21 @@ def sweep_cases(
                         )
                     )
     return cases
+
+
+def one_dof_predictions(scenario, axes=("ty", "fx", "fz")):
+    """lambda_max per axis (rad/s) from the one-DOF model at the task-space
+    inertia, for the scenario's own operator, pose and payload (margin 0)."""
+    cases = sweep_cases(
+        scenario,
+        axes=axes,
+        stiffness_scales=(1.0,),
+        phase_lags_deg=(scenario.human.phase_lag_deg,),
+        knee_bends=(scenario.simulation.knee_bend,),
+        payloads=(scenario.plant.payload_attached,),
+        target_margin_deg=0.0,
+    )
+    return {case.axis: evaluate_case(case).bandwidth for case in cases}
 
 
 def robust_tuning(cases, executor=None):

@@ -7,7 +7,7 @@ vibration watchdog and any bandwidth schedule off, and an input added to
 the operator's spring force (operator_wrench_perturbation_H). The loop is
 settled at an operating point (OperatingPoint: a held operator intent),
 then linearized by central differences of the whole diagram's 1 kHz step
-(exo_drake.linearization.LinearizeByDifferences: the contact solver, the
+(exo_drake.frequency.linearization.LinearizeByDifferences: the contact solver, the
 LP and every Python block inside; what only observes, the SafetyMonitor
 and the controller's logged predictions, left out). The result G (6 x 6,
 discrete) maps the added force to the backpack's displacement from the
@@ -33,11 +33,11 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from scipy.linalg import schur
 
-from exo_drake.human import ComplexStiffnessHuman
-from exo_drake.linearization import LinearizeByDifferences
-from exo_drake.margins import human_phase_margin
-from exo_drake.operator import Keyframe
-from exo_drake.spatial_force import BACKPACK_AXES
+from exo_drake.frequency.linearization import LinearizeByDifferences
+from exo_drake.frequency.margins import human_phase_margin
+from exo_drake.human.operator import Keyframe
+from exo_drake.human.stiffness import ComplexStiffnessHuman
+from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = [
     "OperatingPoint",
@@ -46,6 +46,7 @@ __all__ = [
     "ExoLoopLinearization",
     "ExoLoopLinearizer",
     "DiscreteSpring",
+    "AXIS_SETS",
 ]
 
 #: The amplified backpack axes a linearization reports (torque first).
@@ -54,6 +55,10 @@ _INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
 # State that feeds nothing back: the monitor, and the Shared-Body
 # Controller's held predicted forces and task errors (entries 8-43: logged).
 _OBSERVERS = ["safety_monitor", "shared_body_controller[8:44]"]
+
+#: The amplified axis sets whose bandwidth limits are compared (linearized,
+#: simulated, one-DOF): each sagittal axis alone, and all three (VI-D.4).
+AXIS_SETS = (("ty",), ("fx",), ("fz",), ("ty", "fx", "fz"))
 
 
 @dataclass
@@ -203,6 +208,12 @@ class ExoLoopLinearizer:
     """Settles a scenario's loop once at an operating point; linearizes it
     at any bandwidth <= bandwidth_ceiling (rad/s).
 
+    `make_diagram(scenario, *, operator_wrench_input)` builds the closed
+    loop (diagrams' `MakeExoskeletonDiagram`): an object with `diagram` and
+    `create_context()` whose diagram has the `operator_wrench_perturbation_H`
+    input, `backpack_pose_error_H` output and the subsystems
+    `amplification_filter` and `backpack_spring`.
+
     `step`, `one_sided_tolerance`: the differences start at 1e-4 (rad, m,
     rad/s, m/s; relative above magnitude 1) and shrink tenfold while a
     column's forward and backward quotients disagree by more than 1e-3 of
@@ -222,13 +233,12 @@ class ExoLoopLinearizer:
         scenario,
         operating_point="standing",
         *,
+        make_diagram,
         bandwidth_ceiling=10.0,
         settle_bandwidth=0.8,
         step=1e-4,
         one_sided_tolerance=1e-3,
     ):
-        from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
-
         point = OPERATING_POINTS.get(operating_point, operating_point)
         if not isinstance(point, OperatingPoint):
             raise ValueError(
@@ -245,7 +255,7 @@ class ExoLoopLinearizer:
         self.ceiling = float(bandwidth_ceiling)
         self.step = step
         self.one_sided_tolerance = one_sided_tolerance
-        self.exo = MakeExoskeletonDiagram(self.scenario, operator_wrench_input=True)
+        self.exo = make_diagram(self.scenario, operator_wrench_input=True)
         diagram = self.exo.diagram
         self.context = self.exo.create_context()
         self._filter = diagram.GetSubsystemByName("amplification_filter")

@@ -1,0 +1,5 @@
+import sys
+
+from exo_drake.analysis.cli import main
+
+sys.exit(main())

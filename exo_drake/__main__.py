@@ -1,5 +1,0 @@
-import sys
-
-from exo_drake.cli import main
-
-sys.exit(main())

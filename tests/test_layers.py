@@ -1,0 +1,130 @@
+"""The package's layers, enforced: every import (function-level ones
+included) points down.
+
+    models  <-  exo_drake (math <- machine <- human <- control <- frequency)
+            <-  diagrams  <-  analysis
+
+and no program of analysis/ imports another program (a module with a
+`main()`); only the command table (analysis/cli.py) and `reproduce` (every
+experiment in turn) reach them.
+"""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: Rank of each layer; an import may only reach an equal or lower rank.
+LIBRARY_RANKS = {"math": 1.1, "machine": 1.2, "human": 1.3, "control": 1.4}
+LIBRARY_RANKS["frequency"] = 1.5
+FOLDER_RANKS = {"models": 0.0, "exo_drake": 1.0, "diagrams": 2.0, "analysis": 3.0}
+#: Installed names of the top-level folders (pyproject's package-dir).
+INSTALLED_FOLDERS = {"diagrams", "analysis", "models"}
+#: Modules allowed to import programs: the command table, its runner, and
+#: `reproduce`, which is by definition every experiment run in turn.
+COMMAND_TABLE = {"cli", "__main__", "reproduce"}
+
+
+def module_layer(parts):
+    """(rank, name) of a dotted module path as a tuple of its parts."""
+    if parts[0] != "exo_drake":
+        return None
+    if len(parts) > 1 and parts[1] in INSTALLED_FOLDERS:
+        return FOLDER_RANKS[parts[1]], parts[1]
+    if len(parts) > 1 and parts[1] in LIBRARY_RANKS:
+        return LIBRARY_RANKS[parts[1]], f"exo_drake.{parts[1]}"
+    return FOLDER_RANKS["exo_drake"], "exo_drake"
+
+
+def file_module(root, path):
+    """The installed dotted name of a source file under root."""
+    rel = path.relative_to(root).with_suffix("")
+    parts = [p for p in rel.parts if p != "__init__"]
+    if parts[0] in INSTALLED_FOLDERS:
+        parts = ["exo_drake", *parts]
+    return tuple(parts)
+
+
+def imported_modules(tree):
+    """(line, dotted names) of every import statement in a module's tree:
+    `from a import b` names both a.b (b may be a module) and a."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, [alias.name]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                yield node.lineno, ["<relative>"]
+            elif node.module:
+                names = [f"{node.module}.{alias.name}" for alias in node.names]
+                yield node.lineno, [*names, node.module]
+
+
+def is_program(path):
+    tree = ast.parse(path.read_text())
+    return any(isinstance(n, ast.FunctionDef) and n.name == "main" for n in tree.body)
+
+
+def layer_violations(root):
+    """Every import in root's layered folders that runs up, as text lines."""
+    root = Path(root)
+    files = [
+        f for folder in FOLDER_RANKS for f in sorted((root / folder).rglob("*.py"))
+    ]
+    programs = {
+        file_module(root, f)
+        for f in files
+        if f.parent == root / "analysis" and is_program(f)
+    }
+    found = []
+    for f in files:
+        here = file_module(root, f)
+        for line, names in imported_modules(ast.parse(f.read_text())):
+            problems = (import_problem(here, name, programs) for name in names)
+            problem = next((p for p in problems if p), None)
+            if problem:
+                found.append(f"{f.relative_to(root)}:{line} imports {problem}")
+    return found
+
+
+def import_problem(here, name, programs):
+    """What is wrong with module `here` importing `name`, or None."""
+    if name == "<relative>":
+        return "relatively (use absolute imports)"
+    target = tuple(name.split("."))
+    layer = module_layer(target)
+    if layer is None:
+        return None
+    if layer[0] > module_layer(here)[0]:
+        return f"{name} (layer {layer[1]} is above this one)"
+    if target in programs and here[-1] not in COMMAND_TABLE and target != here:
+        return f"{name} (a program imports a program)"
+    return None
+
+
+def test_every_import_points_down_the_layers():
+    violations = layer_violations(ROOT)
+    assert violations == [], "\n".join(violations)
+
+
+@pytest.mark.parametrize(
+    ("folder", "source", "fragment"),
+    [
+        ("exo_drake/machine", "from exo_drake.diagrams import x", "diagrams"),
+        ("exo_drake/math", "def f():\n    import exo_drake.control.sbc", "control"),
+        ("diagrams", "from exo_drake.analysis.cli import main", "analysis"),
+        ("analysis", "from exo_drake.analysis import other", "program"),
+        ("exo_drake", "from . import resources", "relative"),
+    ],
+)
+def test_a_violating_import_is_reported(tmp_path, folder, source, fragment):
+    for name in FOLDER_RANKS:
+        (tmp_path / name).mkdir()
+    (tmp_path / "analysis" / "other.py").write_text("def main():\n    pass\n")
+    (tmp_path / folder).mkdir(parents=True, exist_ok=True)
+    (tmp_path / folder / "bad.py").write_text(source + "\n")
+    violations = layer_violations(tmp_path)
+    assert len(violations) == 1, violations
+    assert fragment in violations[0]
