@@ -374,7 +374,10 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
                 c.period,
             ),
         )
-        builder.Connect(amplification.get_output_port(), watchdog.get_input_port())
+        builder.Connect(
+            amplification.get_desired_task_wrench_output_port(),
+            watchdog.get_input_port(),
+        )
         builder.Connect(
             watchdog.GetOutputPort("bandwidth_scale"),
             amplification.get_bandwidth_scale_input_port(),
@@ -408,7 +411,8 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     )
     builder.Connect(plant.get_state_output_port(), sbc.GetInputPort("plant_state"))
     builder.Connect(
-        amplification.get_output_port(), sbc.GetInputPort("desired_task_wrench")
+        amplification.get_desired_task_wrench_output_port(),
+        sbc.GetInputPort("desired_task_wrench"),
     )
     for name in ("foot_force_to_task_map", "dead_zone_widths", "loaded_feet"):
         builder.Connect(interfoot.GetOutputPort(name), sbc.GetInputPort(name))

@@ -136,7 +136,7 @@ def _simulate_step(system, n, steps, period):
     source = builder.AddSystem(ConstantVectorSource(np.ones(n)))
     builder.Connect(source.get_output_port(), filt.GetInputPort("cuff_wrench"))
     log = builder.AddSystem(VectorLogSink(n, publish_period=period))
-    builder.Connect(filt.get_output_port(), log.get_input_port())
+    builder.Connect(filt.get_desired_task_wrench_output_port(), log.get_input_port())
     diagram = builder.Build()
     simulator = Simulator(diagram)
     simulator.AdvanceTo(steps * period + 0.5 * period)
@@ -198,7 +198,7 @@ def test_bandwidth_scale_is_the_shape_at_the_scaled_bandwidth(period):
             builder.Connect(
                 sigma.get_output_port(), filt.get_bandwidth_scale_input_port()
             )
-        log = LogVectorOutput(filt.get_output_port(), builder, 0.01)
+        log = LogVectorOutput(filt.get_desired_task_wrench_output_port(), builder, 0.01)
         diagram = builder.Build()
         simulator = Simulator(diagram)
         simulator.AdvanceTo(2.0)
@@ -217,4 +217,7 @@ def test_bandwidth_scale_is_the_shape_at_the_scaled_bandwidth(period):
     np.testing.assert_array_equal(
         filt._state_space_dynamics(context)[0], filt.state_space().A
     )
-    assert np.isnan(filt.last_scale_fault)
+    refused = filt.get_bandwidth_scale_refused_output_port()
+    np.testing.assert_array_equal(refused.Eval(context), [1.0])
+    filt.get_bandwidth_scale_input_port().FixValue(context, [0.5])
+    np.testing.assert_array_equal(refused.Eval(context), [0.0])

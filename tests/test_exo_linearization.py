@@ -113,17 +113,39 @@ def test_differences_through_sap_contact_match_autodiff():
 def test_refuses_what_it_cannot_linearize():
     testbed = MakeTestbedDiagram(TestbedScenario(), open_human_loop=True)
     context = testbed.create_context()
-    with pytest.raises(ValueError, match="no subsystem named"):
-        LinearizeByDifferences(
-            testbed.diagram, context, "human_force", "position", exclude=["nope"]
-        )
+    for nope in (["nope"], [("nope", 0)]):
+        with pytest.raises(ValueError, match="no subsystem state"):
+            LinearizeByDifferences(
+                testbed.diagram, context, "human_force", "position", exclude=nope
+            )
     names = [s.get_name() for s in testbed.diagram.GetSystems()]
     feeding = [n for n in names if "amplification" in n]
-    for exclude in (feeding, [f"{feeding[0]}[1:2]"]):  # whole, or one entry
-        with pytest.raises(ValueError, match="feed the kept states"):
-            LinearizeByDifferences(
-                testbed.diagram, context, "human_force", "position", exclude=exclude
-            )
+    with pytest.raises(ValueError, match="feed the kept states"):
+        LinearizeByDifferences(
+            testbed.diagram, context, "human_force", "position", exclude=feeding
+        )
+
+
+def test_only_the_controllers_prediction_group_is_an_observer(standing_linearizer):
+    """The SBC's held command feeds the plant: excluding its group is refused;
+    its predictions (logged only) and the monitor are left out."""
+    from exo_drake.frequency.exo_linearization import observer_states
+
+    exo = standing_linearizer.exo
+    sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
+    assert observer_states(exo.diagram) == [
+        "safety_monitor",
+        ("shared_body_controller", sbc.prediction_state_group),
+    ]
+    context = standing_linearizer.context
+    with pytest.raises(ValueError, match="feed the kept states"):
+        LinearizeByDifferences(
+            exo.diagram,
+            context,
+            "operator_wrench_perturbation_H",
+            "backpack_pose_error_H",
+            exclude=[("shared_body_controller", sbc.command_state_group)],
+        )
 
 
 def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_linearizer):
@@ -183,20 +205,22 @@ def test_lp_jacobian_on_the_exoskeleton_loop_matches_re_solved_differences(
     context = sbc.GetMyContextFromRoot(root)
     names = [sbc.get_input_port(i).get_name() for i in range(sbc.num_input_ports())]
     inputs = {n: sbc.GetInputPort(n).Eval(context).copy() for n in names}
-    state = context.get_discrete_state_vector().CopyToVector()
+    state = sbc.held_values(context.get_discrete_state())
 
     def tick(values):
         local = sbc.CreateDefaultContext()
-        local.SetDiscreteState(state)
+        sbc.set_held_values(local, state)
         for name, value in values.items():
             sbc.GetInputPort(name).FixValue(local, value)
-        return sbc.EvalUniquePeriodicDiscreteUpdate(local).value().ravel()[:8]
+        return sbc.held_values(sbc.EvalUniquePeriodicDiscreteUpdate(local))[:8]
 
     seeds = [("desired_task_wrench", 1), ("desired_task_wrench", 5)]
     seeds += [("plant_state", k) for k in (9, 12, 16)]  # leg joint angles
     ad = sbc.ToAutoDiffXd()
     ad_context = ad.CreateDefaultContext()
-    ad_context.SetDiscreteState(InitializeAutoDiff(state, np.zeros((45, len(seeds)))))
+    ad.set_held_values(
+        ad_context, InitializeAutoDiff(state, np.zeros((45, len(seeds)))).ravel()
+    )
     for name, value in inputs.items():
         derivative = np.zeros((value.size, len(seeds)))
         for j, (seed_name, k) in enumerate(seeds):
@@ -205,7 +229,9 @@ def test_lp_jacobian_on_the_exoskeleton_loop_matches_re_solved_differences(
         ad.GetInputPort(name).FixValue(
             ad_context, InitializeAutoDiff(value, derivative)
         )
-    gradient = ExtractGradient(ad.EvalUniquePeriodicDiscreteUpdate(ad_context).value())
+    gradient = ExtractGradient(
+        ad.held_values(ad.EvalUniquePeriodicDiscreteUpdate(ad_context))
+    )
     assert np.abs(gradient[:8]).max() > 0.0
     for j, (name, k) in enumerate(seeds):
         quotients = []

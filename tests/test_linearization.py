@@ -38,7 +38,9 @@ def test_two_groups_match_the_series_connection():
     builder = DiagramBuilder()
     amplification = builder.AddSystem(AmplificationFilter([SHAPE], period=T))
     actuator = builder.AddSystem(ActuatorDynamics([ETA], period=T))
-    builder.Connect(amplification.get_output_port(), actuator.get_input_port())
+    builder.Connect(
+        amplification.get_desired_task_wrench_output_port(), actuator.get_input_port()
+    )
     builder.ExportInput(amplification.GetInputPort("cuff_wrench"), "cuff_wrench")
     builder.ExportOutput(actuator.get_output_port(), "effort")
     diagram = builder.Build()

@@ -203,9 +203,9 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
     controller.GetInputPort("foot_force_to_task_map").FixValue(context, G_inv.ravel())
     controller.GetInputPort("dead_zone_widths").FixValue(context, widths)
     controller.GetInputPort("loaded_feet").FixValue(context, [1.0, 1.0])
-    state = controller.EvalUniquePeriodicDiscreteUpdate(context)
-    assert state.value()[44] == SbcStatus.RELAXED
-    np.testing.assert_allclose(state.value()[:8], 0.0, atol=1e-9)  # within limits
+    state = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    assert state[44] == SbcStatus.RELAXED
+    np.testing.assert_allclose(state[:8], 0.0, atol=1e-9)  # within limits
     # A good command is held and decays when an input goes non-finite.
     controller = SharedBodyController(plant, limits=LIMITS, decay_time=0.1)
     context = controller.CreateDefaultContext()
@@ -217,13 +217,13 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
         ("loaded_feet", [1.0, 1.0]),
     ):
         controller.GetInputPort(name).FixValue(context, value)
-    good = controller.EvalUniquePeriodicDiscreteUpdate(context).value().copy()
+    good = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
     assert good[44] == SbcStatus.OPTIMAL
-    context.SetDiscreteState(good)
+    controller.set_held_values(context, good)
     bad = x.copy()
     bad[10] = math.nan
     controller.GetInputPort("plant_state").FixValue(context, bad)
-    held = controller.EvalUniquePeriodicDiscreteUpdate(context).value()
+    held = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
     assert held[44] == SbcStatus.HOLD_AND_DECAY
     np.testing.assert_allclose(held[:8], math.exp(-0.001 / 0.1) * good[:8], rtol=1e-12)
     assert np.all(np.isfinite(held))

@@ -7,6 +7,7 @@ measurement to the desired amplification task force (eqs. 16-17):
     K(s) = alpha_hat(s) - 1,    w_p = bandwidth (lambda),  w_z^2 = alpha0 w_p^2.
 """
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -145,6 +146,7 @@ def AmplificationFilter_(T):
             - bandwidth_scale (optional)
             output_ports:
             - desired_task_wrench
+            - bandwidth_scale_refused
 
         Both ports are n-vectors, one entry per amplification axis, expressed
         in the amplification task frame (the hip frame on the exoskeleton;
@@ -160,7 +162,7 @@ def AmplificationFilter_(T):
         its output when sigma steps. The discrete form re-discretizes for
         each new sigma (cached). A sigma outside (0, 1] or not finite is
         refused at run time: the filter then runs at sigma = 1 and
-        `last_scale_fault` says so. (An AutoDiff sigma enters by its value:
+        `bandwidth_scale_refused` is 1 (else 0). (An AutoDiff sigma enters by its value:
         the scale is a supervisor's setting, not a signal to linearize.)
 
         Args:
@@ -195,28 +197,48 @@ def AmplificationFilter_(T):
             self._cuff_wrench_port = self.DeclareVectorInputPort("cuff_wrench", n)
             self._scale_port = self.DeclareVectorInputPort("bandwidth_scale", 1)
             self._continuous = _filter_matrices(shapes, 0.0, discretization)
-            self._scaled = {}
-            self.last_scale_fault = None
+            # A memo of a pure function of sigma (re-discretizing costs a
+            # matrix exponential); it holds no state of any context.
+            self._scaled_dynamics = functools.lru_cache(maxsize=64)(
+                self._ScaledDynamics
+            )
             self._desired_task_wrench_port = self._declare_state_space(
                 _filter_matrices(shapes, period, discretization), "desired_task_wrench"
             )
+            self._scale_refused_port = self.DeclareVectorOutputPort(
+                "bandwidth_scale_refused",
+                1,
+                self._CalcScaleRefused,
+                prerequisites_of_calc={
+                    self.input_port_ticket(self._scale_port.get_index())
+                },
+            )
+
+        def _scale(self, context):
+            """sigma, or None when unconnected or refused (run as built)."""
+            if not self._scale_port.HasValue(context):
+                return None
+            scale = float(values_of(self._scale_port.Eval(context))[0])
+            return scale if np.isfinite(scale) and 0.0 < scale <= 1.0 else None
+
+        def _CalcScaleRefused(self, context, output):
+            refused = (
+                self._scale_port.HasValue(context) and self._scale(context) is None
+            )
+            output.SetFromVector([1.0 if refused else 0.0])
+
+        def _ScaledDynamics(self, scale):
+            c = self._continuous
+            scaled = StateSpaceMatrices(scale * c.A, scale * c.B, c.C, c.D)
+            if self._period > 0.0:
+                scaled = scaled.discretized(self._period, self._discretization)
+            return scaled.A, scaled.B
 
         def _state_space_dynamics(self, context):
-            if not self._scale_port.HasValue(context):
+            scale = self._scale(context)
+            if scale is None or scale == 1.0:
                 return self._ss.A, self._ss.B
-            scale = float(values_of(self._scale_port.Eval(context))[0])
-            if not (np.isfinite(scale) and 0.0 < scale <= 1.0):
-                self.last_scale_fault = scale
-                return self._ss.A, self._ss.B
-            if scale == 1.0:
-                return self._ss.A, self._ss.B
-            if scale not in self._scaled:
-                c = self._continuous
-                scaled = StateSpaceMatrices(scale * c.A, scale * c.B, c.C, c.D)
-                if self._period > 0.0:
-                    scaled = scaled.discretized(self._period, self._discretization)
-                self._scaled[scale] = (scaled.A, scaled.B)
-            return self._scaled[scale]
+            return self._scaled_dynamics(scale)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
@@ -246,6 +268,9 @@ def AmplificationFilter_(T):
 
         def get_desired_task_wrench_output_port(self):
             return self._desired_task_wrench_port
+
+        def get_bandwidth_scale_refused_output_port(self):
+            return self._scale_refused_port
 
     return Impl
 

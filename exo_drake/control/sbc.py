@@ -124,6 +124,7 @@ class LPSolution:
     cost: float
     errors: np.ndarray  # (18,) e(tau)
     forces: np.ndarray  # (18,) f(tau)
+    columns: np.ndarray  # (36,) the LP's optimal columns x (NaN on failure)
 
 
 def contact_rows(limits):
@@ -183,7 +184,13 @@ def component_costs():
 
 
 class SharedBodyLP:
-    """Builds the LP once; each solve updates coefficients and bounds."""
+    """Builds the LP once; each solve updates coefficients and bounds.
+
+    The object is a workspace, not state: update() overwrites every
+    coefficient, bound and affine map before solve() reads them, so a tick
+    depends only on that tick's update() arguments (the controller calls
+    both within one discrete update).
+    """
 
     def __init__(self, weights=None, limits=None):
         self.weights = (weights or SbcWeights()).vector()
@@ -237,7 +244,7 @@ class SharedBodyLP:
         upper[_P1] = upper[_N1] = width
         self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), upper)
         self._upper = upper
-        self.last_dead_zone = width
+        self._dead_zone = width
 
     def _affine_maps(self, reaction, G_inv, target_a):
         """f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42)."""
@@ -299,12 +306,17 @@ class SharedBodyLP:
     def solve(self):
         result = self._solver.Solve(self.prog)
         if not result.is_success():
+            nan = np.full(18, np.nan)
             return LPSolution(
-                False, np.zeros(12), np.inf, np.full(18, np.nan), np.full(18, np.nan)
+                False, np.zeros(12), np.inf, nan, nan, np.full(NUM_COLUMNS, np.nan)
             )
-        self.last_x = result.GetSolution(self.x)
-        tau, forces, errors = self.outputs(self.last_x)
-        return LPSolution(True, tau, result.get_optimal_cost(), errors, forces)
+        x = result.GetSolution(self.x)
+        tau, forces, errors = self.outputs(x)
+        return LPSolution(True, tau, result.get_optimal_cost(), errors, forces, x)
+
+    def dead_zone_widths(self):
+        """The dead-zone widths (6) of the last update()."""
+        return self._dead_zone
 
     def outputs(self, x):
         """(tau, f, e) at columns x, for the data of the last update()."""

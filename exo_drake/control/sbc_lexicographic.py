@@ -162,7 +162,7 @@ def CompareWithLexicographic(lp, weighted_solution, *, rtol=1e-4, atol=2e-3):
     if not lex.success:
         raise RuntimeError("the lexicographic reference failed on this problem")
     e = weighted_solution.errors
-    bias = np.concatenate([np.zeros(12), lp.last_dead_zone])
+    bias = np.concatenate([np.zeros(12), lp.dead_zone_widths()])
     slack = np.maximum(np.abs(e) - bias, 0.0)
     ours = np.array([slack[level].sum() for level in levels])
     theirs = lex.level_costs

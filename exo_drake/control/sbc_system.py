@@ -4,7 +4,7 @@ import enum
 
 import numpy as np
 from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import DiscreteStateIndex, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from exo_drake.control.sbc import SharedBodyLP
@@ -29,17 +29,27 @@ class SbcStatus(enum.IntEnum):
     # command, decaying toward zero with time constant decay_time
 
 
+# The tick's 45 values as they are computed (held command, predicted
+# forces, task errors, status); they are held in three discrete-state
+# groups: the command (fed back to the plant), the predictions (logged only,
+# so a linearization leaves them out) and the status.
 _LAYOUT = {
     "command": slice(0, 8),
     "forces": slice(8, 26),
     "errors": slice(26, 44),
     "status": slice(44, 45),
 }
+_GROUPS = (
+    ("command", slice(0, 8)),
+    ("prediction", slice(8, 44)),
+    ("status", slice(44, 45)),
+)
+# Output port, its group and its entries within the group.
 _OUTPUTS = (
-    ("actuator_torque_command", "command"),
-    ("predicted_reaction_forces", "forces"),
-    ("task_errors", "errors"),
-    ("status", "status"),
+    ("actuator_torque_command", "command", slice(0, 8)),
+    ("predicted_reaction_forces", "prediction", slice(0, 18)),
+    ("task_errors", "prediction", slice(18, 36)),
+    ("status", "status", slice(0, 1)),
 )
 
 
@@ -58,9 +68,8 @@ class _ControllerCore:
         )
         self.nq = nq
         self.decay = float(np.exp(-period / decay_time))
-        self.operator_foot_wrenches = None  # set per tick from the input port
 
-    def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts):
+    def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts, operator):
         reaction = self.model.reaction_map(x[: self.nq])
         target = -wrench  # see exo_drake.control.sbc: the force on the exoskeleton
         self.lp.update(
@@ -70,28 +79,30 @@ class _ControllerCore:
             dead_zone,
             loaded,
             contacts=contacts,
-            operator_foot_wrenches=self.operator_foot_wrenches,
+            operator_foot_wrenches=operator,
         )
         return reaction, target
 
-    def solve(self, x, wrench, g_inv, dead_zone, loaded):
-        """(status, outputs (44) or None): the LP, then the relaxed LP."""
+    def solve(self, x, wrench, g_inv, dead_zone, loaded, operator):
+        """(status, outputs (44) or None, the LP's columns or None): the LP,
+        then the relaxed LP. `operator`: the operator's foot wrenches (12)
+        or None."""
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
-            self._update(x, wrench, g_inv, dead_zone, loaded, contacts)
+            self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
             solution = self.lp.solve()
             if solution.success:
                 out = np.concatenate(
                     [solution.tau[self.active], solution.forces, solution.errors]
                 )
-                return level, out
-        return SbcStatus.HOLD_AND_DECAY, None
+                return level, out, solution.columns
+        return SbcStatus.HOLD_AND_DECAY, None, None
 
-    def outputs_on_basis(self, theta, basis, loaded, contacts):
+    def outputs_on_basis(self, theta, basis, loaded, contacts, operator):
         """The 44 outputs with the LP's basis held fixed (see sbc_jacobian)."""
         nx = theta.size - 156
         x, wrench = theta[:nx], theta[nx : nx + 6]
         g_inv, dead_zone = theta[nx + 6 : nx + 150], theta[nx + 150 :]
-        self._update(x, wrench, g_inv, dead_zone, loaded, contacts)
+        self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
         tau, forces, errors = self.lp.outputs(
             solution_on_basis(*self.lp.constraint_rows(), basis)
         )
@@ -168,27 +179,65 @@ def SharedBodyController_(T):
             self._operator_port = self.DeclareVectorInputPort(
                 "operator_foot_wrenches", 12
             )
-            self.DeclareDiscreteState(45)
+            self._groups = {
+                name: int(self.DeclareDiscreteState(entries.stop - entries.start))
+                for name, entries in _GROUPS
+            }
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
-            for name, key in _OUTPUTS:
-                size = _LAYOUT[key].stop - _LAYOUT[key].start
+            for name, group, entries in _OUTPUTS:
+                index = self._groups[group]
                 self.DeclareVectorOutputPort(
                     name,
-                    size,
-                    self._make_output(key),
-                    prerequisites_of_calc={self.xd_ticket()},
+                    entries.stop - entries.start,
+                    self._make_output(index, entries),
+                    prerequisites_of_calc={
+                        self.discrete_state_ticket(DiscreteStateIndex(index))
+                    },
                 )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant, **other._args, converter=converter)
 
-        def _make_output(self, key):
+        def _make_output(self, group, entries):
             def calc(context, output):
-                output.SetFromVector(
-                    context.get_discrete_state_vector().value()[_LAYOUT[key]]
-                )
+                output.SetFromVector(context.get_discrete_state(group).value()[entries])
 
             return calc
+
+        @property
+        def command_state_group(self):
+            """Index of the discrete-state group of the held command (8)."""
+            return self._groups["command"]
+
+        @property
+        def prediction_state_group(self):
+            """Index of the group of the held predicted reaction forces and
+            task errors (36; logged only, nothing feeds back from it)."""
+            return self._groups["prediction"]
+
+        def held_values(self, discrete_values):
+            """The 45 held values of a DiscreteValues (a context's, or an
+            update's): command (8), predicted forces (18), task errors (18),
+            status."""
+            return np.concatenate(
+                [
+                    discrete_values.get_vector(i).CopyToVector()
+                    for i in self._groups.values()
+                ]
+            )
+
+        def set_held_values(self, context, values):
+            """Sets a context's held values (45, in held_values' order)."""
+            self._store(context.get_mutable_discrete_state(), np.asarray(values))
+
+        def _held(self, context):
+            return self.held_values(context.get_discrete_state())
+
+        def _store(self, discrete_state, values):
+            for name, entries in _GROUPS:
+                discrete_state.get_mutable_vector(self._groups[name]).SetFromVector(
+                    values[entries]
+                )
 
         def _inputs(self, context):
             return [
@@ -199,41 +248,42 @@ def SharedBodyController_(T):
                 self._loaded_port.Eval(context),
             ]
 
-        def _tick(self, held, inputs):
-            """(new state values, status, basis or None) in double."""
+        def _tick(self, held, inputs, operator):
+            """(new state values, status, the LP's columns or None) in double."""
             new = held.copy()
-            status, out = SbcStatus.HOLD_AND_DECAY, None
+            status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
             if all(np.all(np.isfinite(v)) for v in inputs):
                 x, wrench, g_inv, dead_zone, loaded = inputs
-                status, out = self._core.solve(
-                    x, wrench, g_inv, dead_zone, loaded > 0.5
+                status, out, columns = self._core.solve(
+                    x, wrench, g_inv, dead_zone, loaded > 0.5, operator
                 )
             if out is None:
                 new[_LAYOUT["command"]] = self._core.decay * held[_LAYOUT["command"]]
             else:
                 new[:44] = out
             new[44] = float(status)
-            return new, status
+            return new, status, columns
+
+        def _operator_wrenches(self, context):
+            """The operator's foot wrenches for the optimistic contact model,
+            or None (conservative model, unconnected, or not finite)."""
+            use = self._core.lp.limits.count_operator_weight
+            if not (use and self._operator_port.HasValue(context)):
+                return None
+            operator = values_of(self._operator_port.Eval(context))
+            return operator if np.all(np.isfinite(operator)) else None
 
         def _Update(self, context, discrete_state):
-            held = context.get_discrete_state_vector().CopyToVector()
+            held = self._held(context)
             inputs = self._inputs(context)
-            operator = None
-            use = self._core.lp.limits.count_operator_weight
-            if use and self._operator_port.HasValue(context):
-                operator = values_of(self._operator_port.Eval(context))
-                if not np.all(np.isfinite(operator)):
-                    operator = None  # conservative model: never trust bad data
-            self._core.operator_foot_wrenches = operator
+            operator = self._operator_wrenches(context)
             if T is float:
-                new, _ = self._tick(held, inputs)
-                discrete_state.get_mutable_vector().SetFromVector(new)
+                new, _, _ = self._tick(held, inputs, operator)
+                self._store(discrete_state, new)
                 return
-            discrete_state.get_mutable_vector().SetFromVector(
-                self._autodiff_tick(held, inputs)
-            )
+            self._store(discrete_state, self._autodiff_tick(held, inputs, operator))
 
-        def _autodiff_tick(self, held, inputs):
+        def _autodiff_tick(self, held, inputs, operator):
             values = [ExtractValue(v).ravel() for v in inputs]
             gradients = [ExtractGradient(v) for v in inputs]
             held_value = ExtractValue(held).ravel()
@@ -243,7 +293,7 @@ def SharedBodyController_(T):
             def grad(g, n):
                 return g if g.shape[1] == width else np.zeros((n, width))
 
-            new, status = self._tick(held_value, values)
+            new, status, columns = self._tick(held_value, values, operator)
             gradient = np.zeros((45, width))
             if status == SbcStatus.HOLD_AND_DECAY:
                 gradient[_LAYOUT["command"]] = (
@@ -257,22 +307,23 @@ def SharedBodyController_(T):
                         for g, v in zip(gradients[:4], values[:4], strict=True)
                     ]
                 )
-                gradient[:44] = (
-                    self._lp_jacobian(theta, values[4] > 0.5, status) @ theta_gradient
+                jacobian = self._lp_jacobian(
+                    theta, values[4] > 0.5, status, columns, operator
                 )
+                gradient[:44] = jacobian @ theta_gradient
             return InitializeAutoDiff(new, gradient).ravel()
 
-        def _lp_jacobian(self, theta, loaded, status, step=1e-6):
-            """d outputs / d theta on the LP's current optimal basis."""
+        def _lp_jacobian(self, theta, loaded, status, columns, operator, step=1e-6):
+            """d outputs / d theta on the basis of the LP's optimal columns."""
             core = self._core
             contacts = status == SbcStatus.OPTIMAL
             G, h = core.lp.constraint_rows()
-            basis = active_basis(G, h, core.lp.last_x)
+            basis = active_basis(G, h, columns)
             if basis is None:
                 return np.zeros((44, theta.size))
             nx = theta.size - 156
             _, jacobian = central_difference_jacobian(
-                lambda t: core.outputs_on_basis(t, basis, loaded, contacts),
+                lambda t: core.outputs_on_basis(t, basis, loaded, contacts, operator),
                 theta,
                 step=step,
                 directions=list(range(core.nq)) + list(range(nx, theta.size)),

@@ -52,9 +52,15 @@ __all__ = [
 #: The amplified backpack axes a linearization reports (torque first).
 LINEARIZED_AXES = ("ty", "fx", "fz")
 _INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
-# State that feeds nothing back: the monitor, and the Shared-Body
-# Controller's held predicted forces and task errors (entries 8-43: logged).
-_OBSERVERS = ["safety_monitor", "shared_body_controller[8:44]"]
+
+
+def observer_states(diagram):
+    """The state that feeds nothing back, for LinearizeByDifferences'
+    `exclude`: the safety monitor, and the Shared-Body Controller's held
+    predicted forces and task errors (its prediction group: logged only)."""
+    sbc = diagram.GetSubsystemByName("shared_body_controller")
+    return ["safety_monitor", ("shared_body_controller", sbc.prediction_state_group)]
+
 
 #: The amplified axis sets whose bandwidth limits are compared (linearized,
 #: simulated, one-DOF): each sagittal axis alone, and all three (VI-D.4).
@@ -287,7 +293,7 @@ class ExoLoopLinearizer:
             self.context,
             _INPUT,
             _OUTPUT,
-            exclude=_OBSERVERS,
+            exclude=observer_states(self.exo.diagram),
             step=self.step,
             one_sided_tolerance=self.one_sided_tolerance,
         )

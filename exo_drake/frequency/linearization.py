@@ -110,11 +110,12 @@ def LinearizeByDifferences(
     inside (an LP, a contact solver) must be piecewise smooth and converged
     far below `step`.
 
-    `exclude`: subsystems whose state is left out, by name (a monitor that
-    only observes) or as "name[a:b]" for its state entries a..b-1 (outputs
-    held only for logging); checked: ValueError if they feed the kept states
-    or the output. The unit quaternions of MultibodyPlant floating bodies are
-    perturbed on their tangent space, so A has 3 rotation states per body
+    `exclude`: state left out, as a subsystem's name (all of its state: a
+    monitor that only observes) or a (name, group) pair for one of its
+    discrete-state groups (outputs held only for logging); checked:
+    ValueError if they feed the kept states or the output. The unit
+    quaternions of MultibodyPlant floating bodies are perturbed on their
+    tangent space, so A has 3 rotation states per body
     (body-frame rotation vector, rad) and no redundant norm direction.
     Steps are `step` x max(1, |value|).
 
@@ -219,39 +220,39 @@ class _StepMap:
                 for i in range(context.num_discrete_state_groups())
             ]
         self.x0 = self.get(context)
-        self.owners, self.quaternions = [], []
-        # "name" drops a subsystem's whole state, "name[a:b]" its entries a..b-1.
-        ranges = {}
-        for item in exclude:
-            name, _, rest = item.partition("[")
-            a, b = (rest.rstrip("]").split(":") + [""])[:2] if rest else ("", "")
-            ranges[name] = slice(int(a) if a else None, int(b) if b else None)
-        unknown = set(ranges)
+        self.quaternions = []
+        # "name" drops a subsystem's whole state, (name, group) one group.
+        wanted = {
+            (item, None) if isinstance(item, str) else tuple(item) for item in exclude
+        }
+        unknown = set(wanted)
+        self.groups = []  # (subsystem name, its group index or None) per entry
         for leaf in _leaves(system):
             sub = leaf.GetMyContextFromRoot(context)
-            n = (
-                sum(
-                    sub.get_discrete_state(i).size()
-                    for i in range(sub.num_discrete_state_groups())
-                )
-                if discrete
-                else sub.num_continuous_states()
-            )
-            start = len(self.owners)
-            self.owners += [leaf.get_name()] * n
-            unknown.discard(leaf.get_name())
+            start = len(self.groups)
+            if discrete:
+                for group in range(sub.num_discrete_state_groups()):
+                    n = sub.get_discrete_state(group).size()
+                    self.groups += [(leaf.get_name(), group)] * n
+                    unknown.discard((leaf.get_name(), group))
+            else:
+                self.groups += [(leaf.get_name(), None)] * sub.num_continuous_states()
+            unknown.discard((leaf.get_name(), None))
             if hasattr(leaf, "num_multibody_states"):  # a MultibodyPlant
                 for index in range(leaf.num_joints()):
                     joint = leaf.get_joint(JointIndex(index))
                     if joint.type_name() == "quaternion_floating":
                         self.quaternions.append(start + joint.position_start())
+        self.owners = [name for name, _ in self.groups]
         if unknown:
-            raise ValueError(f"exclude: no subsystem named {sorted(unknown)}")
+            names = sorted(n if g is None else f"{n} group {g}" for n, g in unknown)
+            raise ValueError(f"exclude: no subsystem state {names}")
         self.quaternion_entries = {q + k for q in self.quaternions for k in range(4)}
-        dropped = set()
-        for name, entries in ranges.items():
-            own = [i for i, o in enumerate(self.owners) if o == name]
-            dropped.update(own[entries])
+        dropped = {
+            i
+            for i, (name, group) in enumerate(self.groups)
+            if (name, None) in wanted or (name, group) in wanted
+        }
         self.excluded = sorted(dropped)
         self.kept = [i for i in range(len(self.owners)) if i not in dropped]
 
