@@ -2,13 +2,16 @@
 #   make demo   set everything up, then run the main job (margins, figures,
 #               inter-foot report, and exo-drake reproduce into out/reproduce)
 #   make test   set everything up, then lint and run the tests
+#   make check  the quick subset for the edit loop (lint, tests not marked slow)
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 OUT ?= out
+# pytest-xdist workers: CI has two cores.
+WORKERS ?= 2
 export MPLBACKEND := Agg
 
-.PHONY: setup demo test lint bench clean
+.PHONY: setup demo test check lint bench clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,7 +29,10 @@ lint: setup
 	$(BIN)/ruff format --check .
 
 test: lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(WORKERS)
+
+check: lint
+	$(BIN)/python -m pytest -q -m "not slow"
 
 bench: setup
 	$(BIN)/exo-drake bench

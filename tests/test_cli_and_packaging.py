@@ -14,6 +14,7 @@ from exo_drake.analysis.cli import main
 REPO = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_margins_command_writes_the_report(tmp_path, capsys):
     out = tmp_path / "margins.json"
     assert main(["margins", "--json", str(out)]) == 0
@@ -23,6 +24,7 @@ def test_margins_command_writes_the_report(tmp_path, capsys):
     assert "human phase margin" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_figures_command_writes_pngs(tmp_path):
     assert main(["figures", "--out", str(tmp_path)]) == 0
     for name in ("fig2_shaping.png", "fig3_tuning.png"):
@@ -64,6 +66,7 @@ def installed(tmp_path_factory):
     return wheel, target
 
 
+@pytest.mark.slow
 def test_wheel_carries_models_scenarios_and_entry_point(installed):
     wheel, _ = installed
     names = set(zipfile.ZipFile(wheel).namelist())
@@ -80,6 +83,7 @@ def test_wheel_carries_models_scenarios_and_entry_point(installed):
     assert "exo-drake = exo_drake.analysis.cli:main" in text
 
 
+@pytest.mark.slow
 def test_installed_copy_runs_from_anywhere(installed, tmp_path):
     _, target = installed
     env = dict(os.environ, PYTHONPATH=str(target))

@@ -11,6 +11,7 @@ simulation at 0.9 x the maximum stable bandwidth decays, at 1.1 x grows.
 import math
 
 import numpy as np
+import pytest
 from pydrake.systems.analysis import Simulator
 
 from exo_drake.diagrams.testbed_1dof import (
@@ -58,6 +59,7 @@ def _random_scenario(rng):
     return scenario.with_bandwidth(float(factor * limit))
 
 
+@pytest.mark.slow
 def test_margin_sign_matches_closed_loop_eigenvalues_on_random_cases():
     rng = np.random.default_rng(20261213)
     checked = stable_cases = 0
@@ -115,6 +117,7 @@ def _peak_speed(scenario, realized, duration=12.0, window=2.0):
     return speeds[times <= window].max(), speeds[times > duration - window].max()
 
 
+@pytest.mark.slow
 def test_simulation_decays_below_and_grows_above_the_bandwidth_limit():
     scenario = LoadTestbedScenario()
     exact_limit = max_stable_bandwidth(

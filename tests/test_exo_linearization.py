@@ -90,6 +90,7 @@ def _held_exoskeleton():
     return diagram, context
 
 
+@pytest.mark.slow
 def test_differences_through_sap_contact_match_autodiff():
     diagram, context = _held_exoskeleton()
     ours = LinearizeByDifferences(diagram, context, "actuation", "pose_error")
@@ -126,6 +127,7 @@ def test_refuses_what_it_cannot_linearize():
         )
 
 
+@pytest.mark.slow
 def test_only_the_controllers_prediction_group_is_an_observer(standing_linearizer):
     """The SBC's held command feeds the plant: excluding its group is refused;
     its predictions (logged only) and the monitor are left out."""
@@ -148,6 +150,7 @@ def test_only_the_controllers_prediction_group_is_an_observer(standing_linearize
         )
 
 
+@pytest.mark.slow
 def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_linearizer):
     from exo_drake.frequency.tuning import task_space_inertia
 
@@ -166,6 +169,7 @@ def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_lineari
         np.testing.assert_allclose(C, direct, rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_margin_sign_agrees_with_the_closed_loop_eigenvalues(standing_linearizer):
     """Against the simulated (realized) spring, whose loop the eigenvalues
     are of: stable (no mode oscillating at >= 1 rad/s grows) exactly when
@@ -190,6 +194,7 @@ def test_margin_sign_agrees_with_the_closed_loop_eigenvalues(standing_linearizer
     assert {v[3] for v in verdicts} == {True, False}  # both kinds sampled
 
 
+@pytest.mark.slow
 def test_lp_jacobian_on_the_exoskeleton_loop_matches_re_solved_differences(
     standing_linearizer,
 ):

@@ -105,6 +105,7 @@ def _settled_vi_d1(duration=3.0):
     return SimulateScenario(scenario)
 
 
+@pytest.mark.slow
 def test_vi_d1_statics_balance_and_calibration():
     log, exo_diagram = _settled_vi_d1()
     since = 2.0
@@ -131,6 +132,7 @@ def test_vi_d1_statics_balance_and_calibration():
     np.testing.assert_allclose(log["tau_applied_left_knee"], 0.0, atol=0)
 
 
+@pytest.mark.slow
 def test_friction_holds_a_20_newton_push_without_sliding():
     scenario = ExoScenario()
     scenario.simulation.duration = 3.0
@@ -162,6 +164,7 @@ def test_friction_holds_a_20_newton_push_without_sliding():
     np.testing.assert_allclose(grf - grf_before, -20.0, atol=0.5)  # friction took it
 
 
+@pytest.mark.slow
 def test_fsr_centre_of_pressure_against_the_true_one():
     scenario = ExoScenario()
     scenario.simulation.duration = 0.05
@@ -192,6 +195,7 @@ def test_fsr_centre_of_pressure_against_the_true_one():
     assert FSR_LOCATIONS_F.shape == (12, 3)
 
 
+@pytest.mark.slow
 def test_sensor_channels_bias_noise_saturation_and_force_leak():
     scenario = ExoScenario()
     scenario.simulation.duration = 2.0
@@ -236,6 +240,7 @@ def test_actuators_saturate_and_passive_joints_get_no_torque():
     assert diagram.plant.get_actuation_input_port().size() == 8  # none for passive
 
 
+@pytest.mark.slow
 def test_same_scenario_twice_gives_identical_logs_and_seed_matters():
     scenario = ExoScenario()
     scenario.simulation.duration = 0.5
@@ -274,6 +279,7 @@ def test_scenario_errors_name_the_field(tmp_path, text, message):
         LoadExoScenario(_write(tmp_path, text))
 
 
+@pytest.mark.slow
 def test_simulate_command_writes_logs_plots_and_replay(tmp_path):
     from exo_drake.analysis.cli import main
 
@@ -302,6 +308,7 @@ def test_simulate_command_writes_logs_plots_and_replay(tmp_path):
     assert (out / "scenario.yaml").read_text().startswith("name: vi_d1")
 
 
+@pytest.mark.slow
 def test_straps_lift_the_swing_foot_and_weight_follows_the_schedule():
     scenario = ExoScenario()
     scenario.simulation.duration = 3.5
@@ -321,6 +328,7 @@ def test_straps_lift_the_swing_foot_and_weight_follows_the_schedule():
     assert np.all(np.isfinite(log["backpack_true_fz"]))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "name",
     [

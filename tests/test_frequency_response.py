@@ -14,6 +14,9 @@ from exo_drake.diagrams.exo_scenario import LoadExoScenario
 from exo_drake.diagrams.simulate_exo import SimulationLog
 from exo_drake.frequency.probe import MultisineProbe, ProbeConfig
 
+#: Every test here runs simulations of seconds or more.
+pytestmark = pytest.mark.slow
+
 
 def test_probe_is_zero_before_its_start_then_the_multisine():
     config = ProbeConfig(axis="fz", amplitude=2.0, harmonics=[1, 3], start=1.0)

@@ -53,6 +53,7 @@ def _default_compliance():
     return scenario, human_side_compliance(testbed.diagram, testbed.create_context())
 
 
+@pytest.mark.slow
 def test_against_control_stability_margins_of_the_rational_loop():
     scenario, C_H = _default_compliance()
     # Exact human: angle C_H - phi + 180 equals the ordinary phase margin of
@@ -78,6 +79,7 @@ def test_against_control_stability_margins_of_the_rational_loop():
     np.testing.assert_allclose(m_r.crossover_rad_s, wc_r[j], rtol=1e-3)
 
 
+@pytest.mark.slow
 def test_same_margin_through_tf_ss_frd_and_discrete_routes():
     scenario, C_H = _default_compliance()
     human = scenario.exact_human()
@@ -140,6 +142,7 @@ def test_linearized_compliance_matches_eqs_7_to_9():
     np.testing.assert_array_less(np.abs(np.degrees(np.angle(lin / exact))), 1.0)
 
 
+@pytest.mark.slow
 def test_max_stable_bandwidth_diagram_matches_analytic_and_is_a_boundary():
     scenario = LoadTestbedScenario()
     human = scenario.exact_human()

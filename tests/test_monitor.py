@@ -148,6 +148,7 @@ def _run(name):
     return log, scenario
 
 
+@pytest.mark.slow
 def test_fast_weight_shift_meets_the_share_thresholds_at_every_tick():
     from exo_drake.analysis.reproduce import per_tick_figures
     from exo_drake.analysis.weight_shift import share_checks
@@ -165,6 +166,7 @@ def test_fast_weight_shift_meets_the_share_thresholds_at_every_tick():
     assert np.all(log["sbc_status"] == 0)
 
 
+@pytest.mark.slow
 def test_walk_advances_without_a_fall_or_a_limit_violation():
     from exo_drake.analysis.reproduce import _locomotion_rows, per_tick_figures
 

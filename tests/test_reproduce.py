@@ -3,9 +3,13 @@
 import json
 
 import numpy as np
+import pytest
 
 from exo_drake.analysis import reproduce
 from exo_drake.analysis.cli import main
+
+#: Every test here runs simulations of seconds or more.
+pytestmark = pytest.mark.slow
 
 
 def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):

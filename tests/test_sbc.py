@@ -229,6 +229,7 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
     assert np.all(np.isfinite(held))
 
 
+@pytest.mark.slow
 def test_vi_d2_gravity_compensation_unloads_the_backpack_in_simulation():
     from exo_drake.diagrams.exoskeleton import LoadExoScenario
     from exo_drake.diagrams.simulate_exo import SimulateScenario
@@ -275,6 +276,7 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
     assert solved >= 3
 
 
+@pytest.mark.slow
 def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
     """AutoDiff derivatives vs central differences of re-solved LPs, at
     operating points where the re-solve stays on one linear piece (its
@@ -429,6 +431,7 @@ def test_operator_foot_wrenches_from_the_insoles():
         )
 
 
+@pytest.mark.slow
 def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
     from exo_drake.analysis import bench_sbc
     from exo_drake.control.sbc_lexicographic import priority_levels

@@ -3,6 +3,7 @@ stepping in place, the force leak, the watchdog at 1.3 x the simulated
 bandwidth limit, and the nominal amplification run (no watchdog trip)."""
 
 import numpy as np
+import pytest
 
 from exo_drake.analysis.reproduce import (
     _locomotion_rows,
@@ -23,6 +24,7 @@ def _run(name, duration=None):
     return log, scenario
 
 
+@pytest.mark.slow
 def test_stepping_in_place_lifts_each_foot_without_a_fall():
     log, scenario = _run("stepping_in_place")
     (no_fall,) = _locomotion_rows("stepping_in_place", log, scenario)
@@ -35,6 +37,7 @@ def test_stepping_in_place_lifts_each_foot_without_a_fall():
     assert per_tick_figures(log)["passed"]
 
 
+@pytest.mark.slow
 def test_force_leak_hides_the_payload_from_the_sensor_but_not_the_operator():
     log, _ = _run("vi_d3_force_leak", duration=3.0)
     late = log.time >= 2.0
@@ -44,6 +47,7 @@ def test_force_leak_hides_the_payload_from_the_sensor_but_not_the_operator():
     assert np.mean(true) > 90.0  # the operator carries the payload's ~105 N
 
 
+@pytest.mark.slow
 def test_watchdog_settles_the_oscillating_loop_within_eight_seconds():
     log, scenario = _run("vi_d4_watchdog")
     trips = log["watchdog_trips"]
@@ -60,6 +64,7 @@ def test_watchdog_settles_the_oscillating_loop_within_eight_seconds():
     assert per_tick_figures(log)["passed"]
 
 
+@pytest.mark.slow
 def test_nominal_amplification_with_squats_does_not_trip_the_watchdog():
     log, scenario = _run("vi_d4_shared_slow")
     assert log["watchdog_trips"][-1] == 0.0
@@ -96,6 +101,7 @@ def test_bandwidth_steps_schedule_the_filter_and_refuse_bad_input():
         scenario.validate()
 
 
+@pytest.mark.slow
 def test_every_shipped_exoskeleton_scenario_loads_and_builds():
     from exo_drake.diagrams import SCENARIOS_DIR
     from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram

@@ -63,6 +63,7 @@ def test_ports_are_named_for_both_loop_forms():
     assert names(closed.diagram, "output") == outputs == names(opened.diagram, "output")
 
 
+@pytest.mark.slow
 def test_open_loop_static_actuator_gain_is_alpha0_minus_one():
     # Static check of eq. 9 at s = 0: in the open loop, a constant human force
     # F yields a constant actuator force (alpha0 - 1) F after the transient.
@@ -131,6 +132,7 @@ def _simulate_log(scenario):
     return np.array(samples)
 
 
+@pytest.mark.slow
 def test_same_scenario_gives_identical_logs():
     scenario = LoadTestbedScenario()
     first, second = _simulate_log(scenario), _simulate_log(scenario)

@@ -93,6 +93,7 @@ def test_a_case_bandwidth_keeps_its_target_margin_and_no_more():
     assert evaluate_case(_case(phase_lag_deg=-20.0)).bandwidth == 0.0
 
 
+@pytest.mark.slow
 def test_the_sweep_on_a_dask_cluster_matches_a_local_pool():
     distributed = pytest.importorskip("distributed")
     cases = sweep_cases(
@@ -120,6 +121,7 @@ def test_the_sweep_on_a_dask_cluster_matches_a_local_pool():
         assert local[axis] == worst > 0.0
 
 
+@pytest.mark.slow
 def test_tune_command_writes_the_cases_and_the_stability_map(tmp_path):
     from exo_drake.analysis.cli import main
 
