@@ -1,6 +1,6 @@
-"""Shared plumbing of the figure programs: saving and the command line."""
+"""Shared plumbing of the programs: executors, saving, printing and common
+command-line options."""
 
-import argparse
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
@@ -52,10 +52,27 @@ def write_json(data, path):
             json.dump(asdict(data) if is_dataclass(data) else data, f, indent=2)
 
 
-def figure_main(description, run, argv=None):
-    """`--scenario FILE --out DIR` front end for a figure program's run()."""
-    parser = argparse.ArgumentParser(description=description)
-    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
+def add_scenario_text_argument(parser):
+    """--scenario-text: YAML merged onto the scenario (LoadScenario's data)."""
+    parser.add_argument(
+        "--scenario-text",
+        dest="scenario_text",
+        help="YAML merged onto the scenario, e.g. '{controller: {bandwidth: 2.0}}'",
+    )
+    return parser
+
+
+def add_testbed_scenario_argument(parser):
+    """--scenario, --scenario-text: the one-DOF testbed scenario of the
+    Fig. 2-3 programs."""
+    parser.add_argument(
+        "--scenario", help="testbed scenario YAML (default: the installed one)"
+    )
+    return add_scenario_text_argument(parser)
+
+
+def add_figure_arguments(parser):
+    """`--scenario FILE --out DIR`: the options of a figure program."""
+    add_testbed_scenario_argument(parser)
     parser.add_argument("--out", default="out", help="output directory")
-    args = parser.parse_args(argv)
-    print(run(scenario_file=args.scenario, out_dir=args.out))
+    return parser

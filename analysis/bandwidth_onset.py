@@ -22,20 +22,22 @@ with --scheduler), one bisection round at a time.
 
 import argparse
 import math
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from exo_drake.analysis._common import (
     SETTLED_FZ_P2P_N,
+    add_scenario_text_argument,
     parallel_executor,
     print_figures,
     write_json,
 )
-from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.frequency.exo_linearization import AXIS_SETS
 from exo_drake.frequency.tuning import one_dof_predictions
+from exo_drake.math.bisection import LogBracket, require_log_bracket
+from exo_drake.math.validation import require_int_in_range
 
 SETTLE_BANDWIDTH, STEP_TIME = 0.8, 3.0  # rad/s, s (the "step" protocol)
 
@@ -71,24 +73,28 @@ def trial(args):
     STEP_TIME s and then steps to `bandwidth` (the filter's equilibrium is
     the same at every bandwidth, so the step only changes the loop's
     dynamics): small-signal growth, the linearization's question."""
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
     from exo_drake.diagrams.simulate_exo import SimulateScenario
 
-    scenario_file, axes, bandwidth, duration, protocol, sampled = args
-    scenario = LoadExoScenario(scenario_file)
-    c = scenario.controller
-    c.amplified_axes = list(axes)
-    c.bandwidth = float(bandwidth)
-    c.watchdog = replace(c.watchdog, enabled=False)
-    scenario.plant.use_sampled_output_ports = sampled
-    scenario.operator.keyframes = scenario.operator.keyframes[:1]  # stand still
-    scenario.simulation.duration = duration
-    scenario.simulation.meshcat_replay = False
+    scenario_file, axes, bandwidth, duration, protocol, sampled, text = args
+    stand = LoadScenario(scenario_file, data=text).operator.keyframes[0]
+    controller = dict(
+        amplified_axes=list(axes),
+        bandwidth=float(bandwidth),
+        watchdog=dict(enabled=False),
+    )
     if protocol == "step":
-        c.bandwidth_steps = [[0.0, min(1.0, SETTLE_BANDWIDTH / bandwidth)]]
-        c.bandwidth_steps.append([STEP_TIME, 1.0])
-        scenario.simulation.duration = STEP_TIME + duration
-    log, _ = SimulateScenario(scenario)
+        controller["bandwidth_steps"] = [
+            [0.0, min(1.0, SETTLE_BANDWIDTH / bandwidth)],
+            [STEP_TIME, 1.0],
+        ]
+        duration = STEP_TIME + duration
+    trial_overrides = ScenarioOverrides(
+        controller=controller,
+        plant=dict(multibody=dict(use_sampled_output_ports=bool(sampled))),
+        operator=dict(keyframes=[stand]),  # stand still
+        simulation=dict(duration=float(duration), meshcat_replay=False),
+    )
+    log, _ = SimulateScenario(LoadScenario(scenario_file, data=[text, trial_overrides]))
     if protocol == "step":
         return axes, float(bandwidth), *grows_after_step(log, step_time=STEP_TIME)
     return axes, float(bandwidth), *oscillates(log)
@@ -105,13 +111,18 @@ def onsets(
     executor,
     protocol="startup",
     sampled=True,
+    scenario_text=None,
 ):
     """{axes: (settling bandwidth, oscillating bandwidth, trials)} by
-    bisection in log bandwidth; a set that settles at `high` reports (high,
-    inf), one that oscillates at `low` reports (0, low)."""
-    brackets = {axes: [low, high] for axes in axis_sets}
+    bisection in log bandwidth (exo_drake.math.bisection.LogBracket, the
+    steps of bisect_log), `rounds` trials per set, each round's trials of
+    every set run together through `executor`; a set that settles at `high`
+    reports (high, inf), one that oscillates at `low` reports (0, low)."""
+    require_log_bracket(low, high)
+    rounds = require_int_in_range("rounds", rounds, low=0, high=math.inf)
+    brackets = {axes: LogBracket(low, high) for axes in axis_sets}
     history = {axes: [] for axes in axis_sets}
-    options = (duration, protocol, sampled)
+    options = (duration, protocol, sampled, scenario_text)
     first = [(scenario_file, a, b, *options) for a in axis_sets for b in (low, high)]
     for axes, bandwidth, verdict, rate in executor.map(trial, first):
         history[axes].append((bandwidth, verdict, rate))
@@ -119,16 +130,18 @@ def onsets(
         a for a in axis_sets if _grows(history[a], high) and not _grows(history[a], low)
     ]
     for _ in range(rounds):
+        # One bisect_log step of every live bracket, its trials run together.
         jobs = [
-            (scenario_file, a, math.sqrt(brackets[a][0] * brackets[a][1]), *options)
+            (scenario_file, a, brackets[a].midpoint(), *options)
             for a in live
+            if brackets[a].splittable()
         ]
         for axes, bandwidth, verdict, rate in executor.map(trial, jobs):
             history[axes].append((bandwidth, verdict, rate))
-            brackets[axes][1 if verdict else 0] = bandwidth
+            brackets[axes].update(bandwidth, below=not verdict)
     out = {}
     for axes in axis_sets:
-        lo, hi = brackets[axes]
+        lo, hi = brackets[axes].low, brackets[axes].high
         if axes not in live and _grows(history[axes], low):
             lo, hi = 0.0, low  # oscillates already at the low end
         elif axes not in live:
@@ -143,7 +156,7 @@ def _grows(history, bandwidth):
 
 def run(
     *,
-    scenario_file="exo_vi_d4_shared_slow.yaml",
+    scenario_file="vi_d4_shared_slow.yaml",
     low=1.0,
     high=8.0,
     rounds=4,
@@ -152,6 +165,7 @@ def run(
     sampled=True,
     out_dir="out/onset",
     scheduler=None,
+    scenario_text=None,
 ):
     with parallel_executor(scheduler) as executor:
         found = onsets(
@@ -164,8 +178,9 @@ def run(
             executor=executor,
             protocol=protocol,
             sampled=sampled,
+            scenario_text=scenario_text,
         )
-    theory = one_dof_predictions(LoadExoScenario(scenario_file))
+    theory = one_dof_predictions(LoadScenario(scenario_file, data=scenario_text))
     figures = {}
     for axes, (lo, hi, _) in found.items():
         name = "_".join(axes)
@@ -186,14 +201,19 @@ def run(
     return found, theory
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
+def add_arguments(parser):
+    """The command-line options (`exo-drake onset` takes the same)."""
     parser.add_argument(
-        "--scenario", dest="scenario_file", default="exo_vi_d4_shared_slow.yaml"
+        "--scenario",
+        dest="scenario_file",
+        default="vi_d4_shared_slow.yaml",
+        help="exo scenario",
     )
     parser.add_argument("--low", type=float, default=1.0, help="rad/s")
     parser.add_argument("--high", type=float, default=8.0, help="rad/s")
-    parser.add_argument("--rounds", type=int, default=4)
+    parser.add_argument(
+        "--rounds", type=int, default=4, help="bisection trials per axis set"
+    )
     parser.add_argument("--duration", type=float, default=8.0, help="s per trial")
     parser.add_argument(
         "--protocol",
@@ -207,9 +227,32 @@ def main(argv=None):
         action="store_false",
         help="the plant's outputs unsampled (as the linearization has them)",
     )
-    parser.add_argument("--scheduler", help="Dask scheduler address")
-    parser.add_argument("--out", dest="out_dir", default="out/onset")
-    run(**vars(parser.parse_args(argv)))
+    parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
+    parser.add_argument(
+        "--out", dest="out_dir", default="out/onset", help="output directory"
+    )
+    add_scenario_text_argument(parser)
+    return parser
+
+
+def run_from_args(args):
+    return run(
+        scenario_file=args.scenario_file,
+        low=args.low,
+        high=args.high,
+        rounds=args.rounds,
+        duration=args.duration,
+        protocol=args.protocol,
+        sampled=args.sampled,
+        out_dir=args.out_dir,
+        scheduler=args.scheduler,
+        scenario_text=args.scenario_text,
+    )
+
+
+def main(argv=None):
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -18,10 +18,10 @@ from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
 from exo_drake.frequency.exo_linearization import LINEARIZED_AXES, ExoLoopLinearizer
 
 
-def run(*, scenario_file="exo_vi_d4_shared_slow.yaml", repeat=5):
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+def run(*, scenario_file="vi_d4_shared_slow.yaml", repeat=5):
+    from exo_drake.diagrams.scenario import LoadScenario
 
-    scenario = LoadExoScenario(scenario_file)
+    scenario = LoadScenario(scenario_file)
     start = time.perf_counter()
     linearizer = ExoLoopLinearizer(scenario, make_diagram=MakeExoskeletonDiagram)
     settle = time.perf_counter() - start

@@ -10,11 +10,12 @@ import argparse
 import statistics
 import time
 
-from exo_drake.analysis._common import print_figures
+from exo_drake.analysis._common import add_testbed_scenario_argument, print_figures
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
-    LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
+    TestbedScenario,
 )
 from exo_drake.frequency.margins import (
     human_phase_margin,
@@ -33,7 +34,7 @@ def _median_time(fn, repeat):
 
 
 def run(*, scenario_file=None, repeat=20):
-    scenario = LoadTestbedScenario(scenario_file)
+    scenario = LoadScenario(scenario_file, schema=TestbedScenario)
     human = scenario.exact_human()
     realized = scenario.realized_human()
     testbed = MakeTestbedDiagram(
@@ -70,12 +71,22 @@ def run(*, scenario_file=None, repeat=20):
     return results
 
 
+def add_arguments(parser):
+    """The command-line options."""
+    add_testbed_scenario_argument(parser)
+    parser.add_argument(
+        "--repeat", type=int, default=20, help="repeats of each timing (median)"
+    )
+    return parser
+
+
+def run_from_args(args):
+    return run(scenario_file=args.scenario, repeat=args.repeat)
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
-    parser.add_argument("--repeat", type=int, default=20)
-    args = parser.parse_args(argv)
-    run(scenario_file=args.scenario, repeat=args.repeat)
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -18,7 +18,8 @@ import time
 from pydrake.systems.analysis import Simulator
 
 from exo_drake.analysis._common import print_figures
-from exo_drake.diagrams.exoskeleton import LoadExoScenario, MakeExoskeletonDiagram
+from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 
 
@@ -32,8 +33,9 @@ def _rtf(fn, duration, repeat):
 
 
 def run(*, duration=5.0, repeat=3):
-    scenario = LoadExoScenario("exo_vi_d1.yaml")
-    scenario.simulation.duration = duration
+    scenario = LoadScenario(
+        "vi_d1.yaml", data=ScenarioOverrides(simulation=dict(duration=float(duration)))
+    )
 
     def bare():
         exo = MakeExoskeletonDiagram(scenario)
@@ -52,14 +54,14 @@ def run(*, duration=5.0, repeat=3):
 
 #: Closed-loop scenario -> the start time of its benchmarked interval, s.
 CLOSED_LOOP = {
-    "exo_vi_d2.yaml": 0.0,
-    "exo_vi_d4_shared_slow.yaml": 6.0,
-    "exo_weight_shift_fast.yaml": 2.5,
+    "vi_d2.yaml": 0.0,
+    "vi_d4_shared_slow.yaml": 6.0,
+    "weight_shift_fast.yaml": 2.5,
 }
 
 
 def _advance_rtf(scenario_file, start, duration, repeat):
-    scenario = LoadExoScenario(scenario_file)
+    scenario = LoadScenario(scenario_file)
     exo = MakeExoskeletonDiagram(scenario)
     rates = []
     for _ in range(repeat):
@@ -84,13 +86,24 @@ def run_closed_loop(*, duration=2.0, repeat=3):
     return results
 
 
+def add_arguments(parser):
+    """The command-line options."""
+    parser.add_argument(
+        "--duration", type=float, default=5.0, help="simulated time of `run`, s"
+    )
+    parser.add_argument("--repeat", type=int, default=3, help="runs per figure")
+    return parser
+
+
+def run_from_args(args):
+    """`run`, then `run_closed_loop` (its default duration)."""
+    results = run(duration=args.duration, repeat=args.repeat)
+    return results | run_closed_loop(repeat=args.repeat)
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--duration", type=float, default=5.0)
-    parser.add_argument("--repeat", type=int, default=3)
-    args = parser.parse_args(argv)
-    run(duration=args.duration, repeat=args.repeat)
-    run_closed_loop(repeat=args.repeat)
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

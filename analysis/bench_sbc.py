@@ -33,14 +33,14 @@ from exo_drake.control.sbc_lexicographic import (
     program_to_dense,
 )
 from exo_drake.control.sbc_model import ExoControllerModel
-from exo_drake.machine.exoskeleton import AddExoskeleton
+from exo_drake.machine.exoskeleton import SOLE, AddExoskeleton, ExoPlantConfig
 
 
 def sample_states(n, seed=0):
     """(q, G_inv, target, widths, loaded) for n sampled operating points."""
     rng = np.random.default_rng(seed)
     exo = AddExoskeleton(DiagramBuilder())
-    model = ExoControllerModel()
+    model = ExoControllerModel(ExoPlantConfig())
     config = InterFootConfig()
     states = []
     for _ in range(n):
@@ -75,7 +75,7 @@ def _tick(model, lp, state):
 
 
 def _rebuild(model, lp, state):
-    return _tick(model, SharedBodyLP(), state)
+    return _tick(model, SharedBodyLP(sole=SOLE), state)
 
 
 def _highs(model, lp, state):
@@ -100,7 +100,7 @@ def time_methods(model, states, *, rounds=2):
     over all states in turn (as a controller runs ticks back to back), and
     the passes alternate `rounds` times so drift hits all methods alike."""
     times = {name: [] for name in METHODS}
-    lp = SharedBodyLP()
+    lp = SharedBodyLP(sole=SOLE)
     for _ in range(rounds):
         for name, method in METHODS.items():
             for state in states:
@@ -112,7 +112,7 @@ def time_methods(model, states, *, rounds=2):
 
 def agreement(model, states, weights=None):
     """(agreements, inversions, reference failures) over the states."""
-    lp = SharedBodyLP(weights)
+    lp = SharedBodyLP(weights, sole=SOLE)
     agree = inversions = failures = 0
     for state in states:
         solution = _tick(model, lp, state)
@@ -167,11 +167,21 @@ def run(*, samples=1000):
     return results
 
 
+def add_arguments(parser):
+    """The command-line options."""
+    parser.add_argument(
+        "--samples", type=int, default=1000, help="sampled operating points"
+    )
+    return parser
+
+
+def run_from_args(args):
+    return run(samples=args.samples)
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--samples", type=int, default=1000)
-    args = parser.parse_args(argv)
-    run(samples=args.samples)
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -7,12 +7,17 @@ J: C_E, the human-side compliance C_H (linearized testbed diagram) and the
 K: C_E, the reflected human alpha^-1 H and the total X/F_E (eq. 14).
 """
 
+import argparse
 from dataclasses import dataclass
 
 import numpy as np
 
-from exo_drake.analysis._common import figure_main, save_figure
-from exo_drake.diagrams.testbed_1dof import LoadTestbedScenario, MakeTestbedDiagram
+from exo_drake.analysis._common import add_figure_arguments, save_figure
+from exo_drake.diagrams.scenario import LoadScenario
+from exo_drake.diagrams.testbed_1dof import (
+    MakeTestbedDiagram,
+    TestbedScenario,
+)
 from exo_drake.frequency.margins import human_side_compliance, unwrapped_phase_deg
 
 
@@ -73,18 +78,33 @@ def plot_fig2(data, axes):
     return axes
 
 
-def run(*, scenario_file=None, out_dir="out"):
+def run(*, scenario_file=None, out_dir="out", scenario_text=None):
     import matplotlib.pyplot as plt
 
-    data = compute_fig2(LoadTestbedScenario(scenario_file))
+    scenario = LoadScenario(scenario_file, data=scenario_text, schema=TestbedScenario)
+    data = compute_fig2(scenario)
     fig, axes = plt.subplots(2, 4, figsize=(16, 7), sharex=True)
     plot_fig2(data, axes)
     fig.tight_layout()
     return save_figure(fig, out_dir, "fig2_shaping.png")
 
 
+def add_arguments(parser):
+    """The command-line options (`exo-drake figures` takes the same)."""
+    return add_figure_arguments(parser)
+
+
+def run_from_args(args):
+    path = run(
+        scenario_file=args.scenario, out_dir=args.out, scenario_text=args.scenario_text
+    )
+    print(path)
+    return path
+
+
 def main(argv=None):
-    figure_main(__doc__, run, argv)
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -3,18 +3,22 @@
 For each bandwidth lambda: the human compliance H ("Human"), the
 human-side compliance C_H of the linearized testbed diagram ("Robot") and
 their parallel interconnection 1/(1/C_H + 1/H) ("System"), with the human
-phase margin marked at the human crossover.
+phase margin (Definition 2) marked at the human crossover. The fractions of
+the maximum stable bandwidth show the margin falling as lambda rises, the
+premise of one-parameter tuning (Sec. III-E).
 """
 
+import argparse
 from dataclasses import dataclass
 
 import numpy as np
 
-from exo_drake.analysis._common import figure_main, save_figure
+from exo_drake.analysis._common import add_figure_arguments, save_figure
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
-    LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
+    TestbedScenario,
 )
 from exo_drake.frequency.margins import (
     human_phase_margin,
@@ -107,10 +111,11 @@ def plot_fig3(data, axes):
     return axes
 
 
-def run(*, scenario_file=None, out_dir="out"):
+def run(*, scenario_file=None, out_dir="out", scenario_text=None):
     import matplotlib.pyplot as plt
 
-    data = compute_fig3(LoadTestbedScenario(scenario_file))
+    scenario = LoadScenario(scenario_file, data=scenario_text, schema=TestbedScenario)
+    data = compute_fig3(scenario)
     fig, axes = plt.subplots(2, len(data.steps), figsize=(15, 7), sharex=True)
     plot_fig3(data, axes)
     fig.suptitle(
@@ -121,8 +126,22 @@ def run(*, scenario_file=None, out_dir="out"):
     return save_figure(fig, out_dir, "fig3_tuning.png")
 
 
+def add_arguments(parser):
+    """The command-line options (`exo-drake figures` takes the same)."""
+    return add_figure_arguments(parser)
+
+
+def run_from_args(args):
+    path = run(
+        scenario_file=args.scenario, out_dir=args.out, scenario_text=args.scenario_text
+    )
+    print(path)
+    return path
+
+
 def main(argv=None):
-    figure_main(__doc__, run, argv)
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

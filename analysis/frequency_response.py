@@ -3,9 +3,11 @@
 Runs a scenario with a multisine probe on one backpack axis (ProbeConfig,
 exo_drake.frequency.probe), and from the logged probe force F and backpack
 displacement X over whole probe periods estimates G = X/F at each excited
-frequency, then C_H = G / (1 - G K_r) with K_r the operator spring's own
-(discrete, ZOH) stiffness on that axis, and the human phase margin of C_H
-against the scenario's ComplexStiffnessHuman. This is the frequency
+frequency, then the human-side compliance (Definition 1) C_H = G / (1 - G
+K_r) with K_r the operator spring's own (discrete, ZOH) stiffness on that
+axis (exo_drake.frequency.exo_linearization.compliance_from_closed_loop, as
+the linearization computes it), and the human phase margin (Definition 2)
+of C_H against the scenario's ComplexStiffnessHuman. This is the frequency
 response of the same diagram that is simulated (its local linearization at
 the probe's small amplitude), not an analytic linearization.
 """
@@ -16,10 +18,14 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from exo_drake.analysis._common import print_figures
+from exo_drake.analysis._common import add_scenario_text_argument, print_figures
+from exo_drake.frequency.exo_linearization import (
+    DiscreteSpring,
+    compliance_from_closed_loop,
+)
 from exo_drake.frequency.margins import human_phase_margin
-from exo_drake.frequency.probe import PROBE_AXES
-from exo_drake.human.stiffness import ComplexStiffnessHuman
+from exo_drake.human.stiffness import ComplexStiffnessHuman, HumanSpring
+from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = ["MeasuredCompliance", "estimate_compliance", "measure"]
 
@@ -39,9 +45,6 @@ class MeasuredCompliance:
 
 def _spring_response(scenario, axis, omega):
     """K_r(e^{j w T}) of the simulated (ZOH-discrete) operator spring."""
-    from exo_drake.frequency.exo_linearization import DiscreteSpring
-    from exo_drake.human.stiffness import HumanSpring
-
     spring = HumanSpring(scenario.backpack_springs(), period=scenario.plant.time_step)
     system = spring.axis_state_space(axis).to_control()
     return DiscreteSpring(system).stiffness_response(omega)
@@ -51,8 +54,8 @@ def estimate_compliance(log, scenario, *, periods=2):
     """MeasuredCompliance from a probed run's log (the last `periods` whole
     probe periods: the earlier ones hold the start-up transient)."""
     probe = scenario.probe
-    axis = PROBE_AXES.index(probe.axis)
-    name = PROBE_AXES[axis]
+    axis = BACKPACK_AXES.index(probe.axis)
+    name = BACKPACK_AXES[axis]
     period = 1.0 / probe.base_frequency_hz
     end = log.time[-1]
     start = end - periods * period
@@ -69,8 +72,7 @@ def estimate_compliance(log, scenario, *, periods=2):
     basis = np.exp(-1j * np.outer(omega, t))  # DFT at the excited frequencies
     F, X = basis @ force, basis @ (displacement - displacement.mean())
     G = X / F
-    K_r = _spring_response(scenario, axis, omega)
-    C_H = G / (1.0 - G * K_r)
+    C_H = compliance_from_closed_loop(G, _spring_response(scenario, axis, omega))
     human = ComplexStiffnessHuman(
         scenario.human.stiffness[axis], scenario.human.phase_lag_deg
     )
@@ -80,37 +82,57 @@ def estimate_compliance(log, scenario, *, periods=2):
     )
 
 
-def measure(scenario_file, axis, *, amplitude=None, bandwidth=None):
+def measure(scenario_file, axis, *, amplitude=None, bandwidth=None, scenario_text=None):
     """Simulates the scenario with the probe on `axis`; MeasuredCompliance."""
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
     from exo_drake.diagrams.simulate_exo import SimulateScenario
 
-    scenario = LoadExoScenario(scenario_file)
-    scenario.probe.axis = axis
+    probe = dict(axis=axis)
     if amplitude is not None:
-        scenario.probe.amplitude = amplitude
-    if bandwidth is not None:
-        scenario.controller.bandwidth = bandwidth
-    scenario.operator.keyframes = scenario.operator.keyframes[:1]  # stand still
-    scenario.simulation.duration = (
-        scenario.probe.start + 3.0 / scenario.probe.base_frequency_hz
+        probe["amplitude"] = float(amplitude)
+    first = LoadScenario(
+        scenario_file, data=[scenario_text, ScenarioOverrides(probe=probe)]
     )
-    scenario.simulation.log_period = scenario.plant.time_step
-    scenario.simulation.meshcat_replay = False
-    scenario.validate()
+    overrides = dict(
+        probe=probe,
+        operator=dict(keyframes=first.operator.keyframes[:1]),  # stand still
+        simulation=dict(
+            duration=first.probe.start + 3.0 / first.probe.base_frequency_hz,
+            log_period=first.plant.time_step,
+            meshcat_replay=False,
+        ),
+    )
+    if bandwidth is not None:
+        overrides["controller"] = dict(bandwidth=float(bandwidth))
+    scenario = LoadScenario(
+        scenario_file, data=[scenario_text, ScenarioOverrides(**overrides)]
+    )
     log, _ = SimulateScenario(scenario)
     return estimate_compliance(log, scenario)
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", default="exo_vi_d4_shared_slow.yaml")
-    parser.add_argument("--axis", default="ty", choices=PROBE_AXES)
-    parser.add_argument("--amplitude", type=float)
+def add_arguments(parser):
+    """The command-line options (`exo-drake frequency-response` takes the
+    same)."""
+    parser.add_argument(
+        "--scenario", default="vi_d4_shared_slow.yaml", help="exo scenario"
+    )
+    parser.add_argument(
+        "--axis", default="ty", choices=BACKPACK_AXES, help="probed backpack axis"
+    )
+    parser.add_argument("--amplitude", type=float, help="override probe.amplitude")
     parser.add_argument("--bandwidth", type=float, help="override lambda, rad/s")
-    args = parser.parse_args(argv)
+    add_scenario_text_argument(parser)
+    return parser
+
+
+def run_from_args(args):
     result = measure(
-        args.scenario, args.axis, amplitude=args.amplitude, bandwidth=args.bandwidth
+        args.scenario,
+        args.axis,
+        amplitude=args.amplitude,
+        bandwidth=args.bandwidth,
+        scenario_text=args.scenario_text,
     )
     print_figures(
         {
@@ -119,6 +141,11 @@ def main(argv=None):
         }
     )
     return result
+
+
+def main(argv=None):
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -80,12 +80,22 @@ def run(*, samples=2000, json_out=None):
     return report
 
 
+def add_arguments(parser):
+    """The command-line options (`exo-drake interfoot` takes the same)."""
+    parser.add_argument(
+        "--samples", type=int, default=2000, help="sampled foot placements"
+    )
+    parser.add_argument("--json", help="also write the figures as JSON here")
+    return parser
+
+
+def run_from_args(args):
+    return run(samples=args.samples, json_out=args.json)
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--samples", type=int, default=2000)
-    parser.add_argument("--json", help="also write the figures here")
-    args = parser.parse_args(argv)
-    run(samples=args.samples, json_out=args.json)
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -3,28 +3,29 @@
 Linearizes the exoskeleton diagram that is simulated
 (exo_drake.frequency.exo_linearization) and reports:
 
-1. The maximum stable bandwidth from the linearized loop for each amplified
+1. The maximum stable bandwidth of the linearized loop for each amplified
    axis alone and for all three, at each operating point: the bandwidth at
    which a closed-loop mode oscillating at >= 1 rad/s starts to grow.
-   Beside it the one-DOF theory at the task-space inertia (exo_drake.frequency.tuning)
-   and, given --onset (an onset.json of exo_drake.analysis.bandwidth_onset),
-   the simulated onset and the ratio linearized / simulated.
+   Beside it the one-DOF theory (eqs. 7-9) at the task-space inertia
+   (exo_drake.frequency.tuning) and, given --onset (an onset.json of
+   exo_drake.analysis.bandwidth_onset), the simulated onset and the ratio
+   linearized / simulated.
 2. Per operating point (standing, squat, single support) and payload (off,
-   on), all three axes amplified: per axis the human phase margin at the
-   scenario's bandwidth against the scenario's operator and against the
-   simulated spring, and the recommended bandwidth: the largest on a
-   bandwidth grid below which every operator of the set (stiffness scales x
-   phase lags, as `exo-drake tune`) keeps the target margin and the loop
-   is stable. An axis whose C_H has an unstable oscillating pole (e.g. fx
-   in single support: the exoskeleton sways without the operator's fx
-   spring) has no meaningful margin (reported NaN, `applicable` false):
-   there only the closed loop's stability counts. A point whose loop is
-   unstable at every bandwidth of the grid is reported (growth rate,
-   dominant pole) and left out of the overall recommendation. `kinks`
-   counts the columns whose step has a kink at the operating point (the
-   LP's active set changes there): where they matter the linearization is
-   not a small-signal model (single support with the payload: its piece
-   grows at 3.7 /s at every bandwidth, the simulation decays).
+   on), all three axes amplified: per axis the human phase margin
+   (Definition 2) of C_H (Definition 1) at the scenario's bandwidth against
+   the scenario's operator and against the simulated spring, and the
+   recommended bandwidth: the largest on a bandwidth grid below which every
+   operator of the set (stiffness scales x phase lags, as `exo-drake tune`)
+   keeps the target margin and the loop is stable. The margin presumes a
+   C_H without unstable poles: an axis whose C_H has an unstable
+   oscillating pole has no meaningful margin (reported NaN, `applicable`
+   false), and there only the closed loop's stability counts. A point whose
+   loop is unstable at every bandwidth of the grid is reported (growth
+   rate, dominant pole) and left out of the overall recommendation, since
+   no amplification bandwidth causes its growth. `kinks` counts the
+   columns whose step has a kink at the operating point (the LP's active
+   set changes there): where there are any, the linearization is not a
+   small-signal model.
 3. DIR/linearized_compliance.png: per axis, C_H of the linearized loop at
    the scenario's bandwidth for every operating point against the
    operators' compliances (dashed: 1/K_h; dotted: phi - 180 deg); and
@@ -42,35 +43,42 @@ from pathlib import Path
 import numpy as np
 
 from exo_drake.analysis._common import (
+    add_scenario_text_argument,
     parallel_executor,
     print_figures,
     save_figure,
     write_json,
 )
-from exo_drake.diagrams.exo_scenario import LoadExoScenario
 from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.frequency.exo_linearization import AXIS_SETS
 from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions
+from exo_drake.math.bisection import log_midpoint
 from exo_drake.math.spatial_force import BACKPACK_AXES
 
 POINTS = ("standing", "squat", "single_support")
 MAP_SCALES = np.geomspace(0.25, 4.0, 13)  # of the operator's stiffness
 
 
-def _linearizer(scenario_file, axes, point, payload=None):
+def _linearizer(scenario_file, text, axes, point, payload=None):
     from exo_drake.frequency.exo_linearization import ExoLoopLinearizer
 
-    scenario = LoadExoScenario(scenario_file)
-    scenario.controller.amplified_axes = list(axes)
+    overrides = dict(controller=dict(amplified_axes=list(axes)))
     if payload is not None:
-        scenario.plant.payload_attached = bool(payload)
+        overrides["plant"] = dict(payload_attached=bool(payload))
+    scenario = LoadScenario(scenario_file, data=[text, ScenarioOverrides(**overrides)])
     return ExoLoopLinearizer(scenario, point, make_diagram=MakeExoskeletonDiagram)
+
+
+def _row_scenario(row):
+    """The scenario a result row was linearized from."""
+    return LoadScenario(row["scenario"], data=row.get("scenario_text"))
 
 
 def onset_job(args):
     """(axes, point, lambda_max rad/s, oscillation frequency rad/s, kinks)."""
-    scenario_file, axes, point = args
-    linearizer = _linearizer(scenario_file, axes, point)
+    scenario_file, text, axes, point = args
+    linearizer = _linearizer(scenario_file, text, axes, point)
     bandwidth, lin = linearizer.max_stable_bandwidth(0.5, linearizer.ceiling)
     frequency, kinks = np.nan, []
     if lin is not None:
@@ -93,9 +101,9 @@ def point_job(args):
     """Margins, recommendation and C_H of one operating point (dict)."""
     from exo_drake.frequency.exo_linearization import LINEARIZED_AXES, DiscreteSpring
 
-    scenario_file, point, payload, grid, target, omega = args
-    linearizer = _linearizer(scenario_file, LINEARIZED_AXES, point, payload)
-    nominal = LoadExoScenario(scenario_file).controller.bandwidth
+    scenario_file, text, point, payload, grid, target, omega = args
+    linearizer = _linearizer(scenario_file, text, LINEARIZED_AXES, point, payload)
+    nominal = linearizer.scenario.controller.bandwidth
     out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
     lin = linearizer.linearize(nominal)
     out["growth_rate"] = lin.growth_rate(1.0)
@@ -158,35 +166,31 @@ def _scan(linearizer, grid):
 
 
 def plot_stability_maps(rows, grid, out_dir):
-    """Per axis: the linearized margin over bandwidth x operator stiffness at
-    the standing point with the scenario's payload (red where the loop is
-    unstable, blank where the margin does not apply; black: margin 0)."""
+    """DIR/linearized_stability_map.png: per axis, the linearized margin over
+    bandwidth x operator stiffness at the standing point with the scenario's
+    payload (red where the loop is unstable, blank where the margin does not
+    apply; black: margin 0)."""
     import matplotlib.pyplot as plt
 
-    payload = LoadExoScenario(rows[0]["scenario"]).plant.payload_attached
+    from exo_drake.frequency.plotting import plot_stability_map
+
+    payload = _row_scenario(rows[0]).plant.payload_attached
     row = next(
         (r for r in rows if r["point"] == "standing" and r["payload"] == payload),
         rows[0],
     )
     fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-    k = LoadExoScenario(row["scenario"]).human.stiffness
+    k = _row_scenario(row).human.stiffness
+    load = "payload" if row["payload"] else "no payload"
     for ax, axis in zip(axes, ("ty", "fx", "fz"), strict=True):
-        margins = np.ma.masked_invalid(
-            np.clip(np.array(row[axis]["margin_map_deg"], float), -60, 60)
-        ).T
-        stiffness = MAP_SCALES * k[BACKPACK_AXES.index(axis)]
-        mesh = ax.pcolormesh(
-            grid, stiffness, margins, cmap="RdYlGn", vmin=-60, vmax=60, shading="auto"
+        plot_stability_map(
+            grid,
+            MAP_SCALES * k[BACKPACK_AXES.index(axis)],
+            np.array(row[axis]["margin_map_deg"], float).T,
+            ax=ax,
+            ylabel=f"operator stiffness, {axis}",
+            title=f"{axis}: linearized loop, {row['point']}, {load}",
         )
-        if margins.min() < 0 < margins.max():
-            ax.contour(grid, stiffness, margins, levels=[0.0], colors="k")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("amplification bandwidth (rad/s)")
-        ax.set_ylabel(f"operator stiffness, {axis}")
-        load = "payload" if row["payload"] else "no payload"
-        ax.set_title(f"{axis}: linearized loop, {row['point']}, {load}")
-        fig.colorbar(mesh, ax=ax, label="human phase margin (deg)")
     fig.tight_layout()
     return save_figure(fig, out_dir, "linearized_stability_map.png")
 
@@ -231,7 +235,7 @@ def plot_compliances(points, omega, out_dir):
                 label=f"{row['point']}, {load}: {margin:.1f} deg",
             )
         i = BACKPACK_AXES.index(axis)
-        k = LoadExoScenario(points[0]["scenario"]).human.stiffness[i]
+        k = _row_scenario(points[0]).human.stiffness[i]
         mark_operator_range(
             ax_mag,
             ax_phase,
@@ -250,19 +254,21 @@ def plot_compliances(points, omega, out_dir):
 
 def run(
     *,
-    scenario_file="exo_vi_d4_shared_slow.yaml",
+    scenario_file="vi_d4_shared_slow.yaml",
     points=POINTS,
     onset_points=("standing",),
     target_margin_deg=30.0,
     onset=None,
     out_dir="out/linearize",
     scheduler=None,
+    scenario_text=None,
 ):
     grid = np.geomspace(0.1, 4.0, 14)
     omega = np.geomspace(0.3, 300.0, 300)
-    jobs = [(scenario_file, axes, p) for p in onset_points for axes in AXIS_SETS]
+    text = scenario_text
+    jobs = [(scenario_file, text, a, p) for p in onset_points for a in AXIS_SETS]
     point_jobs = [
-        (scenario_file, p, payload, grid, target_margin_deg, omega)
+        (scenario_file, text, p, payload, grid, target_margin_deg, omega)
         for p in points
         for payload in (False, True)
     ]
@@ -270,14 +276,16 @@ def run(
         limits = list(executor.map(onset_job, jobs))
         rows = list(executor.map(point_job, point_jobs))
     for row in rows:
-        row["scenario"] = scenario_file
+        row["scenario"], row["scenario_text"] = scenario_file, scenario_text
     figures = {}
     for axes, point, bandwidth, frequency, kinks in limits:
         name = "_".join(axes)
         figures[f"linearized_lambda_max_{point}_{name}"] = bandwidth
         figures[f"linearized_onset_frequency_{point}_{name}"] = frequency
         figures[f"linearized_onset_kinks_{point}_{name}"] = kinks
-    for axis, bandwidth in one_dof_predictions(LoadExoScenario(scenario_file)).items():
+    for axis, bandwidth in one_dof_predictions(
+        LoadScenario(scenario_file, data=text)
+    ).items():
         figures[f"one_dof_lambda_max_{axis}"] = bandwidth
     if onset:
         simulated = json.loads(Path(onset).read_text())["figures"]
@@ -285,7 +293,7 @@ def run(
             name = "_".join(axes)
             lo = simulated[f"simulated_onset_{name}_low"]
             hi = simulated[f"simulated_onset_{name}_high"]
-            mid = float(np.sqrt(lo * hi))
+            mid = log_midpoint(lo, hi)  # the middle of the bracket
             figures[f"simulated_onset_{name}"] = mid
             linear = figures[f"linearized_lambda_max_standing_{name}"]
             figures[f"linearized_over_simulated_{name}"] = linear / mid
@@ -300,9 +308,8 @@ def run(
             figures[f"recommended_bandwidth_{tag}_{axis}"] = row[axis][
                 "recommended_bandwidth"
             ]
-    # Points whose loop is unstable at every bandwidth (not the amplification's
-    # doing; in single support with the payload, a kink's artefact) are
-    # reported and left out of the recommendation; kinks are counted.
+    # Points whose loop is unstable at every bandwidth (growth no bandwidth
+    # causes) are reported and left out of the recommendation.
     usable = []
     for row in rows:
         tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
@@ -327,12 +334,21 @@ def run(
 
 
 def add_arguments(parser):
+    """The command-line options (`exo-drake linearize` takes the same)."""
     parser.add_argument(
-        "--scenario", dest="scenario_file", default="exo_vi_d4_shared_slow.yaml"
+        "--scenario",
+        dest="scenario_file",
+        default="vi_d4_shared_slow.yaml",
+        help="exo scenario",
     )
-    parser.add_argument("--points", nargs="+", default=list(POINTS))
     parser.add_argument(
-        "--onset-points", nargs="*", default=["standing"], help="none: skip"
+        "--points", nargs="+", default=list(POINTS), help="operating points"
+    )
+    parser.add_argument(
+        "--onset-points",
+        nargs="*",
+        default=["standing"],
+        help="operating points of the bandwidth limits (none: skip them)",
     )
     parser.add_argument(
         "--target-margin",
@@ -343,13 +359,29 @@ def add_arguments(parser):
     )
     parser.add_argument("--onset", help="onset.json of bandwidth_onset to compare")
     parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
-    parser.add_argument("--out", dest="out_dir", default="out/linearize")
+    parser.add_argument(
+        "--out", dest="out_dir", default="out/linearize", help="output directory"
+    )
+    add_scenario_text_argument(parser)
     return parser
 
 
+def run_from_args(args):
+    return run(
+        scenario_file=args.scenario_file,
+        points=args.points,
+        onset_points=args.onset_points,
+        target_margin_deg=args.target_margin_deg,
+        onset=args.onset,
+        out_dir=args.out_dir,
+        scheduler=args.scheduler,
+        scenario_text=args.scenario_text,
+    )
+
+
 def main(argv=None):
-    args = add_arguments(argparse.ArgumentParser(description=__doc__)).parse_args(argv)
-    run(**vars(args))
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """Human phase margin and bandwidth limit of the one-DOF testbed.
 
-Linearizes the scenario's open-loop testbed diagram, computes the human
-phase margin against the exact complex-stiffness human, and finds the
+Linearizes the scenario's open-loop testbed diagram (the human-side
+compliance C_H, Definition 1), computes the human phase margin
+(Definition 2) against the exact complex-stiffness human, and finds the
 largest stable amplification bandwidth (from the diagram and, as a check,
 from the analytic eqs. 7-9 with the exact delay).
 """
@@ -10,11 +11,12 @@ import argparse
 import time
 from dataclasses import dataclass
 
-from exo_drake.analysis._common import write_json
+from exo_drake.analysis._common import add_testbed_scenario_argument, write_json
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
-    LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
+    TestbedScenario,
 )
 from exo_drake.frequency.margins import (
     human_phase_margin,
@@ -81,31 +83,44 @@ def format_report(report):
     )
 
 
-def run(*, scenario_file=None, target_margin_deg=10.0, json_out=None):
+def run(
+    *, scenario_file=None, target_margin_deg=10.0, json_out=None, scenario_text=None
+):
     report = compute_margin_report(
-        LoadTestbedScenario(scenario_file), target_margin_deg=target_margin_deg
+        LoadScenario(scenario_file, data=scenario_text, schema=TestbedScenario),
+        target_margin_deg=target_margin_deg,
     )
     print(format_report(report))
     write_json(report, json_out)
     return report
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scenario", help="scenario YAML (default: the installed one)")
+def add_arguments(parser):
+    """The command-line options (`exo-drake margins` takes the same)."""
+    add_testbed_scenario_argument(parser)
     parser.add_argument(
         "--target-margin",
         type=float,
         default=10.0,
-        help="degrees (at most |phase lag|)",
+        help="human phase margin of the recommended bandwidth, degrees (at most "
+        "|phase lag|)",
     )
-    parser.add_argument("--json", help="also write the report here")
-    args = parser.parse_args(argv)
-    run(
+    parser.add_argument("--json", help="also write the report as JSON here")
+    return parser
+
+
+def run_from_args(args):
+    return run(
         scenario_file=args.scenario,
+        scenario_text=args.scenario_text,
         target_margin_deg=args.target_margin,
         json_out=args.json,
     )
+
+
+def main(argv=None):
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
-"""Reproduce the paper's experiments (Table VI, Figs. 8-10) in simulation.
+"""Reproduce the paper's experiments (Table VI, Figs. 2-3, 8-10) in simulation.
 
-Runs the scenarios of RUNS (diagrams/exo_<run>.yaml), writes each run's
+The command first writes Figs. 2-3 of the one-DOF testbed (--scenario)
+into DIR; `run` then runs the scenarios of RUNS (diagrams/<run>.yaml)
+and writes each run's
 logs, Fig. 8 rows, scenario.yaml (as run) and replay under DIR/<run>/, the
 Fig. 8 analog (columns A-D) as DIR/fig8.png, the weight-shift figure as
 DIR/weight_shift.png, the watchdog run as DIR/watchdog.png, the one-DOF
@@ -19,6 +21,7 @@ import json
 import time
 from pathlib import Path
 
+from exo_drake.analysis._common import add_testbed_scenario_argument
 from exo_drake.analysis.reproduce_results import (  # noqa: F401 (re-exported)
     EXPERIMENTS,
     RUNS,
@@ -138,7 +141,8 @@ def run(
     from exo_drake.analysis import simulate
 
     start = time.perf_counter()
-    for k, (run_name, scenario_file) in enumerate(RUNS.items()):
+    for k, run_name in enumerate(RUNS):
+        scenario_file = f"{run_name}.yaml"
         print(f"[{k + 1}/{len(RUNS)}] {run_name}", flush=True)
         simulate.run(
             scenario_file=scenario_file,
@@ -152,7 +156,7 @@ def run(
     plot_fig8(out_dir)
     plot_weight_shifts(out_dir)
     plot_watchdog(out_dir)
-    from exo_drake.analysis import linearize, tune  # issue 7
+    from exo_drake.analysis import linearize, tune
 
     tune.run(out_dir=Path(out_dir) / "tune")  # the one-DOF tuning figures
     # The simulated loop linearized: C_H Bode plots per operating point,
@@ -166,15 +170,41 @@ def run(
     return results
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--out", default="out/reproduce")
+def add_arguments(parser):
+    """The command-line options (`exo-drake reproduce` takes the same)."""
+    add_testbed_scenario_argument(parser)
+    parser.add_argument("--out", default="out/reproduce", help="output directory")
     parser.add_argument(
         "--duration", type=float, help="override every run's duration, s"
     )
-    parser.add_argument("--no-replay", action="store_true")
-    args = parser.parse_args(argv)
-    run(out_dir=args.out, duration=args.duration, replay=not args.no_replay)
+    parser.add_argument("--no-replay", action="store_true", help="skip replay.html")
+    parser.add_argument(
+        "--linearize-points",
+        nargs="+",
+        default=["standing", "squat", "single_support"],
+        help="operating points linearized (linearize/); 'standing' adds the "
+        "bandwidth limits",
+    )
+    return parser
+
+
+def run_from_args(args):
+    """Figs. 2-3 of the testbed (--scenario) into DIR, then `run`."""
+    from exo_drake.analysis import fig2_shaping, fig3_tuning
+
+    for module in (fig2_shaping, fig3_tuning):
+        print(module.run(scenario_file=args.scenario, out_dir=args.out))
+    return run(
+        out_dir=args.out,
+        duration=args.duration,
+        replay=not args.no_replay,
+        linearize_points=args.linearize_points,
+    )
+
+
+def main(argv=None):
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

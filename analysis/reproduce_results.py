@@ -19,25 +19,26 @@ from exo_drake.control.monitor import tilt_deg
 
 #: Run directory -> scenario file. Table VI first, then the VI-D.4 variant
 #: and the weight shifts of Figs. 9-10.
-RUNS = {
-    "vi_d1": "exo_vi_d1.yaml",
-    "vi_d2": "exo_vi_d2.yaml",
-    "vi_d3": "exo_vi_d3.yaml",
-    "vi_d4": "exo_vi_d4.yaml",
-    "vi_d4_shared_slow": "exo_vi_d4_shared_slow.yaml",
-    "vi_d3_force_leak": "exo_vi_d3_force_leak.yaml",
-    "vi_d4_watchdog": "exo_vi_d4_watchdog.yaml",
-    "weight_shift_fast": "exo_weight_shift_fast.yaml",
-    "weight_shift_slow": "exo_weight_shift_slow.yaml",
-    "stepping_in_place": "exo_stepping_in_place.yaml",
-    "walk": "exo_walk.yaml",
-}
+#: The runs, each the installed scenario of that name (diagrams/<run>.yaml).
+RUNS = (
+    "vi_d1",
+    "vi_d2",
+    "vi_d3",
+    "vi_d4",
+    "vi_d4_shared_slow",
+    "vi_d3_force_leak",
+    "vi_d4_watchdog",
+    "weight_shift_fast",
+    "weight_shift_slow",
+    "stepping_in_place",
+    "walk",
+)
 EXPERIMENTS = ("vi_d1", "vi_d2", "vi_d3", "vi_d4")
 WEIGHT_SHIFTS = ("weight_shift_fast", "weight_shift_slow")
 LOCOMOTION = ("stepping_in_place", "walk")
 #: A fall: the hip drops this far below its start, or tilts this far from
-#: level (the walk pitches the hip by ~22 deg at its steps; a toppled
-#: exoskeleton lies at ~90), m / deg.
+#: level, m / deg: well beyond a walk's stepping pitch, well short of a
+#: toppled exoskeleton's ~90 deg.
 FALL_DROP_M = 0.10
 FALL_TILT_DEG = 45.0
 #: The standing window: the last `WINDOW_S` seconds of the last steady
@@ -50,12 +51,12 @@ TILT_LIMIT_DEG = 1.0
 
 
 def _load(out, run):
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SimulationLog
 
     return (
         SimulationLog.load(out / run / "log.npz"),
-        LoadExoScenario(out / run / "scenario.yaml"),
+        LoadScenario(out / run / "scenario.yaml"),
     )
 
 
@@ -181,8 +182,9 @@ def _force_leak_rows(run_data, mean):
     ]
 
 
-#: Runs whose loop is stable at their bandwidth: the watchdog must not trip
-#: (VI-D.4 at the paper's bandwidth is not, on this model).
+#: Runs meant to be stable at their bandwidth, in which the watchdog must
+#: not trip: all but vi_d4 and vi_d4_watchdog, which run at the paper's
+#: VI-D.4 bandwidth, above the simulated loop's stability limit.
 NOMINAL_RUNS = tuple(r for r in RUNS if r not in ("vi_d4", "vi_d4_watchdog"))
 #: The watchdog run must settle within this (from its start), s.
 WATCHDOG_SETTLE_LIMIT_S = 8.0

@@ -13,8 +13,9 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
+from exo_drake.analysis._common import add_scenario_text_argument
 from exo_drake.analysis.exo_plots import save_fig8_rows
-from exo_drake.diagrams.exoskeleton import LoadExoScenario
+from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 
 
@@ -33,11 +34,14 @@ def run(
     duration=None,
     replay=True,
     progress=True,
+    scenario_text=None,
 ):
-    scenario = LoadExoScenario(scenario_file)
+    simulation = dict(meshcat_replay=bool(replay))
     if duration is not None:
-        scenario.simulation.duration = duration
-    scenario.simulation.meshcat_replay = replay
+        simulation["duration"] = float(duration)
+    scenario = LoadScenario(
+        scenario_file, data=[scenario_text, ScenarioOverrides(simulation=simulation)]
+    )
     meshcat = None
     if replay:
         from pydrake.geometry import Meshcat, MeshcatParams
@@ -64,23 +68,33 @@ def run(
     return log, summary
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__)
+def add_arguments(parser):
+    """The command-line options (`exo-drake simulate` takes the same)."""
     parser.add_argument(
         "scenario", help="scenario YAML (or the name of an installed one)"
     )
-    parser.add_argument("--out", default="out/simulation")
+    parser.add_argument("--out", default="out/simulation", help="output directory")
     parser.add_argument(
         "--duration", type=float, help="override simulation.duration, s"
     )
     parser.add_argument("--no-replay", action="store_true", help="skip replay.html")
-    args = parser.parse_args(argv)
-    run(
+    add_scenario_text_argument(parser)
+    return parser
+
+
+def run_from_args(args):
+    return run(
         scenario_file=args.scenario,
         out_dir=args.out,
         duration=args.duration,
         replay=not args.no_replay,
+        scenario_text=args.scenario_text,
     )
+
+
+def main(argv=None):
+    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -2,20 +2,22 @@
 
 For every combination of operator stiffness (scales of the scenario's
 backpack stiffness), operator phase lag, pose (knee bend) and payload, the
-one-DOF model of each axis (exo_drake.frequency.tuning) gives the largest bandwidth
-keeping the target human phase margin; the recommendation per axis is the
-smallest over the set. A margin of 30 degrees needs operators with a phase
-lag beyond -30 degrees (the margin tends to |phi| as the bandwidth goes to
-0), so the default operator range is -35 to -60 degrees; a case whose
-target cannot be met reports bandwidth 0.
+one-DOF model (eqs. 7-9) of each axis at its task-space inertia
+(exo_drake.frequency.tuning) gives the largest bandwidth keeping the target
+human phase margin (Definition 2); the recommendation per axis is the
+smallest over the set (Sec. III-E). A margin of 30 degrees needs operators
+with a phase lag beyond -30 degrees (the margin tends to |phi| as the
+bandwidth goes to 0), so the default operator range is -35 to -60 degrees;
+a case whose target cannot be met reports bandwidth 0.
 
 Writes DIR/tuning.json (every case), DIR/axis_compliance.png (each axis's
 one-DOF C_H at its recommendation against the operators' compliances:
-dashed |H| = 1/K_h, dotted phi - 180 deg) and DIR/stability_map.png (the margin
-over bandwidth x operator stiffness, per axis, for the middle stiffness
-of the set, the first pose, payload on and the least phase lag; the black
-line is the stability limit, margin 0). Sweeps run on a local process pool, or on a Dask
-cluster with --scheduler ADDRESS.
+dashed |H| = 1/K_h, dotted phi - 180 deg) and DIR/stability_map.png (the
+margin over bandwidth x operator stiffness, per axis, for the middle
+stiffness of the set, the first pose, payload on and the least phase lag;
+red where unstable, the black line is the stability limit, margin 0).
+Sweeps run on a local process pool, or on a Dask cluster with --scheduler
+ADDRESS.
 """
 
 import argparse
@@ -24,12 +26,13 @@ from pathlib import Path
 import numpy as np
 
 from exo_drake.analysis._common import (
+    add_scenario_text_argument,
     parallel_executor,
     print_figures,
     save_figure,
     write_json,
 )
-from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.frequency.tuning import (
     DEFAULT_SWEEP,
     robust_tuning,
@@ -39,7 +42,12 @@ from exo_drake.frequency.tuning import (
 
 
 def plot_stability_maps(results, axes_list, out_dir):
+    """DIR/stability_map.png: per axis, the one-DOF margin over bandwidth x
+    operator stiffness for the middle stiffness of the sweep, the first
+    pose, payload on and the least phase lag."""
     import matplotlib.pyplot as plt
+
+    from exo_drake.frequency.plotting import plot_stability_map
 
     fig, axes = plt.subplots(1, len(axes_list), figsize=(5 * len(axes_list), 4))
     axes = np.atleast_1d(axes)
@@ -53,25 +61,14 @@ def plot_stability_maps(results, axes_list, out_dir):
             (c for c in cases if c.stiffness == nominal),
             key=lambda c: (c.payload, -c.knee_bend, c.phase_lag_deg),
         )
-        margins = stability_map(case, bandwidths, scales)
-        mesh = ax.pcolormesh(
+        plot_stability_map(
             bandwidths,
             scales * case.stiffness,
-            np.clip(margins, -60, 60),
-            cmap="RdYlGn",
-            vmin=-60,
-            vmax=60,
-            shading="auto",
+            stability_map(case, bandwidths, scales),
+            ax=ax,
+            ylabel=f"operator stiffness, {axis}",
+            title=f"{axis}: phi {case.phase_lag_deg:g} deg, knee {case.knee_bend:g}",
         )
-        ax.contour(
-            bandwidths, scales * case.stiffness, margins, levels=[0.0], colors="k"
-        )
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("amplification bandwidth (rad/s)")
-        ax.set_ylabel(f"operator stiffness, {axis}")
-        ax.set_title(f"{axis}: phi {case.phase_lag_deg:g} deg, knee {case.knee_bend:g}")
-        fig.colorbar(mesh, ax=ax, label="human phase margin (deg)")
     fig.tight_layout()
     return save_figure(fig, out_dir, "stability_map.png")
 
@@ -122,13 +119,14 @@ def plot_axis_compliances(results, recommended, out_dir):
 
 def run(
     *,
-    scenario_file="exo_vi_d4.yaml",
+    scenario_file="vi_d4.yaml",
     target_margin_deg=30.0,
     out_dir="out/tune",
     scheduler=None,
+    scenario_text=None,
     **sweep,
 ):
-    scenario = LoadExoScenario(scenario_file)
+    scenario = LoadScenario(scenario_file, data=scenario_text)
     options = DEFAULT_SWEEP | {k: v for k, v in sweep.items() if v is not None}
     cases = sweep_cases(scenario, target_margin_deg=target_margin_deg, **options)
     with parallel_executor(scheduler) as executor:
@@ -149,14 +147,15 @@ def run(
 
 
 def add_arguments(parser):
-    """The command-line options (shared by `exo-drake tune`)."""
-    parser.add_argument("--scenario", default="exo_vi_d4.yaml", help="exo scenario")
+    """The command-line options (`exo-drake tune` takes the same)."""
+    parser.add_argument("--scenario", default="vi_d4.yaml", help="exo scenario")
     parser.add_argument("--target-margin", type=float, default=30.0, help="degrees")
     parser.add_argument("--axes", nargs="+", help="amplification axes (ty fx fz)")
     parser.add_argument("--phase-lags", type=float, nargs="+", help="phi, degrees")
     parser.add_argument("--stiffness-scales", type=float, nargs="+")
     parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
     parser.add_argument("--out", default="out/tune", help="output directory")
+    add_scenario_text_argument(parser)
     return parser
 
 
@@ -169,12 +168,13 @@ def run_from_args(args):
         axes=args.axes,
         phase_lags_deg=args.phase_lags,
         stiffness_scales=args.stiffness_scales,
+        scenario_text=args.scenario_text,
     )
 
 
 def main(argv=None):
     parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    run_from_args(parser.parse_args(argv))
+    return run_from_args(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

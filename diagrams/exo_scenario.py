@@ -1,58 +1,38 @@
 """The typed scenario of the worn exoskeleton (diagrams/exo_*.yaml).
 
-Every field is documented with its meaning and SI unit; LoadExoScenario
+Every field is documented with its meaning and SI unit; LoadScenario
 rejects unknown keys and bad values, naming them.
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
 
+from exo_drake.control.interfoot import InterFootConfig
 from exo_drake.control.sbc import SbcLimits, SbcWeights
 from exo_drake.control.watchdog import WatchdogConfig
-from exo_drake.diagrams import resolve_scenario_path
 from exo_drake.frequency.probe import ProbeConfig
 from exo_drake.human.operator import Keyframe
-from exo_drake.human.stiffness import ComplexStiffnessHuman
-from exo_drake.machine.actuator import ActuatorModel
-from exo_drake.machine.exoskeleton import ExoPlantConfig
+from exo_drake.human.stiffness import HumanConfig
+from exo_drake.machine.actuator import ActuatorConfig
+from exo_drake.machine.exoskeleton import SOLE, ExoPlantConfig
 from exo_drake.machine.sensors import SensorChannelConfig
 from exo_drake.math.spatial_force import BACKPACK_AXES
 from exo_drake.math.validation import require_in_range
 
 __all__ = [
-    "BackpackHumanConfig",
     "OperatorConfig",
     "SensorsConfig",
-    "ActuatorsConfig",
     "PushConfig",
     "ControllerConfig",
     "SimulationConfig",
     "ExoScenario",
-    "LoadExoScenario",
     "BACKPACK_AXES",
 ]
 
 # BACKPACK_AXES: the order of the backpack wrench and the human spring
 # axes (torque first), exo_drake.math.spatial_force's.
-
-
-@dataclass
-class BackpackHumanConfig:
-    # Complex stiffness magnitude per axis [rx, ry, rz (N m/rad), x, y, z (N/m)]
-    # (assumed: a backpack strapped to the operator's pelvis and shoulders).
-    stiffness: list[float] = field(
-        default_factory=lambda: [400.0, 400.0, 300.0, 15000.0, 15000.0, 40000.0]
-    )
-    # Phase lag phi of every axis, degrees, in (-90, 0).
-    phase_lag_deg: float = -20.0
-    # Centre of the rational realizations, rad/s (near the expected crossover).
-    realization_centre: float = 20.0
-    # Oustaloup sections and width (decades). A narrow ladder keeps the
-    # static stiffness near K_h: it is K_h * 10^(-nu * fit_decades / 2).
-    realization_sections: int = 2
-    realization_fit_decades: float = 2.0
 
 
 @dataclass
@@ -83,15 +63,6 @@ class SensorsConfig:
 
 
 @dataclass
-class ActuatorsConfig:
-    # eta(s) of every actuated joint: torque bandwidth (rad/s), damping and
-    # delay (s, a whole number of plant steps).
-    torque_bandwidth: float = 2.0 * np.pi * 20.0
-    damping_ratio: float = 0.7
-    delay: float = 0.003
-
-
-@dataclass
 class PushConfig:
     # A disturbance: force_W (N, world) at point_B (m) of `body` for
     # start <= t < stop (s). An empty body name: no push.
@@ -117,6 +88,8 @@ class ControllerConfig:
     amplified_axes: list[str] = field(default_factory=lambda: ["ty", "fx", "fz"])
     weights: SbcWeights = field(default_factory=SbcWeights)
     limits: SbcLimits = field(default_factory=SbcLimits)
+    # The inter-foot force task's weights and schedules (Sec. IV).
+    interfoot: InterFootConfig = field(default_factory=InterFootConfig)
     # The vibration watchdog on the amplification bandwidth (on by default;
     # enabled: false keeps the bandwidth fixed).
     watchdog: WatchdogConfig = field(default_factory=WatchdogConfig)
@@ -151,17 +124,34 @@ class SimulationConfig:
     knee_bend: float = 0.2
     # Write a self-contained Meshcat HTML replay.
     meshcat_replay: bool = True
+    # Drake's simulator settings (integrator for any continuous state,
+    # target real-time rate, publishing); every block of this diagram is
+    # discrete, so the defaults advance it step by step.
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
 
 
 @dataclass
 class ExoScenario:
-    # A name for logs and reports.
+    # The scenario's identifier (its file stem when loaded from a file: a
+    # run's key in reports).
     name: str = "exoskeleton"
     plant: ExoPlantConfig = field(default_factory=ExoPlantConfig)
-    human: BackpackHumanConfig = field(default_factory=BackpackHumanConfig)
+    # The operator at the backpack, six axes [rx, ry, rz (N m/rad), x, y, z
+    # (N/m)] (assumed: a backpack strapped to the pelvis and shoulders); a
+    # 2-section realization over 2 decades at 20 rad/s (near the expected
+    # crossover) keeps its static stiffness near K_h.
+    human: HumanConfig = field(
+        default_factory=lambda: HumanConfig(
+            stiffness=[400.0, 400.0, 300.0, 15000.0, 15000.0, 40000.0],
+            realization_centre=20.0,
+            realization_sections=2,
+            realization_fit_decades=2.0,
+        )
+    )
     operator: OperatorConfig = field(default_factory=OperatorConfig)
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
-    actuators: ActuatorsConfig = field(default_factory=ActuatorsConfig)
+    # eta(s) of every actuated joint (delay: a whole number of plant steps).
+    actuators: ActuatorConfig = field(default_factory=ActuatorConfig)
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
     push: PushConfig = field(default_factory=PushConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
@@ -171,8 +161,13 @@ class ExoScenario:
     def validate(self):
         """Raises ValueError naming the first bad field."""
         self.plant.validate()
-        if len(self.human.stiffness) != 6:
-            raise ValueError("human.stiffness must have 6 entries [rx ry rz x y z]")
+        self.human.validate("human.", axes=len(BACKPACK_AXES))
+        require_in_range(
+            "human.realization_centre",
+            self.human.realization_centre,
+            low=0.0,
+            low_inclusive=False,
+        )
         self.backpack_springs()
         require_in_range("operator.mass", self.operator.mass, low=0.0)
         require_in_range(
@@ -185,6 +180,10 @@ class ExoScenario:
             raise ValueError("sensors.force_leak must have 6 entries")
         self.actuator_model().delay_samples(self.plant.time_step)
         self.controller.watchdog.validate("controller.watchdog")
+        self.controller.weights.validate("controller.weights.")
+        self.controller.limits.validate("controller.limits.")
+        self.controller.limits.cop_half_extents(SOLE, "controller.limits.")
+        self.controller.interfoot.validate("controller.interfoot.")
         self.probe.validate("probe")
         self.controller.validate_bandwidth_steps()
         require_in_range(
@@ -205,28 +204,8 @@ class ExoScenario:
         return self
 
     def backpack_springs(self):
-        h = self.human
-        return [
-            ComplexStiffnessHuman(k, h.phase_lag_deg).realize(
-                h.realization_centre,
-                sections=h.realization_sections,
-                fit_decades=h.realization_fit_decades,
-            )
-            for k in h.stiffness
-        ]
+        """The realized operator spring of each backpack axis."""
+        return [self.human.realized(i) for i in range(len(self.human.stiffness))]
 
     def actuator_model(self):
-        a = self.actuators
-        return ActuatorModel(a.torque_bandwidth, a.damping_ratio, a.delay)
-
-
-def LoadExoScenario(filename):
-    """Loads an ExoScenario from YAML (unknown keys are errors)."""
-    path = resolve_scenario_path(filename)
-    try:
-        scenario = yaml_load_typed(
-            schema=ExoScenario, filename=str(path), defaults=ExoScenario()
-        )
-    except RuntimeError as e:
-        raise ValueError(f"{path}: {e}") from None
-    return scenario.validate()
+        return self.actuators.model()

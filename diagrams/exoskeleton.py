@@ -28,18 +28,14 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
-from exo_drake.control.interfoot import FootSole, InterFootConfig
 from exo_drake.control.interfoot_system import InterFootTask
 from exo_drake.control.monitor import SafetyMonitor
 from exo_drake.control.sbc_system import SharedBodyController
 from exo_drake.control.watchdog import VibrationWatchdog
 from exo_drake.diagrams.exo_scenario import (  # noqa: F401 (re-exported)
     BACKPACK_AXES,
-    ActuatorsConfig,
-    BackpackHumanConfig,
     ControllerConfig,
     ExoScenario,
-    LoadExoScenario,
     OperatorConfig,
     PushConfig,
     SensorsConfig,
@@ -56,8 +52,8 @@ from exo_drake.human.operator import (
 from exo_drake.human.stiffness import HumanSpring
 from exo_drake.machine.actuator import ActuatorDynamics
 from exo_drake.machine.exoskeleton import (
-    ANKLE_HEIGHT,
-    SOLE_CENTRE_X,
+    SOLE,
+    SOLE_CENTRE_F,
     AddExoskeleton,
     FootContactForces,
     FootSolePoses,
@@ -73,16 +69,13 @@ from exo_drake.machine.sensors import (
 )
 
 __all__ = [
-    "BackpackHumanConfig",
     "OperatorConfig",
     "SensorsConfig",
-    "ActuatorsConfig",
     "SimulationConfig",
     "PushConfig",
     "ControllerConfig",
     "ExoScenario",
     "ExoDiagram",
-    "LoadExoScenario",
     "MakeExoskeletonDiagram",
     "BACKPACK_AXES",
 ]
@@ -120,7 +113,7 @@ class ExoDiagram:
 
 def _sole_centre(plant, context, side):
     X_WF = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(f"{side}_foot"))
-    return X_WF.multiply([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+    return X_WF.multiply(SOLE_CENTRE_F)
 
 
 def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=False):
@@ -398,7 +391,7 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
         )
     interfoot = builder.AddNamedSystem(
         "inter_foot_task",
-        InterFootTask(FootSole(half_length=0.13, half_width=0.055), InterFootConfig()),
+        InterFootTask(SOLE, c.interfoot),
     )
     builder.Connect(soles.GetOutputPort("pose_WF1"), interfoot.GetInputPort("pose_WF1"))
     builder.Connect(soles.GetOutputPort("pose_WF2"), interfoot.GetInputPort("pose_WF2"))
@@ -406,7 +399,12 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     sbc = builder.AddNamedSystem(
         "shared_body_controller",
         SharedBodyController(
-            plant, weights=c.weights, limits=c.limits, period=c.period
+            plant,
+            plant_config=scenario.plant,
+            sole=SOLE,
+            weights=c.weights,
+            limits=c.limits,
+            period=c.period,
         ),
     )
     builder.Connect(plant.get_state_output_port(), sbc.GetInputPort("plant_state"))
@@ -438,7 +436,7 @@ def _add_monitor(builder, scenario, actuation, grf, soles, controller):
     period = scenario.controller.period if controller else scenario.plant.time_step
     monitor = builder.AddNamedSystem(
         "safety_monitor",
-        SafetyMonitor(effort_limits, scenario.controller.limits, period),
+        SafetyMonitor(effort_limits, scenario.controller.limits, period, sole=SOLE),
     )
     builder.Connect(
         grf.GetOutputPort("foot_contact_forces_W"),

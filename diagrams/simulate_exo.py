@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.common import RandomGenerator
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
@@ -194,6 +194,7 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
     if visualizer is not None:
         visualizer.StartRecording(set_transforms_while_recording=False)
     simulator = Simulator(diagram, context)
+    ApplySimulatorConfig(scenario.simulation.simulator, simulator)
     simulator.Initialize()
     duration = scenario.simulation.duration
     steps = 50

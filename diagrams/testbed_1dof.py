@@ -14,34 +14,28 @@ diagram from `human_force` to `position` is the human-side compliance C_H(s)
 
 import math
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Demultiplexer
 
 from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
-from exo_drake.diagrams import SCENARIOS_DIR
 from exo_drake.frequency.margins import (
     OneDofCompliance,
     human_phase_margin,
     human_side_compliance,
 )
-from exo_drake.human.stiffness import ComplexStiffnessHuman, HumanSpring
-from exo_drake.machine.actuator import ActuatorDynamics, ActuatorModel
+from exo_drake.human.stiffness import HumanConfig, HumanSpring
+from exo_drake.machine.actuator import ActuatorConfig, ActuatorDynamics
 from exo_drake.math.validation import require_in_range
 from exo_drake.resources import AddExoDrakeModels
 
 __all__ = [
     "AmplificationConfig",
-    "ActuatorConfig",
-    "HumanConfig",
     "TestbedScenario",
     "Testbed",
-    "LoadTestbedScenario",
     "MakeTestbedDiagram",
     "TestbedCompliance",
     "DEFAULT_SCENARIO",
@@ -62,35 +56,9 @@ class AmplificationConfig:
 
 
 @dataclass
-class ActuatorConfig:
-    # Closed-loop torque bandwidth of the series-elastic actuators, rad/s
-    # (assumed 20 Hz, typical of the SEAs in refs. [26]-[27]).
-    torque_bandwidth: float = 2.0 * math.pi * 20.0
-    # Damping ratio of the torque loop's pole pair.
-    damping_ratio: float = 0.7
-    # Transport delay, s (assumed: three ticks of a 1 kHz EtherCAT loop).
-    delay: float = 0.003
-    # Order of the Pade approximant of the delay (continuous form).
-    pade_order: int = 4
-
-
-@dataclass
-class HumanConfig:
-    # Complex stiffness magnitude K_h, N/m (assumed: cuff, soft tissue and
-    # posture control at the backpack).
-    stiffness: float = 10000.0
-    # Constant phase lag phi, degrees, in (-90, 0).
-    phase_lag_deg: float = -20.0
-    # Centre of the rational realization, rad/s; 0 places it at the human
-    # crossover of the exact model, where the margin is decided.
-    realization_centre: float = 0.0
-    # Oustaloup sections (the realization has 2 N + 1 states) and width.
-    realization_sections: int = 4
-    realization_fit_decades: float = 6.0
-
-
-@dataclass
 class TestbedScenario:
+    # The scenario's identifier (its file stem when loaded from a file).
+    name: str = "testbed_1dof"
     # Model of the exoskeleton inertia (one body on one prismatic joint).
     model_url: str = "package://exo_drake_models/testbed_1dof.sdf"
     # Exoskeleton mass M, kg, applied to the model's body in every context
@@ -98,6 +66,7 @@ class TestbedScenario:
     mass: float = 30.0
     amplification: AmplificationConfig = field(default_factory=AmplificationConfig)
     actuator: ActuatorConfig = field(default_factory=ActuatorConfig)
+    # One axis: the cuff's (N/m).
     human: HumanConfig = field(default_factory=HumanConfig)
 
     def amplification_shape(self):
@@ -105,11 +74,10 @@ class TestbedScenario:
         return AmplificationShape(a.alpha0, a.bandwidth, a.zeta)
 
     def actuator_model(self):
-        a = self.actuator
-        return ActuatorModel(a.torque_bandwidth, a.damping_ratio, a.delay, a.pade_order)
+        return self.actuator.model()
 
     def exact_human(self):
-        return ComplexStiffnessHuman(self.human.stiffness, self.human.phase_lag_deg)
+        return self.human.exact()
 
     def with_bandwidth(self, bandwidth):
         """A copy with another amplification bandwidth (rad/s)."""
@@ -132,42 +100,17 @@ class TestbedScenario:
             compliance = self.one_dof_compliance()(self.amplification.bandwidth)
             centre = human_phase_margin(compliance, self.exact_human()).crossover_rad_s
             if not math.isfinite(centre):
-                centre = math.sqrt(self.human.stiffness / self.mass)
-        return self.exact_human().realize(
-            centre,
-            sections=self.human.realization_sections,
-            fit_decades=self.human.realization_fit_decades,
-        )
+                centre = math.sqrt(self.human.stiffness[0] / self.mass)
+        return self.human.realized(centre=centre)
 
     def validate(self):
         """Raises ValueError naming the first bad field."""
         require_in_range("mass", self.mass, low=0.0, low_inclusive=False)
-        require_in_range(
-            "human.realization_centre", self.human.realization_centre, low=0.0
-        )
+        self.human.validate("human.", axes=1)
         self.amplification_shape()
         self.actuator_model()
         self.realized_human()
         return self
-
-
-def LoadTestbedScenario(filename=None, *, defaults=None):
-    """Loads a TestbedScenario from YAML (unknown keys are errors).
-
-    Args:
-        filename: a path, or None for the installed default scenario.
-        defaults: a TestbedScenario the file's keys are merged onto.
-    """
-    path = Path(filename) if filename else SCENARIOS_DIR / DEFAULT_SCENARIO
-    try:
-        scenario = yaml_load_typed(
-            schema=TestbedScenario,
-            filename=str(path),
-            defaults=defaults or TestbedScenario(),
-        )
-    except RuntimeError as e:
-        raise ValueError(f"{path}: {e}") from None
-    return scenario.validate()
 
 
 @dataclass

@@ -12,7 +12,7 @@ actuator:
   delay: 0.003                 # s
   pade_order: 4
 human:
-  stiffness: 10000.0           # N/m
+  stiffness: [10000.0]         # N/m (one axis)
   phase_lag_deg: -20.0         # degrees
   realization_centre: 0.0      # rad/s; 0 = at the human crossover
   realization_sections: 4

@@ -14,7 +14,7 @@ of Human Movement": thigh 0.245 H, shank 0.246 H, ankle height 0.039 H,
 hip width 0.191 H). Link masses: actuated aluminium linkages of a
 Sagittarius-class exoskeleton (assumed). The backpack mass and the x of
 its centre of mass are calibrated so that, standing with zero joint torque
-(diagrams/exo_vi_d1.yaml: 0.2 rad knee bend, 75 kg operator at even
+(diagrams/vi_d1.yaml: 0.2 rad knee bend, 75 kg operator at even
 weight), the backpack interface carries 300 N and 35 N m (paper Fig. 8.A):
 two Newton steps on (mass, x) from the settled VI-D.1 simulation, Fz and
 Ty being linear in them (tests/test_exoskeleton.py checks the result).

@@ -1,14 +1,18 @@
 """The exo-drake command and a non-editable install of the package."""
 
+import argparse
 import json
 import os
+import runpy
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from exo_drake.analysis import cli
 from exo_drake.analysis.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
@@ -25,11 +29,112 @@ def test_margins_command_writes_the_report(tmp_path, capsys):
 
 
 @pytest.mark.slow
+def test_scenario_text_overrides_reach_the_program(tmp_path):
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.testbed_1dof import TestbedScenario
+    from exo_drake.frequency.margins import human_phase_margin
+
+    out = tmp_path / "margins.json"
+    text = "{amplification: {bandwidth: 1.0}}"
+    assert main(["margins", "--scenario-text", text, "--json", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert report["bandwidth_rad_s"] == 1.0
+    scenario = LoadScenario("testbed_1dof.yaml", data=text, schema=TestbedScenario)
+    analytic = human_phase_margin(
+        scenario.one_dof_compliance()(1.0), scenario.exact_human()
+    )
+    np.testing.assert_allclose(
+        report["human_phase_margin_deg"], analytic.margin_deg, atol=0.5
+    )
+    assert main(["margins", "--scenario-text", "{mass: -1}"]) != 0
+
+
+@pytest.mark.slow
 def test_figures_command_writes_pngs(tmp_path):
     assert main(["figures", "--out", str(tmp_path)]) == 0
     for name in ("fig2_shaping.png", "fig3_tuning.png"):
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def _options(parser):
+    """Each option of a parser as (option strings, or the positional's dest;
+    dest, default, type, nargs, choices, action), sorted."""
+    return sorted(
+        (
+            tuple(a.option_strings) or (a.dest,),
+            a.dest,
+            repr(a.default),
+            getattr(a.type, "__name__", a.type),
+            a.nargs,
+            repr(a.choices),
+            type(a).__name__,
+        )
+        for a in parser._actions
+    )
+
+
+def _help_parser(monkeypatch, run):
+    """The parser that prints --help when `run()` is called."""
+    printed = []
+    monkeypatch.setattr(
+        argparse.ArgumentParser,
+        "print_help",
+        lambda self, file=None: printed.append(self),
+    )
+    with pytest.raises(SystemExit) as exit_:
+        run()
+    assert exit_.value.code == 0 and len(printed) == 1
+    return printed[0]
+
+
+def _run_as_main(monkeypatch, module, argv):
+    """`python -m module *argv` in this process."""
+    monkeypatch.setattr(sys, "argv", [module.__file__, *argv])
+    runpy.run_module(module.__name__, run_name="__main__")
+
+
+@pytest.mark.filterwarnings("ignore:.*found in sys.modules:RuntimeWarning")
+@pytest.mark.parametrize("name", list(cli.COMMANDS))
+def test_each_command_takes_the_options_of_its_program(name, monkeypatch):
+    command, _ = cli.COMMANDS[name]
+    options = _options(_help_parser(monkeypatch, lambda: main([name, "--help"])))
+    assert ("-h", "--help") in {o[0] for o in options}
+    if isinstance(command, cli.Composite):
+        programs = command.same_options_as  # defined in cli.py only
+    else:
+        programs = (command,)
+    for program in programs:
+        parser = _help_parser(
+            monkeypatch, lambda p=program: _run_as_main(monkeypatch, p, ["--help"])
+        )
+        assert _options(parser) == options, program.__name__
+
+
+def test_every_program_is_a_command_or_part_of_one():
+    programs = {
+        path.stem
+        for path in Path(cli.__file__).parent.glob("*.py")
+        if "\ndef main(" in path.read_text()
+    } - {"cli"}
+    reached = set()
+    for command, _ in cli.COMMANDS.values():
+        if isinstance(command, cli.Composite):
+            reached |= {m.__name__.rsplit(".", 1)[1] for m in command.same_options_as}
+        else:
+            reached.add(command.__name__.rsplit(".", 1)[1])
+    # The benchmarks are run (with their default options) by `exo-drake bench`.
+    assert programs - reached == {"bench_margins", "bench_plant", "bench_sbc"}
+
+
+def test_unknown_command_is_one_line_on_stderr(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["no-such-command"])
+    assert exit_.value.code != 0
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    (line,) = captured.err.splitlines()
+    assert line.startswith("exo-drake: error:") and "no-such-command" in line
 
 
 def test_bad_scenario_is_a_clear_error(tmp_path, capsys):

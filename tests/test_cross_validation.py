@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
     ActuatorConfig,
     AmplificationConfig,
     HumanConfig,
-    LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
     TestbedScenario,
@@ -45,7 +45,7 @@ def _random_scenario(rng):
             delay=float(rng.uniform(0.0, 0.006)),
         ),
         human=HumanConfig(
-            stiffness=float(10 ** rng.uniform(3.0, 4.7)),
+            stiffness=[float(10 ** rng.uniform(3.0, 4.7))],
             phase_lag_deg=float(rng.uniform(-60.0, -5.0)),
         ),
     )
@@ -119,7 +119,7 @@ def _peak_speed(scenario, realized, duration=12.0, window=2.0):
 
 @pytest.mark.slow
 def test_simulation_decays_below_and_grows_above_the_bandwidth_limit():
-    scenario = LoadTestbedScenario()
+    scenario = LoadScenario("testbed_1dof.yaml", schema=TestbedScenario)
     exact_limit = max_stable_bandwidth(
         scenario.one_dof_compliance(), scenario.exact_human()
     ).bandwidth

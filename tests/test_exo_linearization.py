@@ -54,7 +54,7 @@ def _held_exoskeleton():
     from exo_drake.machine.exoskeleton import AddExoskeleton
 
     scenario = ExoScenario()
-    scenario.plant.use_sampled_output_ports = False
+    scenario.plant.multibody.use_sampled_output_ports = False
     builder = DiagramBuilder()
     exo = AddExoskeleton(builder, scenario.plant)
     plant = exo.plant

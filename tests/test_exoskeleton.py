@@ -11,13 +11,15 @@ from pydrake.systems.framework import DiagramBuilder
 
 from exo_drake.diagrams.exoskeleton import (
     ExoScenario,
-    LoadExoScenario,
     MakeExoskeletonDiagram,
     PushConfig,
 )
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 from exo_drake.human.operator import Keyframe
 from exo_drake.machine.exoskeleton import (
+    SOLE,
+    SOLE_CENTRE_F,
     AddExoskeleton,
     ExoPlantConfig,
     actuated_joint_names,
@@ -90,6 +92,26 @@ def test_sole_friction_is_what_the_model_says():
             np.testing.assert_allclose(friction.static_friction(), 0.8)
 
 
+def test_the_library_sole_is_the_one_the_model_stands_on():
+    """SOLE and SOLE_CENTRE_F (the library's one copy of the sole) against
+    the model file's sole contact spheres: they touch the sole plane and
+    span the rectangle (the SDF writes positions to 0.1 mm)."""
+    exo = _plant()
+    plant, inspector = exo.plant, exo.scene_graph.model_inspector()
+    for side in ("left", "right"):
+        ids = plant.GetCollisionGeometriesForBody(plant.GetBodyByName(f"{side}_foot"))
+        centres = np.array([inspector.GetPoseInFrame(g).translation() for g in ids])
+        radii = np.array([inspector.GetShape(g).radius() for g in ids])
+        offsets = centres - SOLE_CENTRE_F
+        np.testing.assert_allclose(offsets[:, 2] - radii, 0.0, atol=1e-12)
+        np.testing.assert_allclose(
+            [offsets[:, 0].max(), -offsets[:, 0].min()], SOLE.half_length, atol=1e-4
+        )
+        np.testing.assert_allclose(
+            [offsets[:, 1].max(), -offsets[:, 1].min()], SOLE.half_width, atol=1e-4
+        )
+
+
 def test_committed_sdf_is_what_the_generator_writes():
     sys.path.insert(0, str(REPO / "models"))
     try:
@@ -100,7 +122,7 @@ def test_committed_sdf_is_what_the_generator_writes():
 
 
 def _settled_vi_d1(duration=3.0):
-    scenario = LoadExoScenario(REPO / "diagrams" / "exo_vi_d1.yaml")
+    scenario = LoadScenario(REPO / "diagrams" / "vi_d1.yaml")
     scenario.simulation.duration = duration
     return SimulateScenario(scenario)
 
@@ -276,7 +298,7 @@ def _write(tmp_path, text):
 )
 def test_scenario_errors_name_the_field(tmp_path, text, message):
     with pytest.raises(ValueError, match=message):
-        LoadExoScenario(_write(tmp_path, text))
+        LoadScenario(_write(tmp_path, text))
 
 
 @pytest.mark.slow
@@ -284,10 +306,7 @@ def test_simulate_command_writes_logs_plots_and_replay(tmp_path):
     from exo_drake.analysis.cli import main
 
     out = tmp_path / "run"
-    assert (
-        main(["simulate", "exo_vi_d1.yaml", "--duration", "0.3", "--out", str(out)])
-        == 0
-    )
+    assert main(["simulate", "vi_d1.yaml", "--duration", "0.3", "--out", str(out)]) == 0
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     assert header[:2] == ["time", "backpack_tx"] and "q_right_ankle_roll" in header
     data = np.load(out / "log.npz")
@@ -332,17 +351,17 @@ def test_straps_lift_the_swing_foot_and_weight_follows_the_schedule():
 @pytest.mark.parametrize(
     "name",
     [
-        "exo_vi_d1.yaml",
-        "exo_vi_d2.yaml",
-        "exo_vi_d3.yaml",
-        "exo_vi_d4.yaml",
-        "exo_vi_d4_shared_slow.yaml",
-        "exo_squat_zero_torque.yaml",
-        "exo_weight_shift_zero_torque.yaml",
+        "vi_d1.yaml",
+        "vi_d2.yaml",
+        "vi_d3.yaml",
+        "vi_d4.yaml",
+        "vi_d4_shared_slow.yaml",
+        "squat_zero_torque.yaml",
+        "weight_shift_zero_torque.yaml",
     ],
 )
 def test_shipped_scenarios_load_and_run(name):
-    scenario = LoadExoScenario(name)  # found among the installed scenarios
+    scenario = LoadScenario(name)  # found among the installed scenarios
     scenario.simulation.duration = 0.2
     log, _ = SimulateScenario(scenario)
     assert all(np.all(np.isfinite(column)) for column in log.columns.values())

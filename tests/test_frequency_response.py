@@ -10,7 +10,7 @@ from exo_drake.analysis.frequency_response import (
     estimate_compliance,
     measure,
 )
-from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.simulate_exo import SimulationLog
 from exo_drake.frequency.probe import MultisineProbe, ProbeConfig
 
@@ -38,7 +38,7 @@ def test_probe_is_zero_before_its_start_then_the_multisine():
 
 
 def test_estimator_recovers_a_known_compliance_through_the_operator_spring():
-    scenario = LoadExoScenario("exo_vi_d4_shared_slow.yaml")
+    scenario = LoadScenario("vi_d4_shared_slow.yaml")
     scenario.probe = ProbeConfig(axis="ty", amplitude=1.0, start=2.0)
     omega = scenario.probe.frequencies_rad_s()
     C_H = 1.0 / (2.0 * (1j * omega) ** 2) * (1.0 + 0.5 / (1j * omega + 1.0))
@@ -58,13 +58,13 @@ def test_estimator_recovers_a_known_compliance_through_the_operator_spring():
 
 @pytest.fixture(scope="module")
 def measured_ty():
-    return measure("exo_vi_d4_shared_slow.yaml", "ty")
+    return measure("vi_d4_shared_slow.yaml", "ty")
 
 
 def test_simulated_high_frequency_compliance_is_the_task_space_inertia(measured_ty):
     from exo_drake.frequency.tuning import task_space_inertia
 
-    scenario = LoadExoScenario("exo_vi_d4_shared_slow.yaml")
+    scenario = LoadScenario("vi_d4_shared_slow.yaml")
     result = measured_ty
     # Above the amplification band and the springs' corners, C_H -> 1 / (J w^2)
     # with J the y-torque inertia with the other axes free (1 / Lambda^-1_ii).

@@ -10,16 +10,15 @@ from pydrake.solvers import MathematicalProgram, Solve
 
 from exo_drake.control.interfoot import (
     FootPose,
-    FootSole,
     InterFootConfig,
     MakeInterFootDecomposition,
     dead_zone_widths,
     weight_distribution,
 )
+from exo_drake.machine.exoskeleton import SOLE, FootSole
 from exo_drake.math.spatial_force import force_transform, inverse_force_transform
 
 CONFIG = InterFootConfig()
-SOLE = FootSole()
 
 
 def _pose(rpy, xyz):
@@ -195,6 +194,6 @@ def test_config_rejects_bad_values(kwargs, name):
 
 def test_sole_rejects_bad_sizes():
     with pytest.raises(ValueError, match="half_width"):
-        FootSole(half_width=0.0)
+        FootSole(half_length=0.1, half_width=0.0)
     with pytest.raises(ValueError, match="half_length"):
-        FootSole(half_length=math.nan)
+        FootSole(half_length=math.nan, half_width=0.05)

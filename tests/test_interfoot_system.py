@@ -8,12 +8,12 @@ from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 
 from exo_drake.control.interfoot import (
     FootPose,
-    FootSole,
     InterFootConfig,
     MakeInterFootDecomposition,
     weight_distribution,
 )
 from exo_drake.control.interfoot_system import InterFootStatus, InterFootTask
+from exo_drake.machine.exoskeleton import SOLE
 
 POSE1 = np.array([math.cos(0.1), 0, 0, math.sin(0.1), 0.05, 0.14, 0.0])
 POSE2 = np.array([1.0, 0, 0, 0, -0.05, -0.15, 0.02])
@@ -36,12 +36,12 @@ def _context(system, pose1, pose2, cop):
 
 
 def test_ports_and_outputs_match_the_math_module():
-    system = InterFootTask()
+    system = InterFootTask(SOLE)
     assert [system.get_output_port(i).get_name() for i in range(6)] == OUTPUTS
     cop = np.array([0.0, 0.05, 0.0])
     context = _context(system, POSE1, POSE2, cop)
     p1, p2 = FootPose.from_vector(POSE1), FootPose.from_vector(POSE2)
-    dist = weight_distribution(cop, p1, p2, FootSole(), InterFootConfig())
+    dist = weight_distribution(cop, p1, p2, SOLE, InterFootConfig())
     d = MakeInterFootDecomposition(p1, p2, dist.w1, dist.w2, InterFootConfig())
     out = {name: system.GetOutputPort(name).Eval(context) for name in OUTPUTS}
     np.testing.assert_allclose(out["foot_force_to_task_map"].reshape(12, 12), d.G_inv)
@@ -52,7 +52,7 @@ def test_ports_and_outputs_match_the_math_module():
 
 
 def test_single_support_marks_the_unloaded_foot():
-    system = InterFootTask()
+    system = InterFootTask(SOLE)
     context = _context(system, POSE1, POSE2, POSE2[4:7])  # COP on foot 2
     np.testing.assert_array_equal(
         system.GetOutputPort("loaded_feet").Eval(context), [0, 1]
@@ -63,7 +63,7 @@ def test_single_support_marks_the_unloaded_foot():
 
 
 def test_autodiff_map_derivative_matches_central_differences():
-    system = InterFootTask()
+    system = InterFootTask(SOLE)
     ad = system.ToAutoDiffXd()
     cop = np.array([0.01, 0.03, 0.0])
     context = ad.CreateDefaultContext()
@@ -93,7 +93,7 @@ def test_autodiff_map_derivative_matches_central_differences():
 
 
 def test_faults_give_finite_outputs_and_a_status():
-    system = InterFootTask(nominal_pose1=POSE1, nominal_pose2=POSE2)
+    system = InterFootTask(SOLE, nominal_pose1=POSE1, nominal_pose2=POSE2)
     context = _context(system, POSE1, POSE2, [0.6, 0.0, 0.0])
     assert system.GetOutputPort("status").Eval(context)[0] == (
         InterFootStatus.COP_OUTSIDE_SUPPORT
@@ -118,10 +118,10 @@ def test_faults_give_finite_outputs_and_a_status():
 
 def test_construction_errors_name_the_argument():
     with pytest.raises(ValueError, match="nominal_pose1"):
-        InterFootTask(nominal_pose1=(1, 0, 0, 0, 0, 0))
+        InterFootTask(SOLE, nominal_pose1=(1, 0, 0, 0, 0, 0))
     with pytest.raises(ValueError, match="nominal_pose2"):
-        InterFootTask(nominal_pose2=(2, 0, 0, 0, 0, 0, 0))
+        InterFootTask(SOLE, nominal_pose2=(2, 0, 0, 0, 0, 0, 0))
     with pytest.raises(ValueError, match="projection"):
-        InterFootTask(projection="oblique")
+        InterFootTask(SOLE, projection="oblique")
     with pytest.raises(ValueError, match="config"):
-        InterFootTask(config={"unloaded_floor": 1})
+        InterFootTask(SOLE, config={"unloaded_floor": 1})

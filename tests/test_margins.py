@@ -6,10 +6,11 @@ import control
 import numpy as np
 import pytest
 
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
-    LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedCompliance,
+    TestbedScenario,
 )
 from exo_drake.frequency.margins import (
     OneDofCompliance,
@@ -48,7 +49,7 @@ def test_delay_margin_is_unwrapped_from_low_frequency():
 
 
 def _default_compliance():
-    scenario = LoadTestbedScenario()
+    scenario = LoadScenario("testbed_1dof.yaml", schema=TestbedScenario)
     testbed = MakeTestbedDiagram(scenario, open_human_loop=True)
     return scenario, human_side_compliance(testbed.diagram, testbed.create_context())
 
@@ -58,7 +59,7 @@ def test_against_control_stability_margins_of_the_rational_loop():
     scenario, C_H = _default_compliance()
     # Exact human: angle C_H - phi + 180 equals the ordinary phase margin of
     # the rational loop K_h C_H, minus phi.
-    K_h, phi = scenario.human.stiffness, scenario.human.phase_lag_deg
+    K_h, phi = scenario.human.stiffness[0], scenario.human.phase_lag_deg
     omega = np.geomspace(0.01, 1e4, 40000)
     _, pm, _, _, wc, _ = control.stability_margins(
         control.frd(K_h * C_H, omega), returnall=True
@@ -144,7 +145,7 @@ def test_linearized_compliance_matches_eqs_7_to_9():
 
 @pytest.mark.slow
 def test_max_stable_bandwidth_diagram_matches_analytic_and_is_a_boundary():
-    scenario = LoadTestbedScenario()
+    scenario = LoadScenario("testbed_1dof.yaml", schema=TestbedScenario)
     human = scenario.exact_human()
     diagram_limit = max_stable_bandwidth(TestbedCompliance(scenario), human)
     analytic = max_stable_bandwidth(scenario.one_dof_compliance(), human)

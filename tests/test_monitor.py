@@ -1,5 +1,5 @@
 """SafetyMonitor against hand-computed worst cases, and full runs of the
-weight-shift and walking scenarios checked against issue 6's thresholds."""
+weight-shift and walking scenarios checked against their acceptance thresholds."""
 
 import numpy as np
 import pytest
@@ -12,6 +12,7 @@ from exo_drake.control.monitor import (
     monitor_value,
 )
 from exo_drake.control.sbc import SbcLimits
+from exo_drake.machine.exoskeleton import SOLE
 
 LIMITS = SbcLimits()
 TORQUE_LIMITS = [150.0, 200.0, 200.0, 120.0] * 2
@@ -19,7 +20,7 @@ LEVEL = [1.0, 0.0, 0.0, 0.0]
 
 
 def _monitor():
-    monitor = SafetyMonitor(TORQUE_LIMITS, LIMITS, period=0.001)
+    monitor = SafetyMonitor(TORQUE_LIMITS, LIMITS, period=0.001, sole=SOLE)
     context = monitor.CreateDefaultContext()
     return monitor, context
 
@@ -135,14 +136,14 @@ def test_contact_excess_is_checked_on_loaded_feet_of_optimal_ticks_one_tick_late
 
 def test_bad_torque_limits_are_refused():
     with pytest.raises(ValueError, match="torque_limits"):
-        SafetyMonitor([0.0] * 8, LIMITS, 0.001)
+        SafetyMonitor([0.0] * 8, LIMITS, 0.001, sole=SOLE)
 
 
 def _run(name):
-    from exo_drake.diagrams.exo_scenario import LoadExoScenario
+    from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SimulateScenario
 
-    scenario = LoadExoScenario(f"exo_{name}.yaml")
+    scenario = LoadScenario(f"{name}.yaml")
     scenario.simulation.meshcat_replay = False
     log, _ = SimulateScenario(scenario)
     return log, scenario

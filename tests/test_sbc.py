@@ -16,11 +16,19 @@ from exo_drake.control.interfoot import (
 )
 from exo_drake.control.sbc import SbcLimits, SharedBodyLP
 from exo_drake.control.sbc_model import ExoControllerModel
-from exo_drake.machine.exoskeleton import AddExoskeleton, joint_names
+from exo_drake.machine.exoskeleton import (
+    SOLE,
+    AddExoskeleton,
+    ExoPlantConfig,
+    joint_names,
+)
 
-MODEL = ExoControllerModel()
+MODEL = ExoControllerModel(ExoPlantConfig())
 EXO = AddExoskeleton(DiagramBuilder())
 LIMITS = SbcLimits()
+#: The COP rectangle: exo_p5's 0.13 x 0.055 m sole less the default 20 / 10 mm
+#: margins.
+COP_HALF_LENGTH, COP_HALF_WIDTH = 0.11, 0.045
 EXO_JOINTS = joint_names()
 
 
@@ -68,10 +76,10 @@ def _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded):
             [(fx, -1), (fz, -mu)],
             [(fy, 1), (fz, -mu)],
             [(fy, -1), (fz, -mu)],
-            [(tx, 1), (fz, -LIMITS.half_width)],
-            [(tx, -1), (fz, -LIMITS.half_width)],
-            [(ty, 1), (fz, -LIMITS.half_length)],
-            [(ty, -1), (fz, -LIMITS.half_length)],
+            [(tx, 1), (fz, -COP_HALF_WIDTH)],
+            [(tx, -1), (fz, -COP_HALF_WIDTH)],
+            [(ty, 1), (fz, -COP_HALF_LENGTH)],
+            [(ty, -1), (fz, -COP_HALF_LENGTH)],
             [(tz, 1), (fz, -mt)],
             [(tz, -1), (fz, -mt)],
         ):
@@ -104,7 +112,7 @@ CASES = [
 @pytest.mark.parametrize("knee, w1, target, offset", CASES)
 def test_lp_optimum_matches_highs(knee, w1, target, offset):
     reaction, G_inv, target, widths, loaded, _ = _problem(knee, w1, target, offset)
-    lp = SharedBodyLP(limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
     lp.update(reaction, G_inv, target, widths, loaded)
     ours = lp.solve()
     theirs = _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded)
@@ -135,15 +143,15 @@ def _check_solution(solution, reaction, loaded, q):
             abs(fx) <= LIMITS.friction * fz + tol
             and abs(fy) <= LIMITS.friction * fz + tol
         )
-        assert abs(tx) <= LIMITS.half_width * fz + tol
-        assert abs(ty) <= LIMITS.half_length * fz + tol
+        assert abs(tx) <= COP_HALF_WIDTH * fz + tol
+        assert abs(ty) <= COP_HALF_LENGTH * fz + tol
         assert abs(tz) <= LIMITS.torsional_friction * fz + tol
 
 
 @pytest.mark.parametrize("knee, w1, target, offset", CASES)
 def test_solution_satisfies_every_constraint_rechecked(knee, w1, target, offset):
     reaction, G_inv, target, widths, loaded, q = _problem(knee, w1, target, offset)
-    lp = SharedBodyLP(limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
     lp.update(reaction, G_inv, target, widths, loaded)
     solution = lp.solve()
     assert solution.success
@@ -152,7 +160,7 @@ def test_solution_satisfies_every_constraint_rechecked(knee, w1, target, offset)
 
 def test_gravity_compensation_unloads_the_backpack_in_the_model():
     reaction, G_inv, target, widths, loaded, _ = _problem(0.2, 0.5, np.zeros(6))
-    lp = SharedBodyLP(limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
     lp.update(reaction, G_inv, target, widths, loaded)
     f_a = lp.solve().forces[:6]
     zero_torque = reaction.offset[:6]  # VI-D.1 in the model
@@ -171,7 +179,7 @@ def test_gravity_compensation_unloads_the_backpack_in_the_model():
 def test_property_no_limit_violation_and_finite(knee, w1, wrench, left, right):
     reaction, G_inv, target, widths, _, q = _problem(knee, w1, wrench)
     loaded = [left, right]
-    lp = SharedBodyLP(limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
     for contacts in (True, False):
         lp.update(reaction, G_inv, target, widths, loaded, contacts=contacts)
         solution = lp.solve()
@@ -194,7 +202,9 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
     # Zero torque limits: the feet cannot hold the exoskeleton within the
     # contact constraints, so the LP is infeasible and the relaxed one acts.
     tight = SbcLimits(torque=[0.0] * 12, min_normal_force=500.0)
-    controller = SharedBodyController(plant, limits=tight)
+    controller = SharedBodyController(
+        plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=tight
+    )
     context = controller.CreateDefaultContext()
     x = np.concatenate([exo.initial_positions, np.zeros(plant.num_velocities())])
     reaction, G_inv, _, widths, _, _ = _problem(0.2, 0.5, np.zeros(6))
@@ -207,7 +217,9 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
     assert state[44] == SbcStatus.RELAXED
     np.testing.assert_allclose(state[:8], 0.0, atol=1e-9)  # within limits
     # A good command is held and decays when an input goes non-finite.
-    controller = SharedBodyController(plant, limits=LIMITS, decay_time=0.1)
+    controller = SharedBodyController(
+        plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=LIMITS, decay_time=0.1
+    )
     context = controller.CreateDefaultContext()
     for name, value in (
         ("plant_state", x),
@@ -231,19 +243,55 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
 
 @pytest.mark.slow
 def test_vi_d2_gravity_compensation_unloads_the_backpack_in_simulation():
-    from exo_drake.diagrams.exoskeleton import LoadExoScenario
+    from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SimulateScenario
 
     means = {}
-    for name in ("exo_vi_d1.yaml", "exo_vi_d2.yaml"):
-        scenario = LoadExoScenario(name)
+    for name in ("vi_d1.yaml", "vi_d2.yaml"):
+        scenario = LoadScenario(name)
         scenario.simulation.duration = 3.0
         log, _ = SimulateScenario(scenario)
         means[name] = [log.mean(f"backpack_{a}", 2.0) for a in ("fz", "ty")]
-        if name == "exo_vi_d2.yaml":
+        if name == "vi_d2.yaml":
             assert np.all(log["sbc_status"] == 0)  # the LP solved every tick
-    d1, d2 = means["exo_vi_d1.yaml"], means["exo_vi_d2.yaml"]
+    d1, d2 = means["vi_d1.yaml"], means["vi_d2.yaml"]
     assert abs(d2[0]) <= 0.1 * abs(d1[0]) and abs(d2[1]) <= 0.1 * abs(d1[1]), means
+
+
+@pytest.mark.slow
+def test_the_controller_models_the_scenarios_machine(tmp_path):
+    """The controller's model is parsed from the scenario's plant section:
+    a machine whose hip (backpack) is 5 kg heavier is compensated as well
+    as the stock one (VI-D.2 residual), where the stock model would leave
+    about 5 kg x g on the backpack."""
+    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.simulate_exo import SimulateScenario
+    from exo_drake.resources import models_path
+
+    sdf = (models_path() / "exo_p5.sdf").read_text()
+    stock_hip = "<mass>18.56</mass>"
+    assert sdf.count(stock_hip) == 1
+    heavy = tmp_path / "exo_heavy_hip.sdf"
+    heavy.write_text(sdf.replace(stock_hip, "<mass>23.56</mass>"))
+    residual = {}
+    for name, url in (("stock", None), ("heavy", f"file://{heavy}")):
+        scenario = LoadScenario("vi_d2.yaml")
+        scenario.simulation.duration = 3.0
+        if url:
+            scenario.plant.model_url = url
+        exo = MakeExoskeletonDiagram(scenario)
+        sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
+        model = sbc.controller_model_plant()
+        np.testing.assert_allclose(
+            model.CalcTotalMass(model.CreateDefaultContext()),
+            exo.exo.exoskeleton_mass(),
+            rtol=1e-12,
+        )
+        log, _ = SimulateScenario(scenario)
+        residual[name] = log.mean("backpack_fz", 2.0)
+    assert abs(residual["stock"]) < 5.0, residual
+    np.testing.assert_allclose(residual["heavy"], residual["stock"], atol=2.0)
 
 
 def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
@@ -253,7 +301,7 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
         priority_levels,
     )
 
-    lp = SharedBodyLP(limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
     levels = priority_levels(lp.weights)
     assert [len(level) for level in levels] == [1, 9, 1, 2, 2, 3]
     solved = 0
@@ -287,7 +335,9 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
     from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
 
     plant = MakeExoskeletonDiagram(ExoScenario()).plant
-    controller = SharedBodyController(plant, limits=LIMITS)
+    controller = SharedBodyController(
+        plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=LIMITS
+    )
     ad = controller.ToAutoDiffXd()
     seeds = [
         ("desired_task_wrench", 5),
@@ -348,7 +398,7 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
 def test_nearly_straight_knees_still_solve(knee):
     # cond(J) reaches 3e4 at 0.001 rad; the LP's rows are scaled for Clp.
     reaction, G_inv, target, widths, loaded, q = _problem(knee, 0.5, np.zeros(6))
-    lp = SharedBodyLP(limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
     lp.update(reaction, G_inv, target, widths, loaded)
     solution = lp.solve()
     assert solution.success
@@ -369,7 +419,7 @@ def test_row_scaling_lets_clp_solve_an_ill_conditioned_tick():
     )
     x = np.array(data["plant_state"])
     reaction = MODEL.reaction_map(x[:19])
-    lp = SharedBodyLP()
+    lp = SharedBodyLP(sole=SOLE)
     lp.update(
         reaction,
         np.array(data["foot_force_to_task_map"]).reshape(12, 12),
@@ -395,11 +445,11 @@ def test_counting_the_operators_weight_relaxes_the_cop_limit():
     )
     operator = np.zeros(12)
     operator[5] = operator[11] = 368.0
-    conservative = SharedBodyLP(limits=LIMITS)
+    conservative = SharedBodyLP(sole=SOLE, limits=LIMITS)
     conservative.update(
         reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
     )
-    shared = SharedBodyLP(limits=SbcLimits(count_operator_weight=True))
+    shared = SharedBodyLP(sole=SOLE, limits=SbcLimits(count_operator_weight=True))
     shared.update(
         reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
     )
@@ -408,7 +458,7 @@ def test_counting_the_operators_weight_relaxes_the_cop_limit():
     np.testing.assert_allclose(f_shared[1], -60.0, atol=1e-6)
     for i in range(2):  # the total (exoskeleton + operator) COP stays in the sole
         ty, fz = f_shared[7 + 6 * i], f_shared[11 + 6 * i] + operator[5 + 6 * i]
-        assert abs(ty) <= LIMITS.half_length * fz + 1e-6
+        assert abs(ty) <= COP_HALF_LENGTH * fz + 1e-6
 
 
 def test_operator_foot_wrenches_from_the_insoles():
@@ -448,7 +498,7 @@ def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
     ):
         assert f"{key}: " in printed and np.isfinite(results[key])
     assert 0.0 <= results["lexicographic_agreement"] <= 1.0
-    table_v = priority_levels(SharedBodyLP().weights)
+    table_v = priority_levels(SharedBodyLP(sole=SOLE).weights)
     separated = bench_sbc.separated_weights(1e3).vector()
     for a, b in zip(table_v, priority_levels(separated), strict=True):
         np.testing.assert_array_equal(a, b)

@@ -1,4 +1,4 @@
-"""Issue 6/7 scenarios run whole (or shortened) and held to their thresholds:
+"""Scenarios run whole (or shortened) and held to their thresholds:
 stepping in place, the force leak, the watchdog at 1.3 x the simulated
 bandwidth limit, and the nominal amplification run (no watchdog trip)."""
 
@@ -11,12 +11,12 @@ from exo_drake.analysis.reproduce import (
     settle_time,
     squat_windows,
 )
-from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 
 
 def _run(name, duration=None):
-    scenario = LoadExoScenario(f"exo_{name}.yaml")
+    scenario = LoadScenario(f"{name}.yaml")
     scenario.simulation.meshcat_replay = False
     if duration is not None:
         scenario.simulation.duration = duration
@@ -79,7 +79,7 @@ def test_bandwidth_steps_schedule_the_filter_and_refuse_bad_input():
 
     from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
 
-    scenario = LoadExoScenario("exo_vi_d4_shared_slow.yaml")
+    scenario = LoadScenario("vi_d4_shared_slow.yaml")
     scenario.controller.watchdog.enabled = False
     scenario.controller.bandwidth_steps = [[1.0, 0.5], [3.0, 0.25]]
     exo = MakeExoskeletonDiagram(scenario)
@@ -106,8 +106,10 @@ def test_every_shipped_exoskeleton_scenario_loads_and_builds():
     from exo_drake.diagrams import SCENARIOS_DIR
     from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
 
-    files = sorted(SCENARIOS_DIR.glob("exo_*.yaml"))
+    files = [
+        p for p in sorted(SCENARIOS_DIR.glob("*.yaml")) if p.name != "testbed_1dof.yaml"
+    ]
     assert len(files) >= 14
     for path in files:
-        scenario = LoadExoScenario(path)
+        scenario = LoadScenario(path)
         MakeExoskeletonDiagram(scenario)  # builds: every port connects

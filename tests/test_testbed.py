@@ -8,8 +8,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
-    LoadTestbedScenario,
     MakeTestbedDiagram,
     TestbedScenario,
 )
@@ -72,7 +72,7 @@ def test_open_loop_static_actuator_gain_is_alpha0_minus_one():
     context = testbed.create_context()
     testbed.diagram.GetInputPort("human_force").FixValue(context, [10.0])
     simulator = Simulator(testbed.diagram, context)
-    simulator.AdvanceTo(20.0)
+    simulator.AdvanceTo(8.0)  # the slowest mode: lambda zeta = 2.5 /s
     actuator = testbed.diagram.GetOutputPort("actuator_force").Eval(context)
     np.testing.assert_allclose(
         actuator, [10.0 * (scenario.amplification.alpha0 - 1)], rtol=1e-4
@@ -80,11 +80,11 @@ def test_open_loop_static_actuator_gain_is_alpha0_minus_one():
 
 
 def test_default_scenario_file_loads_to_the_defaults():
-    loaded = LoadTestbedScenario()
+    loaded = LoadScenario("testbed_1dof.yaml", schema=TestbedScenario)
+    assert loaded == TestbedScenario(name="testbed_1dof")
     np.testing.assert_allclose(
         loaded.amplification.bandwidth, TestbedScenario().amplification.bandwidth
     )
-    assert loaded == TestbedScenario()
 
 
 def _write(tmp_path, text):
@@ -96,7 +96,7 @@ def _write(tmp_path, text):
 def test_unknown_keys_are_rejected_by_name(tmp_path):
     path = _write(tmp_path, "amplification:\n  alpha_0: 2.0\n")
     with pytest.raises(ValueError, match="alpha_0"):
-        LoadTestbedScenario(path)
+        LoadScenario(path, schema=TestbedScenario)
 
 
 @pytest.mark.parametrize(
@@ -112,7 +112,7 @@ def test_unknown_keys_are_rejected_by_name(tmp_path):
 )
 def test_bad_values_are_rejected_by_name(tmp_path, text, name):
     with pytest.raises(ValueError, match=name):
-        LoadTestbedScenario(_write(tmp_path, text))
+        LoadScenario(_write(tmp_path, text), schema=TestbedScenario)
 
 
 def _simulate_log(scenario):
@@ -134,7 +134,7 @@ def _simulate_log(scenario):
 
 @pytest.mark.slow
 def test_same_scenario_gives_identical_logs():
-    scenario = LoadTestbedScenario()
+    scenario = LoadScenario("testbed_1dof.yaml", schema=TestbedScenario)
     first, second = _simulate_log(scenario), _simulate_log(scenario)
     np.testing.assert_array_equal(first, second)
     assert np.all(np.isfinite(first)) and np.ptp(first[:, 0]) > 1e-3

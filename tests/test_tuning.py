@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from exo_drake.diagrams.exo_scenario import LoadExoScenario
+from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.frequency.margins import OneDofCompliance, human_phase_margin
 from exo_drake.frequency.tuning import (
     TuningCase,
@@ -21,7 +21,7 @@ from exo_drake.human.stiffness import ComplexStiffnessHuman
 from exo_drake.machine.actuator import ActuatorModel
 from exo_drake.machine.exoskeleton import SIDES, AddExoskeleton
 
-SCENARIO = LoadExoScenario("exo_vi_d4.yaml")
+SCENARIO = LoadScenario("vi_d4.yaml")
 
 
 def test_task_space_inertia_is_the_kinetic_energy_of_a_feet_fixed_motion():

@@ -33,7 +33,7 @@ dead_zone_max * 2 min(w1, w2) (zero in single support, widest at even
 weight, linear in between).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -48,7 +48,6 @@ from exo_drake.math.spatial_force import (
 from exo_drake.math.validation import require_in_range
 
 __all__ = [
-    "FootSole",
     "InterFootConfig",
     "FootPose",
     "WeightDistribution",
@@ -62,33 +61,7 @@ __all__ = [
 PROJECTIONS = ("paper", "q_weighted")
 
 
-@dataclass(frozen=True)
-class FootSole:
-    """A rectangular sole: centre and half extents in the foot frame, m."""
-
-    half_length: float = 0.12  # along the foot frame's x
-    half_width: float = 0.05  # along the foot frame's y
-    centre_x: float = 0.0
-    centre_y: float = 0.0
-
-    def __post_init__(self):
-        for name in ("half_length", "half_width"):
-            require_in_range(name, getattr(self, name), low=0.0, low_inclusive=False)
-        for name in ("centre_x", "centre_y"):
-            require_in_range(name, getattr(self, name))
-
-    def corners_F(self):
-        """The four sole corners in the foot frame (z = 0), 4 x 3."""
-        a, b = self.half_length, self.half_width
-        return np.array(
-            [
-                [self.centre_x + sx * a, self.centre_y + sy * b, 0.0]
-                for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
-            ]
-        )
-
-
-@dataclass(frozen=True)
+@dataclass
 class InterFootConfig:
     """Weights and schedules of the inter-foot force task.
 
@@ -106,22 +79,41 @@ class InterFootConfig:
         support hull before it counts as outside both feet.
     """
 
-    base_cost: tuple = (100.0, 100.0, 100.0, 1.0, 1.0, 1.0)
+    base_cost: list[float] = field(
+        default_factory=lambda: [100.0, 100.0, 100.0, 1.0, 1.0, 1.0]
+    )
     unloaded_floor: float = 1e-4
-    dead_zone_max: tuple = (5.0, 5.0, 5.0, 20.0, 20.0, 40.0)
+    dead_zone_max: list[float] = field(
+        default_factory=lambda: [5.0, 5.0, 5.0, 20.0, 20.0, 40.0]
+    )
     load_threshold: float = 0.02
     cop_tolerance: float = 0.01
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix=""):
+        """Raises ValueError naming the bad field (under `prefix`, e.g.
+        "controller.interfoot."); returns self. A scenario file's values
+        are set after construction, so its loader calls this again."""
         Q0 = np.asarray(self.base_cost, float)
         if Q0.shape == (6,):
             Q0 = np.diag(Q0)
         if Q0.shape != (6, 6) or not np.all(np.isfinite(Q0)):
-            raise ValueError("base_cost must be a finite 6-vector or 6x6 matrix")
+            raise ValueError(
+                f"{prefix}base_cost must be a finite 6-vector or 6x6 matrix, "
+                f"got {self.base_cost!r}"
+            )
         if not np.allclose(Q0, Q0.T) or np.linalg.eigvalsh(Q0).min() <= 0:
-            raise ValueError("base_cost must be symmetric positive definite")
+            raise ValueError(
+                f"{prefix}base_cost must be symmetric positive definite, "
+                f"got {self.base_cost!r}"
+            )
         require_in_range(
-            "unloaded_floor", self.unloaded_floor, low=0.0, low_inclusive=False
+            f"{prefix}unloaded_floor",
+            self.unloaded_floor,
+            low=0.0,
+            low_inclusive=False,
         )
         widths = np.asarray(self.dead_zone_max, float)
         if (
@@ -129,15 +121,19 @@ class InterFootConfig:
             or not np.all(np.isfinite(widths))
             or np.any(widths < 0)
         ):
-            raise ValueError("dead_zone_max must be 6 finite values >= 0")
+            raise ValueError(
+                f"{prefix}dead_zone_max must be 6 finite values >= 0, "
+                f"got {self.dead_zone_max!r}"
+            )
         require_in_range(
-            "load_threshold",
+            f"{prefix}load_threshold",
             self.load_threshold,
             low=0.0,
             high=0.5,
             high_inclusive=False,
         )
-        require_in_range("cop_tolerance", self.cop_tolerance, low=0.0)
+        require_in_range(f"{prefix}cop_tolerance", self.cop_tolerance, low=0.0)
+        return self
 
     def base_cost_matrix(self):
         Q0 = np.asarray(self.base_cost, float)

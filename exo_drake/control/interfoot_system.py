@@ -10,12 +10,12 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from exo_drake.control.interfoot import (
     PROJECTIONS,
     FootPose,
-    FootSole,
     InterFootConfig,
     MakeInterFootDecomposition,
     dead_zone_widths,
     weight_distribution,
 )
+from exo_drake.machine.exoskeleton import FootSole
 from exo_drake.math.spatial_force import scalar_value, values_of
 
 __all__ = ["InterFootStatus", "InterFootTask", "InterFootTask_"]
@@ -77,7 +77,7 @@ def InterFootTask_(T):
 
         def _construct(
             self,
-            sole=None,
+            sole,
             config=None,
             nominal_pose1=(1, 0, 0, 0, 0, 0.1, 0),
             nominal_pose2=(1, 0, 0, 0, 0, -0.1, 0),
@@ -85,7 +85,7 @@ def InterFootTask_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter)
-            self._sole = sole or FootSole()
+            self._sole = sole
             self._config = config or InterFootConfig()
             if not isinstance(self._sole, FootSole):
                 raise ValueError(f"sole must be a FootSole, got {sole!r}")

@@ -1,4 +1,4 @@
-"""SafetyMonitor: worst cases over every control tick of a run (issue 6).
+"""SafetyMonitor: worst cases over every control tick of a run.
 
 A log sampled at 10 ms cannot show that a limit held at every 1 ms tick;
 this system checks at every tick and keeps running maxima in its state, so
@@ -81,17 +81,18 @@ class SafetyMonitor(LeafSystem):
     optional controller inputs are the SharedBodyController's outputs and
     the InterFootTask's loaded feet: at OPTIMAL ticks every loaded foot's
     predicted reaction (sole frame) is checked against `limits` (an
-    SbcLimits; with count_operator_weight the operator's wrench is added,
+    SbcLimits, on the FootSole `sole`; with count_operator_weight the
+    operator's wrench is added,
     as the LP does). The violation is in N: each contact row divided by its
     largest coefficient, so it reads as force (or force-equivalent) excess.
     """
 
-    def __init__(self, torque_limits, limits, period):
+    def __init__(self, torque_limits, limits, period, *, sole):
         super().__init__()
         self._limit = np.asarray(torque_limits, float)
         if np.any(self._limit <= 0.0):
             raise ValueError("torque_limits must be > 0 (N m) for every joint")
-        self._C, self._c = scale_rows(*contact_rows(limits))
+        self._C, self._c = scale_rows(*contact_rows(limits, sole))
         self._shared = limits.count_operator_weight
         self._period = float(period)
         self._tau = self.DeclareVectorInputPort("actuator_torques", self._limit.size)

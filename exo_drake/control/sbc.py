@@ -36,10 +36,11 @@ tau form of eqs. 40-41, assembled independently, with HiGHS and checks
 the optima agree.
 
 Contact limits, for each loaded foot in its sole frame: f_z >= f_z_min,
-|f_x|, |f_y| <= mu f_z (friction pyramid), |tau_x| <= half_width f_z,
-|tau_y| <= half_length f_z (centre of pressure in the sole), |tau_z| <=
-mu_torsion f_z. Torque limits |tau_j| <= limit_j (actuated: the actuator
-limits; passive: what the operator can be expected to supply).
+|f_x|, |f_y| <= mu f_z (friction pyramid), |tau_x| <= b f_z, |tau_y| <=
+a f_z (centre of pressure within the sole rectangle a x b, the machine's
+sole less a margin on each edge), |tau_z| <= mu_torsion f_z. Torque
+limits |tau_j| <= limit_j (actuated: the actuator limits; passive: what the
+operator can be expected to supply).
 
 Weights: Table V (its 1e-6 ... 1e6 span), per component, configurable.
 """
@@ -81,10 +82,25 @@ class SbcWeights:
         default_factory=lambda: list(TABLE_V["limit_penalty"])
     )
 
+    def validate(self, prefix=""):
+        """Raises ValueError naming the first bad entry (e.g.
+        "controller.weights.amplification[3]"); returns self."""
+        for name in ("amplification", "inter_foot", "limit_penalty"):
+            values = getattr(self, name)
+            if len(values) != 6:
+                raise ValueError(
+                    f"{prefix}{name} must have 6 entries [tx ty tz fx fy fz], "
+                    f"got {len(values)}"
+                )
+            for i, value in enumerate(values):
+                require_in_range(
+                    f"{prefix}{name}[{i}]", value, low=0.0, low_inclusive=False
+                )
+        return self
+
     def vector(self):
+        self.validate()
         w = np.concatenate([self.inter_foot, self.amplification, self.limit_penalty])
-        if w.shape != (18,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
-            raise ValueError("weights must be 3 x 6 finite values > 0")
         return w.astype(float)
 
 
@@ -98,8 +114,10 @@ class SbcLimits:
     )
     friction: float = 0.6  # pyramid coefficient (the sole's 0.8, with margin)
     torsional_friction: float = 0.01  # |tau_z| <= this * f_z, m
-    half_length: float = 0.11  # COP limits about the sole centre, m
-    half_width: float = 0.045
+    # The centre of pressure stays this far inside the sole's edges, m:
+    # along the foot (front and back) and across it (each side).
+    cop_margin_length: float = 0.02
+    cop_margin_width: float = 0.01
     min_normal_force: float = 5.0  # N on a loaded foot
     # The shared-body contact model (Sec. V-E): False, conservative, puts
     # the limits on the exoskeleton's own reactions; True, optimistic, on
@@ -107,14 +125,35 @@ class SbcLimits:
     # insoles), which lets the exoskeleton lean on the operator's load.
     count_operator_weight: bool = False
 
-    def validate(self):
+    def validate(self, prefix=""):
+        """Raises ValueError naming the bad field (under `prefix`, e.g.
+        "controller.limits."); returns self."""
         t = np.asarray(self.torque, float)
         if t.shape != (12,) or not np.all(np.isfinite(t)) or np.any(t < 0):
-            raise ValueError("torque must be 12 finite limits >= 0 (N m)")
-        for name in ("friction", "torsional_friction", "half_length", "half_width"):
-            require_in_range(name, getattr(self, name), low=0.0, low_inclusive=False)
-        require_in_range("min_normal_force", self.min_normal_force, low=0.0)
+            raise ValueError(
+                f"{prefix}torque must be 12 finite limits >= 0 (N m), "
+                f"got {self.torque!r}"
+            )
+        for name in ("friction", "torsional_friction"):
+            require_in_range(
+                f"{prefix}{name}", getattr(self, name), low=0.0, low_inclusive=False
+            )
+        for name in ("cop_margin_length", "cop_margin_width", "min_normal_force"):
+            require_in_range(f"{prefix}{name}", getattr(self, name), low=0.0)
         return self
+
+    def cop_half_extents(self, sole, prefix=""):
+        """(a, b): the half length and half width, m, of the rectangle the
+        centre of pressure must stay in on a FootSole."""
+        a = sole.half_length - self.cop_margin_length
+        b = sole.half_width - self.cop_margin_width
+        if a <= 0.0 or b <= 0.0:
+            raise ValueError(
+                f"{prefix}cop_margin_length/cop_margin_width must be smaller than "
+                f"the sole's half extents ({sole.half_length}, {sole.half_width} m)"
+                f", got {self.cop_margin_length}, {self.cop_margin_width}"
+            )
+        return a, b
 
 
 @dataclass(frozen=True)
@@ -127,10 +166,11 @@ class LPSolution:
     columns: np.ndarray  # (36,) the LP's optimal columns x (NaN on failure)
 
 
-def contact_rows(limits):
-    """(C, c), 11 rows, with C f >= c for a loaded foot, f = [tx ty tz fx fy fz]."""
+def contact_rows(limits, sole):
+    """(C, c), 11 rows, with C f >= c for a loaded foot on a FootSole,
+    f = [tx ty tz fx fy fz] in its sole frame."""
     mu, mt = limits.friction, limits.torsional_friction
-    a, b = limits.half_length, limits.half_width
+    a, b = limits.cop_half_extents(sole)
     rows = []
     for sign in (1.0, -1.0):
         rows.append([0, 0, 0, -sign, 0, mu])  # mu fz -+ fx >= 0
@@ -192,10 +232,10 @@ class SharedBodyLP:
     both within one discrete update).
     """
 
-    def __init__(self, weights=None, limits=None):
+    def __init__(self, weights=None, limits=None, *, sole):
         self.weights = (weights or SbcWeights()).vector()
         self.limits = (limits or SbcLimits()).validate()
-        self._C, self._c = contact_rows(self.limits)
+        self._C, self._c = contact_rows(self.limits, sole)
         self._D_a, self._D_d = _error_maps()
         self.component_costs = component_costs()
         prog = MathematicalProgram()

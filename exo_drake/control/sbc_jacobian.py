@@ -1,4 +1,4 @@
-"""The exact local Jacobian of the LP's solution (paper Sec. V; issue 7).
+"""The exact local Jacobian of the LP's solution (paper Sec. V).
 
 An LP's optimum is piecewise linear in its data: at a nondegenerate vertex
 it is x = G_B^-1 h_B for the basis B of active constraints, and stays so
@@ -16,7 +16,6 @@ __all__ = [
     "active_basis",
     "solution_on_basis",
     "central_difference_jacobian",
-    "BasisJacobian",
 ]
 
 
@@ -36,6 +35,7 @@ def active_basis(G, h, x, *, tolerance=1e-7):
 
 
 def solution_on_basis(G, h, basis):
+    """The vertex x = G_B^-1 h_B of a basis B (rows of G x >= h)."""
     return np.linalg.solve(G[basis], h[basis])
 
 
@@ -54,20 +54,3 @@ def central_difference_jacobian(function, theta, *, step=1e-6, directions=None):
             2 * dk
         )
     return value, jacobian
-
-
-def BasisJacobian(rows_of, theta, basis, *, step=1e-6, directions=None):
-    """d x / d theta of x(theta) = G_B(theta)^-1 h_B(theta), basis fixed.
-
-    Args:
-        rows_of: theta -> (G, h), the LP's constraints at data theta.
-        theta: the data (1-D).
-        basis: from active_basis at theta.
-        step, directions: as for central_difference_jacobian.
-    """
-    return central_difference_jacobian(
-        lambda t: solution_on_basis(*rows_of(t), basis),
-        theta,
-        step=step,
-        directions=directions,
-    )

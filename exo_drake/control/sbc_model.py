@@ -15,21 +15,17 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from exo_drake.machine.exoskeleton import (
-    ANKLE_HEIGHT,
     SIDES,
-    SOLE_CENTRE_X,
+    SOLE_CENTRE_F,
+    AddExoskeletonModel,
     joint_names,
 )
-from exo_drake.resources import AddExoDrakeModels
 
 __all__ = ["ExoControllerModel", "ReactionMap"]
-
-SOLE_POINT_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
 
 
 @dataclass(frozen=True)
@@ -53,13 +49,14 @@ class ReactionMap:
 
 
 class ExoControllerModel:
-    """A separate MultibodyPlant (no SceneGraph) of the exoskeleton."""
+    """A separate MultibodyPlant (no SceneGraph) of the exoskeleton, parsed
+    from the same plant configuration (ExoPlantConfig: model URL) as the
+    simulated one. The payload is not part of it: the controller is not
+    told of the load the operator carries."""
 
-    def __init__(self, model_url="package://exo_drake_models/exo_p5.sdf"):
+    def __init__(self, plant_config):
         plant = MultibodyPlant(time_step=0.0)
-        parser = Parser(plant)
-        AddExoDrakeModels(parser.package_map())
-        parser.AddModels(url=model_url)
+        AddExoskeletonModel(plant, plant_config)
         plant.Finalize()
         self.plant = plant
         self.context = plant.CreateDefaultContext()
@@ -89,7 +86,7 @@ class ExoControllerModel:
         for foot in self._feet:
             rows.append(
                 plant.CalcJacobianSpatialVelocity(
-                    context, JacobianWrtVariable.kV, foot, SOLE_POINT_F, world, foot
+                    context, JacobianWrtVariable.kV, foot, SOLE_CENTRE_F, world, foot
                 )
             )
         J = np.vstack(rows)
@@ -106,6 +103,6 @@ class ExoControllerModel:
         for foot in self._feet:
             X = plant.CalcRelativeTransform(context, plant.world_frame(), foot)
             poses.append(
-                FootPose(X.rotation().ToQuaternion().wxyz(), X.multiply(SOLE_POINT_F))
+                FootPose(X.rotation().ToQuaternion().wxyz(), X.multiply(SOLE_CENTRE_F))
             )
         return poses

@@ -56,9 +56,9 @@ _OUTPUTS = (
 class _ControllerCore:
     """The double-precision tick, shared by the float and AutoDiff forms."""
 
-    def __init__(self, nq, weights, limits, period, decay_time, model_url):
-        self.model = ExoControllerModel(model_url)
-        self.lp = SharedBodyLP(weights, limits)
+    def __init__(self, nq, weights, limits, period, decay_time, plant_config, sole):
+        self.model = ExoControllerModel(plant_config)
+        self.lp = SharedBodyLP(weights, limits, sole=sole)
         self.active = np.array(
             [
                 i
@@ -150,24 +150,32 @@ def SharedBodyController_(T):
             self,
             plant,
             *,
+            plant_config,
+            sole,
             weights=None,
             limits=None,
             period=0.001,
             decay_time=0.2,
-            model_url="package://exo_drake_models/exo_p5.sdf",
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter)
             self._args = dict(
+                plant_config=plant_config,
+                sole=sole,
                 weights=weights,
                 limits=limits,
                 period=period,
                 decay_time=decay_time,
-                model_url=model_url,
             )
             self._plant = plant
             self._core = _ControllerCore(
-                plant.num_positions(), weights, limits, period, decay_time, model_url
+                plant.num_positions(),
+                weights,
+                limits,
+                period,
+                decay_time,
+                plant_config,
+                sole,
             )
             nx = plant.num_multibody_states()
             self._state_port = self.DeclareVectorInputPort("plant_state", nx)
@@ -333,6 +341,10 @@ def SharedBodyController_(T):
         @property
         def lp(self):
             return self._core.lp
+
+        def controller_model_plant(self):
+            """The controller's own MultibodyPlant (ExoControllerModel)."""
+            return self._core.model.plant
 
     return Impl
 

@@ -26,6 +26,7 @@ bandwidth search. The diagram is built at `bandwidth_ceiling` and scaled
 down.
 """
 
+import copy
 from dataclasses import dataclass, field, replace
 
 import control
@@ -37,6 +38,12 @@ from exo_drake.frequency.linearization import LinearizeByDifferences
 from exo_drake.frequency.margins import human_phase_margin
 from exo_drake.human.operator import Keyframe
 from exo_drake.human.stiffness import ComplexStiffnessHuman
+from exo_drake.math.bisection import (
+    bisect_log,
+    log_midpoint,
+    require_log_bracket,
+    require_rel_tol,
+)
 from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = [
@@ -46,6 +53,7 @@ __all__ = [
     "ExoLoopLinearization",
     "ExoLoopLinearizer",
     "DiscreteSpring",
+    "compliance_from_closed_loop",
     "AXIS_SETS",
 ]
 
@@ -95,6 +103,18 @@ OPERATING_POINTS = {
         5.0,
     ),
 }
+
+
+def compliance_from_closed_loop(G, K):
+    """C_H = G / (1 - G K): the human-side compliance of one axis (Definition
+    1, the human loop opened there) from its response G with the operator's
+    spring closed around it: e = C_H (w + f), f = K e (module docstring).
+
+    G: the displacement per added force, e/w, at each frequency; K: the
+    spring's stiffness response on the same grid (f = K e, the sign of the
+    simulated spring; DiscreteSpring.stiffness_response). Arrays, complex.
+    """
+    return G / (1.0 - G * K)
 
 
 class DiscreteSpring:
@@ -163,7 +183,7 @@ class ExoLoopLinearization:
         z = np.exp(1j * np.asarray(omega, float) * self.period)
         G = self._loop_response(i, z)
         K = DiscreteSpring(self.springs[i]).stiffness_response(omega)
-        return G / (1.0 - G * K)
+        return compliance_from_closed_loop(G, K)
 
     def _loop_response(self, i, z):
         """G_ii(z) from the complex Schur form A = Q T Q^H (well-conditioned
@@ -224,14 +244,10 @@ class ExoLoopLinearizer:
     rad/s, m/s; relative above magnitude 1) and shrink tenfold while a
     column's forward and backward quotients disagree by more than 1e-3 of
     it, so each column stays on one linear piece of the LP (its optimum is
-    piecewise linear in the state). Measured: in the squat without payload
-    1e-4 steps straddle active-set changes in 16 columns (margins 8.9 /
-    10.5 / 5.0 deg; on the piece 20.2 / 18.8 / 26.6, and the probe measures
-    19.6 for ty); in single support with the payload the operating point
-    sits on a kink itself (the base's roll and one more column never agree
-    down to 1e-8): `kinks` lists such columns, and there the linearization
-    is not a small-signal model (its piece has a mode growing at 3.7 /s;
-    the simulation from that state decays).
+    piecewise linear in the state; fixed steps that straddle an active-set
+    change give a wrong margin). Where the operating point sits on a kink
+    itself (columns that never agree down to 1e-8), `kinks` lists them: the
+    linearization there is one piece's, not a small-signal model.
     """
 
     def __init__(
@@ -306,30 +322,35 @@ class ExoLoopLinearizer:
     ):
         """(lambda_max, its ExoLoopLinearization or None): the bandwidth at
         which a closed-loop mode oscillating at >= min_frequency rad/s starts
-        to grow, by bisection in log bandwidth to `rel_tol`. Slow real modes
-        (the posture's drift, rates ~1e-3 /s at every bandwidth) are not the
-        amplification's and are left out by min_frequency. Returns (high,
-        None) when stable up to `high` (default: the ceiling), (low, None)
-        when unstable already at `low`."""
+        to grow: the geometric midpoint of the bracket that bisection in log
+        bandwidth (bisect_log) leaves once high / low - 1 <= `rel_tol`. Slow
+        real modes (the posture's drift, rates ~1e-3 /s at every bandwidth)
+        are not the amplification's and are left out by min_frequency.
+        Returns (high, None) when stable up to `high` (default: the
+        ceiling), (low, None) when unstable already at `low`."""
         high = self.ceiling if high is None else high
-        if self.linearize(high).growth_rate(min_frequency) <= 0.0:
+        require_log_bracket(low, high)
+        require_rel_tol(rel_tol)
+
+        def stable(bandwidth):
+            return self.linearize(bandwidth).growth_rate(min_frequency) <= 0.0
+
+        if stable(high):
             return high, None
-        if self.linearize(low).growth_rate(min_frequency) > 0.0:
+        if not stable(low):
             return low, None
-        while high / low > 1.0 + rel_tol:
-            middle = np.sqrt(low * high)
-            if self.linearize(middle).growth_rate(min_frequency) > 0.0:
-                high = middle
-            else:
-                low = middle
-        return float(np.sqrt(low * high)), self.linearize(np.sqrt(low * high))
+        low, high = bisect_log(stable, low, high, rel_tol=rel_tol)
+        middle = log_midpoint(low, high)
+        return middle, self.linearize(middle)
 
 
 def linearizable_scenario(scenario, point, bandwidth_ceiling):
     """A copy of `scenario` set up for linearization (module docstring)."""
+    plant = replace(scenario.plant, multibody=copy.copy(scenario.plant.multibody))
+    plant.multibody.use_sampled_output_ports = False
     s = replace(
         scenario,
-        plant=replace(scenario.plant, use_sampled_output_ports=False),
+        plant=plant,
         operator=replace(scenario.operator, keyframes=list(point.keyframes)),
         sensors=replace(
             scenario.sensors,

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from exo_drake.control.amplification import AmplificationShape
+from exo_drake.math.bisection import bisect_log, require_rel_tol
 from exo_drake.math.validation import require_in_range
 
 __all__ = [
@@ -291,9 +292,10 @@ def max_stable_bandwidth(
 
     The paper's tuning premise (Sec. III-E) is that the margin falls as
     lambda rises; the search walks up a geometric ladder from the low end
-    until the margin drops below target, then bisects (in log lambda) to
-    `rtol`. Bisection needs no continuity, so a crossover appearing or
-    vanishing is handled.
+    until the margin drops below target, then bisects in log lambda
+    (exo_drake.math.bisection.bisect_log) until unsafe / safe - 1 <= `rtol`.
+    Bisection needs no continuity, so a crossover appearing or vanishing is
+    handled.
 
     Args:
         compliance_of_bandwidth: lambda -> C_H (LTI or FRD); e.g. an
@@ -306,6 +308,7 @@ def max_stable_bandwidth(
     target = require_in_range(
         "target_margin_deg", target_margin_deg, low=-180, high=180
     )
+    rtol = require_rel_tol(rtol, "rtol")
     low, high = (float(b) for b in bandwidth_range)
     if not (0 < low < high):
         raise ValueError(
@@ -335,11 +338,13 @@ def max_stable_bandwidth(
         safe, safe_margin = lam, m
     if unsafe is None:
         return BandwidthLimit(math.inf, target, safe_margin, evaluations)
-    while unsafe / safe - 1.0 > rtol:
-        mid = math.sqrt(safe * unsafe)
-        m = margin(mid)
+    kept = {safe: safe_margin}  # margin at each bandwidth that keeps the target
+
+    def keeps_target(lam):
+        m = margin(lam)
         if m.margin_deg >= target:
-            safe, safe_margin = mid, m
-        else:
-            unsafe = mid
-    return BandwidthLimit(safe, target, safe_margin, evaluations)
+            kept[lam] = m
+        return m.margin_deg >= target
+
+    safe, _ = bisect_log(keeps_target, safe, unsafe, rel_tol=rtol)
+    return BandwidthLimit(safe, target, kept[safe], evaluations)

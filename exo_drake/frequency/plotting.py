@@ -1,4 +1,7 @@
-"""Bode plotting helpers: they draw on axes they are given, nothing else."""
+"""Plotting helpers: they draw on axes they are given, nothing else (no
+figures made, shown or saved)."""
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -7,6 +10,8 @@ __all__ = [
     "plot_compliance",
     "mark_operator_range",
     "mark_human_phase_margin",
+    "StabilityMapArtists",
+    "plot_stability_map",
 ]
 
 
@@ -67,3 +72,61 @@ def mark_human_phase_margin(ax_magnitude, ax_phase, margin, *, human_magnitude, 
         ),
     ]
     return artists
+
+
+@dataclass(frozen=True)
+class StabilityMapArtists:
+    """What plot_stability_map drew: the colour mesh, the margin-0 contour
+    (None when the map does not cross 0) and the colour bar (or None)."""
+
+    mesh: object
+    contour: object
+    colorbar: object
+
+
+def plot_stability_map(
+    bandwidths,
+    stiffnesses,
+    margins_deg,
+    *,
+    ax,
+    limit_deg=60.0,
+    ylabel="operator stiffness",
+    title=None,
+    colorbar=True,
+):
+    """Draws the human phase margin (Definition 2) over amplification
+    bandwidth x operator stiffness on `ax`, both axes logarithmic.
+
+    margins_deg[i, j] is the margin (deg) at stiffnesses[i] and
+    bandwidths[j]; -inf marks an unstable loop, NaN a margin that does not
+    apply. Colours (RdYlGn) are clipped to +-limit_deg, so unstable points
+    are red; NaN is left blank. The black line is the stability limit, the
+    margin-0 contour of the clipped map, drawn when the map crosses 0.
+    Returns StabilityMapArtists.
+    """
+    margins = np.ma.masked_invalid(
+        np.clip(np.asarray(margins_deg, float), -limit_deg, limit_deg)
+    )
+    mesh = ax.pcolormesh(
+        bandwidths,
+        stiffnesses,
+        margins,
+        cmap="RdYlGn",
+        vmin=-limit_deg,
+        vmax=limit_deg,
+        shading="auto",
+    )
+    contour = None
+    if margins.min() < 0.0 < margins.max():
+        contour = ax.contour(bandwidths, stiffnesses, margins, levels=[0.0], colors="k")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("amplification bandwidth (rad/s)")
+    ax.set_ylabel(ylabel)
+    if title is not None:
+        ax.set_title(title)
+    bar = None
+    if colorbar:
+        bar = ax.figure.colorbar(mesh, ax=ax, label="human phase margin (deg)")
+    return StabilityMapArtists(mesh, contour, bar)

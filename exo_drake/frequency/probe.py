@@ -1,4 +1,4 @@
-"""A small multisine force probe on one backpack axis (issue 7).
+"""A small multisine force probe on one backpack axis.
 
 Added to the operator's spring force, it lets the simulated closed loop be
 measured the way hardware is: from the backpack displacement X and the
@@ -17,9 +17,7 @@ from pydrake.systems.framework import LeafSystem
 from exo_drake.math.spatial_force import BACKPACK_AXES
 from exo_drake.math.validation import require_in_range
 
-__all__ = ["ProbeConfig", "MultisineProbe", "PROBE_AXES"]
-
-PROBE_AXES = BACKPACK_AXES
+__all__ = ["ProbeConfig", "MultisineProbe"]
 
 
 @dataclass
@@ -39,9 +37,9 @@ class ProbeConfig:
     start: float = 2.0
 
     def validate(self, name="probe"):
-        if self.axis and self.axis not in PROBE_AXES:
+        if self.axis and self.axis not in BACKPACK_AXES:
             raise ValueError(
-                f"{name}.axis must be one of {PROBE_AXES}, got {self.axis!r}"
+                f"{name}.axis must be one of {BACKPACK_AXES}, got {self.axis!r}"
             )
         require_in_range(
             f"{name}.amplitude", self.amplitude, low=0.0, low_inclusive=False
@@ -83,7 +81,7 @@ class MultisineProbe(LeafSystem):
     def __init__(self, config):
         super().__init__()
         self._config = config.validate()
-        self._axis = PROBE_AXES.index(config.axis)
+        self._axis = BACKPACK_AXES.index(config.axis)
         self._w = config.frequencies_rad_s()
         self._phase = config.phases()
         self.DeclareVectorOutputPort("probe_wrench_H", 6, self._Calc)

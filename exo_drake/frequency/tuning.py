@@ -1,4 +1,4 @@
-"""Robust bandwidth tuning per amplification axis (Sec. III-E; issue 7).
+"""Robust bandwidth tuning per amplification axis (Sec. III-E).
 
 Each backpack axis is taken as the paper's one-DOF model (eqs. 7-9) with
 the exoskeleton's task-space inertia at that axis: the feet held on the
@@ -30,15 +30,13 @@ from exo_drake.frequency.margins import (
 from exo_drake.human.stiffness import ComplexStiffnessHuman
 from exo_drake.machine.actuator import ActuatorModel
 from exo_drake.machine.exoskeleton import (
-    ANKLE_HEIGHT,
     SIDES,
-    SOLE_CENTRE_X,
+    SOLE_CENTRE_F,
     AddExoskeleton,
 )
 from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = [
-    "AXES",
     "task_space_inertia",
     "TuningCase",
     "CaseResult",
@@ -47,8 +45,6 @@ __all__ = [
     "robust_tuning",
     "stability_map",
 ]
-
-AXES = BACKPACK_AXES
 
 
 def task_space_inertia(plant_config, knee_bend):
@@ -61,7 +57,7 @@ def task_space_inertia(plant_config, knee_bend):
     J_a = plant.CalcJacobianSpatialVelocity(
         context, JacobianWrtVariable.kV, hip, np.zeros(3), world, hip
     )
-    sole = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+    sole = SOLE_CENTRE_F
     J_f = np.vstack(
         [
             plant.CalcJacobianSpatialVelocity(
@@ -84,7 +80,7 @@ def task_space_inertia(plant_config, knee_bend):
 
 @dataclass(frozen=True)
 class TuningCase:
-    axis: str  # one of AXES
+    axis: str  # one of BACKPACK_AXES
     inertia: float  # kg or kg m^2 (Lambda_ii at the pose)
     stiffness: float  # operator's |K_h| on this axis, N/m or N m/rad
     phase_lag_deg: float  # in (-90, 0)
@@ -155,7 +151,7 @@ def sweep_cases(
             inertia[knee, payload] = np.diag(task_space_inertia(config, knee))
     cases = []
     for axis in axes:
-        i = AXES.index(axis)
+        i = BACKPACK_AXES.index(axis)
         for (knee, payload), diagonal in inertia.items():
             for scale in stiffness_scales:
                 for phi in phase_lags_deg:

@@ -17,9 +17,8 @@ from pydrake.systems.framework import LeafSystem, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from exo_drake.machine.exoskeleton import (
-    ANKLE_HEIGHT,
     SIDES,
-    SOLE_CENTRE_X,
+    SOLE_CENTRE_F,
     gravity_acceleration,
 )
 from exo_drake.math.spatial_force import rotation_from_quaternion
@@ -297,7 +296,7 @@ class OperatorFootLoads(LeafSystem):
         self._weight = operator_mass * gravity_acceleration(plant)
         self._k, self._d = strap_stiffness, strap_damping
         self._feet = [plant.GetBodyByName(f"{side}_foot") for side in SIDES]
-        self._sole_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])  # per tick
+        self._sole_F = SOLE_CENTRE_F
         self._no_advance = np.zeros(2)
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
         self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)

@@ -25,7 +25,7 @@ accuracy.
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem_
@@ -35,6 +35,7 @@ from exo_drake.math.state_space import StateSpaceLeafMixin, StateSpaceMatrices
 from exo_drake.math.validation import require_in_range, require_int_in_range
 
 __all__ = [
+    "HumanConfig",
     "ComplexStiffnessHuman",
     "ConstantPhaseStiffness",
     "RealizationAccuracy",
@@ -87,6 +88,73 @@ class ComplexStiffnessHuman:
     def realize(self, centre, *, sections=4, fit_decades=6.0):
         """A rational realization centred at `centre` rad/s (see the module)."""
         return ConstantPhaseStiffness(self, centre, sections, fit_decades)
+
+
+@dataclass
+class HumanConfig:
+    """The operator as a scenario states it: one complex stiffness per axis
+    of the human loop (the testbed's one axis; the backpack's six, torque
+    first) with one phase lag, and how each is realized for simulation."""
+
+    # Complex stiffness magnitude K_h per axis, N/m (or N m/rad for a
+    # rotation); assumed: cuff or backpack straps, soft tissue and posture
+    # control.
+    stiffness: list[float] = field(default_factory=lambda: [10000.0])
+    # Constant phase lag phi of every axis, degrees, in (-90, 0).
+    phase_lag_deg: float = -20.0
+    # Centre of the rational realizations, rad/s (near the crossover, where
+    # the margin is decided); 0: at the human crossover of the exact model,
+    # where a one-DOF testbed can compute it.
+    realization_centre: float = 0.0
+    # Oustaloup sections (a realization has 2 N + 1 states) and the width
+    # of the fit, decades. A narrow ladder keeps the static stiffness near
+    # K_h: it is K_h * 10^(-nu * fit_decades / 2).
+    realization_sections: int = 4
+    realization_fit_decades: float = 6.0
+
+    def validate(self, prefix="human.", axes=None):
+        """Raises ValueError naming the bad field; returns self. `axes`:
+        the number of stiffness entries the diagram needs."""
+        if axes is not None and len(self.stiffness) != axes:
+            raise ValueError(
+                f"{prefix}stiffness must have {axes} entries, got {self.stiffness!r}"
+            )
+        for i, k in enumerate(self.stiffness):
+            require_in_range(f"{prefix}stiffness[{i}]", k, low=0.0, low_inclusive=False)
+        require_in_range(
+            f"{prefix}phase_lag_deg",
+            self.phase_lag_deg,
+            low=-90.0,
+            high=0.0,
+            low_inclusive=False,
+            high_inclusive=False,
+        )
+        require_in_range(
+            f"{prefix}realization_centre", self.realization_centre, low=0.0
+        )
+        require_int_in_range(
+            f"{prefix}realization_sections", self.realization_sections, low=1, high=10
+        )
+        require_in_range(
+            f"{prefix}realization_fit_decades",
+            self.realization_fit_decades,
+            low=0.0,
+            low_inclusive=False,
+        )
+        return self
+
+    def exact(self, axis=0):
+        """The ComplexStiffnessHuman of one axis."""
+        return ComplexStiffnessHuman(self.stiffness[axis], self.phase_lag_deg)
+
+    def realized(self, axis=0, centre=None):
+        """The rational realization of one axis (at `centre` rad/s, default
+        realization_centre)."""
+        return self.exact(axis).realize(
+            self.realization_centre if centre is None else centre,
+            sections=self.realization_sections,
+            fit_decades=self.realization_fit_decades,
+        )
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from exo_drake.math.state_space import StateSpaceLeafMixin, StateSpaceMatrices
 from exo_drake.math.validation import require_in_range, require_int_in_range
 
-__all__ = ["ActuatorModel", "ActuatorDynamics", "ActuatorDynamics_"]
+__all__ = ["ActuatorConfig", "ActuatorModel", "ActuatorDynamics", "ActuatorDynamics_"]
 
 
 @dataclass(frozen=True)
@@ -131,6 +131,29 @@ class ActuatorModel:
 
     def _pade(self):
         return control.pade(self.delay, self.pade_order)
+
+
+@dataclass
+class ActuatorConfig:
+    """eta(s) of the actuated joints as a scenario states it (the testbed's
+    one axis and every joint of the exoskeleton alike)."""
+
+    # Closed-loop torque bandwidth of the series-elastic actuators, rad/s
+    # (assumed 20 Hz, typical of the SEAs in the paper's refs. [26]-[27]).
+    torque_bandwidth: float = 2.0 * math.pi * 20.0
+    # Damping ratio of the torque loop's pole pair.
+    damping_ratio: float = 0.7
+    # Transport delay, s (assumed: three ticks of a 1 kHz EtherCAT loop); a
+    # discrete diagram needs a whole number of its steps.
+    delay: float = 0.003
+    # Order of the Pade approximant of the delay (continuous form only).
+    pade_order: int = 4
+
+    def model(self):
+        """The ActuatorModel (validated: raises ValueError naming a field)."""
+        return ActuatorModel(
+            self.torque_bandwidth, self.damping_ratio, self.delay, self.pade_order
+        )
 
 
 @TemplateSystem.define("ActuatorDynamics_")

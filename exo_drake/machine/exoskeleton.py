@@ -32,7 +32,12 @@ __all__ = [
     "joint_names",
     "actuated_joint_names",
     "gravity_acceleration",
+    "EXO_MODEL_URL",
+    "FootSole",
+    "SOLE",
+    "SOLE_CENTRE_F",
     "ExoPlantConfig",
+    "AddExoskeletonModel",
     "ExoskeletonPlant",
     "AddExoskeleton",
     "FootContactForces",
@@ -49,9 +54,48 @@ LEG_JOINTS = (
     "ankle_roll",
 )
 PASSIVE_LEG_JOINTS = ("hip_rotation", "ankle_roll")
-#: Sole-plane height below the ankle axis (models/make_exo_sdf.py).
+#: The exoskeleton's description, unless a scenario names another.
+EXO_MODEL_URL = "package://exo_drake_models/exo_p5.sdf"
+
+
+@dataclass(frozen=True)
+class FootSole:
+    """A rectangular sole: centre and half extents in the sole frame, m."""
+
+    half_length: float  # along the foot frame's x
+    half_width: float  # along the foot frame's y
+    centre_x: float = 0.0
+    centre_y: float = 0.0
+
+    def __post_init__(self):
+        for name in ("half_length", "half_width"):
+            require_in_range(name, getattr(self, name), low=0.0, low_inclusive=False)
+        for name in ("centre_x", "centre_y"):
+            require_in_range(name, getattr(self, name))
+
+    def corners_F(self):
+        """The four sole corners in the foot frame (z = 0), 4 x 3."""
+        a, b = self.half_length, self.half_width
+        return np.array(
+            [
+                [self.centre_x + sx * a, self.centre_y + sy * b, 0.0]
+                for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+            ]
+        )
+
+
+#: Sole-plane height below the ankle axis and the sole centre's x in the
+#: foot frame, m (models/make_exo_sdf.py; its sole contact spheres span SOLE
+#: about this centre, which tests/test_exoskeleton.py checks).
 ANKLE_HEIGHT = 0.07
 SOLE_CENTRE_X = 0.04
+#: The sole frame's origin in the foot frame (the sole centre), m: where the
+#: foot's ground reaction, the operator's plate load and the controller's
+#: foot Jacobians are taken.
+SOLE_CENTRE_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+SOLE_CENTRE_F.setflags(write=False)
+#: The sole rectangle about SOLE_CENTRE_F.
+SOLE = FootSole(half_length=0.13, half_width=0.055)
 
 
 def joint_names():
@@ -77,12 +121,27 @@ def gravity_acceleration(plant):
     return float(-g[2])
 
 
+#: Drake's contact models and discrete contact approximations ("": Drake's
+#: default for the contact model).
+CONTACT_MODELS = ("point", "hydroelastic", "hydroelastic_with_fallback")
+DISCRETE_CONTACT_APPROXIMATIONS = ("", "tamsi", "sap", "similar", "lagged")
+
+
 @dataclass
 class ExoPlantConfig:
     # Robot description.
-    model_url: str = "package://exo_drake_models/exo_p5.sdf"
-    # Discrete plant step, s (SAP contact; 1 kHz like the paper's controller).
-    time_step: float = 0.001
+    model_url: str = EXO_MODEL_URL
+    # Drake's plant configuration: a discrete step, s (1 kHz like the paper's
+    # controller), point contact at the soles' spheres solved by SAP
+    # (hydroelastic feet cost ~3x), and use_sampled_output_ports (True:
+    # reaction and contact forces of the last step, held in abstract state;
+    # False: computed from the current state and inputs, no abstract state,
+    # as linearization needs, the forces one tick earlier than sampled).
+    multibody: MultibodyPlantConfig = field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=0.001, contact_model="point", discrete_contact_approximation="sap"
+        )
+    )
     # Ground friction coefficient (the soles carry theirs in the SDF).
     ground_friction: float = 0.8
     # Attach the payload behind the backpack (paper Fig. 7)?
@@ -91,18 +150,34 @@ class ExoPlantConfig:
     payload_mass: float = 11.0
     # Payload position in the hip frame, m.
     payload_offset: list[float] = field(default_factory=lambda: [-0.30, 0.0, -0.10])
-    # Drake's sampled output ports (reaction and contact forces of the last
-    # step, held in abstract state). False: computed from the current state
-    # and inputs (no abstract state, as linearization needs; the forces are
-    # the next step's, one tick earlier than sampled).
-    use_sampled_output_ports: bool = True
 
-    def validate(self):
-        require_in_range("time_step", self.time_step, low=0.0, low_inclusive=False)
-        require_in_range("ground_friction", self.ground_friction, low=0.0)
-        require_in_range("payload_mass", self.payload_mass, low=0.0)
+    @property
+    def time_step(self):
+        """The plant's discrete step, s."""
+        return self.multibody.time_step
+
+    def validate(self, prefix="plant."):
+        """Raises ValueError naming the bad field; returns self."""
+        m = self.multibody
+        require_in_range(
+            f"{prefix}multibody.time_step", m.time_step, low=0.0, low_inclusive=False
+        )
+        for name, allowed in (
+            ("contact_model", CONTACT_MODELS),
+            ("discrete_contact_approximation", DISCRETE_CONTACT_APPROXIMATIONS),
+        ):
+            if getattr(m, name) not in allowed:
+                raise ValueError(
+                    f"{prefix}multibody.{name} must be one of {allowed}, "
+                    f"got {getattr(m, name)!r}"
+                )
+        require_in_range(f"{prefix}ground_friction", self.ground_friction, low=0.0)
+        require_in_range(f"{prefix}payload_mass", self.payload_mass, low=0.0)
         if len(self.payload_offset) != 3:
-            raise ValueError("payload_offset must be 3 numbers (m, hip frame)")
+            raise ValueError(
+                f"{prefix}payload_offset must be 3 numbers (m, hip frame), "
+                f"got {self.payload_offset!r}"
+            )
         return self
 
 
@@ -156,21 +231,21 @@ class ExoskeletonPlant:
         return plant.GetPositions(context)
 
 
-def AddExoskeleton(builder, config=None):
-    """Adds the exoskeleton, ground and optional payload; returns handles."""
-    config = (config or ExoPlantConfig()).validate()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(
-            time_step=config.time_step,
-            contact_model="point",
-            discrete_contact_approximation="sap",
-            use_sampled_output_ports=config.use_sampled_output_ports,
-        ),
-        builder,
-    )
+def AddExoskeletonModel(plant, config):
+    """Parses config.model_url into `plant` (not finalized); returns its
+    model instance. The simulated plant and the controller's own model are
+    both made by this, from the same scenario plant section."""
     parser = Parser(plant)
     AddExoDrakeModels(parser.package_map())
     (instance,) = parser.AddModels(url=config.model_url)
+    return instance
+
+
+def AddExoskeleton(builder, config=None):
+    """Adds the exoskeleton, ground and optional payload; returns handles."""
+    config = (config or ExoPlantConfig()).validate()
+    plant, scene_graph = AddMultibodyPlant(config.multibody, builder)
+    instance = AddExoskeletonModel(plant, config)
     mu = config.ground_friction
     # A thick box rather than a half space: Drake warns that half spaces do
     # not support deformable contact. Its top face is z = 0.
@@ -292,11 +367,11 @@ class FootSolePoses(LeafSystem):
             self.DeclareVectorOutputPort(name, 7, self._make_calc(i))
 
     def _make_calc(self, i):
-        sole = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
-
         def calc(context, output):
             X_WF = self._poses.Eval(context)[self._feet[i]]
             q = X_WF.rotation().ToQuaternion()
-            output.SetFromVector(np.concatenate([q.wxyz(), X_WF.multiply(sole)]))
+            output.SetFromVector(
+                np.concatenate([q.wxyz(), X_WF.multiply(SOLE_CENTRE_F)])
+            )
 
         return calc

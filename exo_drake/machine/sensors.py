@@ -14,7 +14,11 @@ from pydrake.systems.primitives import (
     Saturation,
 )
 
-from exo_drake.machine.exoskeleton import ANKLE_HEIGHT, SIDES, SOLE_CENTRE_X
+from exo_drake.machine.exoskeleton import (
+    SIDES,
+    SOLE_CENTRE_F,
+    SOLE_CENTRE_X,
+)
 
 __all__ = [
     "SensorChannelConfig",
@@ -139,7 +143,7 @@ class BackpackForceSensor(LeafSystem):
 #: 12 FSR locations per foot in the foot frame (4 along x by 3 across), m.
 FSR_LOCATIONS_F = np.array(
     [
-        [SOLE_CENTRE_X + x, y, -ANKLE_HEIGHT]
+        SOLE_CENTRE_F + [x, y, 0.0]
         for x in (-0.09, -0.03, 0.03, 0.09)
         for y in (-0.035, 0.0, 0.035)
     ]
@@ -246,7 +250,7 @@ class OperatorFootWrenches(LeafSystem):
 
     def __init__(self):
         super().__init__()
-        r = FSR_LOCATIONS_F - np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
+        r = FSR_LOCATIONS_F - SOLE_CENTRE_F
         # [r x (0, 0, F); (0, 0, F)] = F [r_y, -r_x, 0, 0, 0, 1] per sensor.
         per_sensor = np.column_stack(
             [r[:, 1], -r[:, 0], np.zeros(12), np.zeros(12), np.zeros(12), np.ones(12)]

@@ -1,3 +1,3 @@
 """Math shared by every block: spatial force transforms (float or AutoDiffXd),
-state-space realization helpers and argument validation. Imports nothing else
-of exo_drake."""
+state-space realization helpers, argument validation and geometric
+bisection. Imports nothing else of exo_drake."""

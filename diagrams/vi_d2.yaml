@@ -1,6 +1,5 @@
 # Experiment VI-D.2 (paper Table VI): Shared-Body Controller on with
 # alpha0 = 1 (gravity compensation, no amplification), no payload.
-name: vi_d2_gravity_compensation
 controller:
   enabled: true
   alpha0: 1.0

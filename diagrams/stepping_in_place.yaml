@@ -1,7 +1,6 @@
 # Stepping in place with the Shared-Body Controller on (alpha0 = 1): the
 # operator shifts onto one foot in 0.3 s, lifts the other 5 cm by its strap
 # and sets it down, then the same on the other side; three steps a side.
-name: stepping_in_place
 operator:
   keyframes:
     - {time: 0.0, left_share: 0.5}

@@ -3,7 +3,6 @@
 # (the paper suspects one: its 110 N payload did not show in the sensed Fz
 # although the operator felt it). The true load is logged beside the reading
 # (backpack_true_fz).
-name: vi_d3_force_leak
 plant:
   payload_attached: true
 sensors:

@@ -4,7 +4,6 @@
 # Steady windows for the share checks (from the keyframes, 0.5 s after each
 # change): [0.5, 1.0] s even, [2.0, 3.0] s left, [3.7, 4.5] s right (left
 # unloaded, still down); the lift starts at 4.5 s.
-name: weight_shift_fast
 operator:
   keyframes:
     - {time: 0.0, left_share: 0.5}

@@ -4,7 +4,6 @@
 # strap lifts the swing foot 5 cm (0.15 s), carries it forward to its new
 # place (0.3 s), lowers it (0.1 s) and sets it down gently (the last 5 mm
 # in 0.1 s); the pelvis follows the mean foot placement.
-name: walk
 operator:
   keyframes:
     - {time: 0.00, left_share: 0.5, swing_height: [0, 0], foot_advance: [0, 0], pelvis_offset: [0, 0.0, 0.0]}

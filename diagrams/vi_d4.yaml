@@ -1,7 +1,6 @@
 # Experiment VI-D.4 (paper Table VI): amplification alpha0 = 3 with the zero
 # pair at 1 Hz (lambda = 2 pi / sqrt(3) rad/s) on the sagittal axes (x-force,
 # z-force, y-torque), 11 kg payload.
-name: vi_d4_amplification
 plant:
   payload_attached: true
 controller:
@@ -9,7 +8,7 @@ controller:
   alpha0: 3.0
   bandwidth: 3.6275987284684357
   amplified_axes: [ty, fx, fz]
-  # As the paper ran it: no vibration watchdog (exo_vi_d4_watchdog.yaml
+  # As the paper ran it: no vibration watchdog (vi_d4_watchdog.yaml
   # has one).
   watchdog:
     enabled: false

@@ -1,6 +1,5 @@
 # Experiment VI-D.3 (paper Table VI): gravity compensation (alpha0 = 1)
 # with the 11 kg payload hanging behind the backpack (Fig. 7).
-name: vi_d3_payload
 plant:
   payload_attached: true
 controller:

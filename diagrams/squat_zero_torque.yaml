@@ -1,6 +1,5 @@
 # The operator squats (pelvis 10 cm down over 2 s, held, back up) with the
 # exoskeleton at zero torque and the 11 kg payload attached.
-name: squat_zero_torque
 plant:
   payload_attached: true
 operator:

@@ -1,6 +1,5 @@
 # Weight shift from the left foot to the right in 0.2 s (paper Fig. 10),
 # then a lift of the unloaded left foot by its strap; zero torque.
-name: weight_shift_zero_torque
 operator:
   keyframes:
     - {time: 0.0, left_share: 1.0}

@@ -6,8 +6,7 @@
 # simulation (between 2.8 and 3.1 rad/s: at 2.8 a start-up oscillation
 # decays by ~1.5 %/s, at 3.1 it grows to a ~350 N Fz limit cycle; the y-torque
 # axis is the unstable one, x- and z-force alone are stable at the paper's
-# 3.63). exo_vi_d4_watchdog.yaml runs 3.63 with the vibration watchdog.
-name: vi_d4_shared_contact_slow
+# 3.63). vi_d4_watchdog.yaml runs 3.63 with the vibration watchdog.
 plant:
   payload_attached: true
 controller:

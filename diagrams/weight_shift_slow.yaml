@@ -6,7 +6,6 @@
 # for the share checks (from the keyframes, 0.5 s after each change): [0.5,
 # 1.0] s even, [2.0, 3.0] s left, [4.0, 4.5] s 70/30, [5.5, 6.3] s right (left
 # unloaded, still down); the lift starts at 6.3 s.
-name: weight_shift_slow
 operator:
   keyframes:
     - {time: 0.0, left_share: 0.5}

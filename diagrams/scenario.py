@@ -1,0 +1,90 @@
+"""Loading typed scenarios, after Drake's convention (manipulation's
+`LoadScenario`, drake's examples/hardware_sim): a file of one scenario or
+of several named ones, YAML text merged on top (the command line's
+`--scenario-text`), unknown keys refused, every value validated at load.
+
+A scenario's identifier is its file stem (or, in a file of several, its
+key): it is the scenario's `name` and the run's key in reports. (A file
+that states `name:`, as the copy a run saves beside its logs does, keeps
+it.)
+"""
+
+import dataclasses
+
+from pydrake.common.yaml import yaml_dump, yaml_load_typed
+
+from exo_drake.diagrams import resolve_scenario_path
+from exo_drake.diagrams.exo_scenario import ExoScenario
+
+__all__ = ["LoadScenario", "ScenarioOverrides"]
+
+
+def LoadScenario(filename=None, *, data=None, scenario_name=None, schema=ExoScenario):
+    """A validated scenario of type `schema` (ExoScenario, or the testbed's
+    TestbedScenario).
+
+    Args:
+        filename: a scenario file: a path, or the bare file name of an
+            installed scenario (diagrams/*.yaml). None: the schema's
+            defaults.
+        data: YAML text merged on top of the file, e.g.
+            "{controller: {bandwidth: 2.0}}" (keys as in the file), or a
+            sequence of such texts merged in turn (None entries skipped).
+        scenario_name: in a file holding several scenarios as top-level
+            keys, the one to load.
+        schema: the scenario dataclass.
+
+    Raises:
+        ValueError naming the file (or the text), the key path, the value
+        and the allowed range; FileNotFoundError if the file is missing.
+    """
+    scenario, source, identifier = schema(), "defaults", None
+    if filename is not None:
+        path = resolve_scenario_path(filename)
+        if not path.is_file():
+            raise FileNotFoundError(f"scenario file not found: {filename}")
+        source, identifier = str(path), scenario_name or path.stem
+        scenario = _load(
+            source,
+            dict(filename=str(path), child_name=scenario_name),
+            schema,
+            scenario,
+        )
+    for text in [data] if isinstance(data, str) else data or ():
+        if text:
+            source = f"{source} + --scenario-text {text!r}"
+            scenario = _load(source, dict(data=text), schema, scenario)
+    if identifier is not None and scenario.name == schema().name:
+        scenario.name = identifier  # a file that names itself keeps its name
+    try:
+        return scenario.validate()
+    except ValueError as e:
+        raise ValueError(f"{source}: {e}") from None
+
+
+def _load(source, where, schema, defaults):
+    try:
+        return yaml_load_typed(schema=schema, defaults=defaults, **where)
+    except RuntimeError as e:
+        raise ValueError(f"{source}: {e}") from None
+
+
+def ScenarioOverrides(**sections):
+    """YAML text for LoadScenario's `data` from nested values: dicts,
+    sequences, numbers, strings and dataclasses (e.g. a Keyframe), so a
+    program sets what it needs the way a user would on the command line.
+    ScenarioOverrides(controller=dict(bandwidth=2.0)) is
+    "controller:\n  bandwidth: 2.0\n"."""
+    return yaml_dump(_plain(sections))
+
+
+def _plain(value):
+    if dataclasses.is_dataclass(value):
+        return _plain(dataclasses.asdict(value))
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if hasattr(value, "item"):  # a numpy scalar
+        return value.item()
+    return value

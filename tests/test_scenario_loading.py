@@ -1,0 +1,81 @@
+"""LoadScenario: files, named scenarios, text overrides, and load-time
+validation that names the key path."""
+
+import pytest
+
+from exo_drake.diagrams.exo_scenario import ExoScenario
+from exo_drake.diagrams.scenario import LoadScenario
+from exo_drake.diagrams.testbed_1dof import TestbedScenario
+
+
+def test_text_overrides_merge_onto_the_file():
+    base = LoadScenario("vi_d4_shared_slow.yaml")
+    over = LoadScenario(
+        "vi_d4_shared_slow.yaml",
+        data="{controller: {bandwidth: 2.0}, plant: {multibody: {time_step: 0.0005}}}",
+    )
+    assert base.controller.bandwidth == 0.8 and over.controller.bandwidth == 2.0
+    assert over.plant.time_step == 0.0005
+    # Keys the text does not name keep the file's values, nested ones too.
+    assert over.controller.limits.count_operator_weight
+    assert over.plant.multibody.contact_model == "point"
+    assert over.controller.alpha0 == base.controller.alpha0 == 3.0
+
+
+def test_no_file_gives_the_schemas_defaults_and_text_still_applies():
+    scenario = LoadScenario(data="{controller: {enabled: true}}")
+    assert scenario.controller.enabled and scenario.name == ExoScenario().name
+    testbed = LoadScenario(schema=TestbedScenario, data="{mass: 12.0}")
+    assert testbed.mass == 12.0
+
+
+def test_one_scenario_of_a_file_of_several_by_name(tmp_path):
+    path = tmp_path / "family.yaml"
+    path.write_text(
+        "slow: {controller: {enabled: true, bandwidth: 0.5}}\n"
+        "fast: {controller: {enabled: true, bandwidth: 3.0}}\n"
+    )
+    slow = LoadScenario(path, scenario_name="slow")
+    fast = LoadScenario(path, scenario_name="fast")
+    assert (slow.controller.bandwidth, fast.controller.bandwidth) == (0.5, 3.0)
+    assert (slow.name, fast.name) == ("slow", "fast")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "{controller: {weights: {amplification: [1, 1, 1, -1, 1, 1]}}}",
+            r"controller\.weights\.amplification\[3\] must be in \(0\.0",
+        ),
+        ("{controller: {limits: {friction: 0}}}", "controller.limits.friction"),
+        (
+            "{controller: {limits: {cop_margin_width: 0.2}}}",
+            "controller.limits.cop_margin_length/cop_margin_width",
+        ),
+        (
+            "{controller: {interfoot: {load_threshold: 0.7}}}",
+            r"controller\.interfoot\.load_threshold must be in \[0\.0, 0\.5\)",
+        ),
+        ("{human: {stiffness: [1, 2]}}", "human.stiffness must have 6 entries"),
+        ("{human: {phase_lag_deg: 10}}", "human.phase_lag_deg"),
+        (
+            "{plant: {multibody: {contact_model: soft}}}",
+            "plant.multibody.contact_model must be one of",
+        ),
+        ("{plant: {multibody: {time_step: 0}}}", "plant.multibody.time_step"),
+        ("{controler: {enabled: true}}", "controler"),
+    ],
+)
+def test_bad_values_are_refused_at_load_naming_the_key_path(text, message):
+    with pytest.raises(ValueError, match=message):
+        LoadScenario("vi_d2.yaml", data=text)
+
+
+def test_a_missing_path_is_never_an_installed_namesake(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no_such_dir"):
+        LoadScenario("no_such_dir/vi_d3.yaml")
+    with pytest.raises(FileNotFoundError, match="nope"):
+        LoadScenario("nope.yaml")
+    # A bare name is an installed scenario.
+    assert LoadScenario("vi_d3.yaml").plant.payload_attached
