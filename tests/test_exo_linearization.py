@@ -170,6 +170,24 @@ def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_lineari
 
 
 @pytest.mark.slow
+def test_linearized_limit_with_all_three_axes_is_the_simulated_onset(
+    standing_linearizer,
+):
+    """VI-D.4 variant standing, ty fx fz amplified: the bandwidth at which a
+    closed-loop mode of >= 1 rad/s starts to grow lies in the simulated
+    onset bracket [2.709, 2.828] rad/s (bandwidth_onset --protocol step,
+    measured once: 18 trials of 11 s), oscillating near 10.9 rad/s."""
+    lin = standing_linearizer
+    bandwidth, _ = lin.max_stable_bandwidth(0.5, lin.ceiling)
+    assert 2.709 <= bandwidth <= 2.828, bandwidth
+    assert lin.linearize(0.98 * bandwidth).growth_rate(1.0) < 0.0
+    poles = lin.linearize(1.02 * bandwidth).poles_s()
+    growing = poles[(poles.real > 0.0) & (np.abs(poles.imag) >= 1.0)]
+    assert growing.size > 0
+    np.testing.assert_allclose(np.abs(growing.imag), 10.9, atol=1.5)
+
+
+@pytest.mark.slow
 def test_margin_sign_agrees_with_the_closed_loop_eigenvalues(standing_linearizer):
     """Against the simulated (realized) spring, whose loop the eigenvalues
     are of: stable (no mode oscillating at >= 1 rad/s grows) exactly when

@@ -23,8 +23,10 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
                 "--duration",
                 "1.5",
                 "--no-replay",
+                # One point, no onset bisections: the linearized limits are
+                # tested on their own (test_exo_linearization.py).
                 "--linearize-points",
-                "standing",
+                "squat",
             ]
         )
         == 0
