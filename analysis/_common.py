@@ -1,6 +1,7 @@
 """Shared plumbing of the programs: executors, saving, printing and common
 command-line options."""
 
+import argparse
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
@@ -76,3 +77,16 @@ def add_figure_arguments(parser):
     add_testbed_scenario_argument(parser)
     parser.add_argument("--out", default="out", help="output directory")
     return parser
+
+
+def program_main(description, add_arguments, run_from_args, argv=None):
+    """A program's `python -m` entry: its options (add_arguments, the same
+    that `exo-drake` builds its subcommand from), parsed, then run."""
+    parser = add_arguments(argparse.ArgumentParser(description=description))
+    return run_from_args(parser.parse_args(argv))
+
+
+def run_options(args):
+    """Parsed options as the keyword arguments of a program's run(), for
+    programs whose option destinations are run()'s parameter names."""
+    return {k: v for k, v in vars(args).items() if k != "command"}

@@ -20,7 +20,6 @@ concurrent.futures.Executor (a process pool by default; a Dask cluster
 with --scheduler), one bisection round at a time.
 """
 
-import argparse
 import math
 from pathlib import Path
 
@@ -31,6 +30,8 @@ from exo_drake.analysis._common import (
     add_scenario_text_argument,
     parallel_executor,
     print_figures,
+    program_main,
+    run_options,
     write_json,
 )
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
@@ -236,23 +237,11 @@ def add_arguments(parser):
 
 
 def run_from_args(args):
-    return run(
-        scenario_file=args.scenario_file,
-        low=args.low,
-        high=args.high,
-        rounds=args.rounds,
-        duration=args.duration,
-        protocol=args.protocol,
-        sampled=args.sampled,
-        out_dir=args.out_dir,
-        scheduler=args.scheduler,
-        scenario_text=args.scenario_text,
-    )
+    return run(**run_options(args))
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

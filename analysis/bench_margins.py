@@ -6,11 +6,14 @@ the human phase margin, the three together, and one max_stable_bandwidth
 search (diagram-based and analytic, side by side).
 """
 
-import argparse
 import statistics
 import time
 
-from exo_drake.analysis._common import add_testbed_scenario_argument, print_figures
+from exo_drake.analysis._common import (
+    add_testbed_scenario_argument,
+    print_figures,
+    program_main,
+)
 from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
     MakeTestbedDiagram,
@@ -85,8 +88,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

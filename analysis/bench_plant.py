@@ -11,13 +11,12 @@ variant, from its squat) and weight-shift scenarios, and prints each and
 runs; simulated time excludes building the diagram.
 """
 
-import argparse
 import statistics
 import time
 
 from pydrake.systems.analysis import Simulator
 
-from exo_drake.analysis._common import print_figures
+from exo_drake.analysis._common import print_figures, program_main
 from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.diagrams.simulate_exo import SimulateScenario
@@ -102,8 +101,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

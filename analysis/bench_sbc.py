@@ -12,14 +12,13 @@ V's weights and (a diagnostic of the weights, not of the solver) with the
 same priority order at level ratios of 1e2 and 1e3.
 """
 
-import argparse
 import time
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from scipy.optimize import linprog
 
-from exo_drake.analysis._common import print_figures
+from exo_drake.analysis._common import print_figures, program_main
 from exo_drake.control.interfoot import (
     InterFootConfig,
     MakeInterFootDecomposition,
@@ -180,8 +179,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

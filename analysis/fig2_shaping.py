@@ -7,12 +7,11 @@ J: C_E, the human-side compliance C_H (linearized testbed diagram) and the
 K: C_E, the reflected human alpha^-1 H and the total X/F_E (eq. 14).
 """
 
-import argparse
 from dataclasses import dataclass
 
 import numpy as np
 
-from exo_drake.analysis._common import add_figure_arguments, save_figure
+from exo_drake.analysis._common import add_figure_arguments, program_main, save_figure
 from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
     MakeTestbedDiagram,
@@ -103,8 +102,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

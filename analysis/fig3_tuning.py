@@ -8,12 +8,11 @@ the maximum stable bandwidth show the margin falling as lambda rises, the
 premise of one-parameter tuning (Sec. III-E).
 """
 
-import argparse
 from dataclasses import dataclass
 
 import numpy as np
 
-from exo_drake.analysis._common import add_figure_arguments, save_figure
+from exo_drake.analysis._common import add_figure_arguments, program_main, save_figure
 from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
     MakeTestbedDiagram,
@@ -140,8 +139,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

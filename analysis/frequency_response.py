@@ -12,13 +12,16 @@ response of the same diagram that is simulated (its local linearization at
 the probe's small amplitude), not an analytic linearization.
 """
 
-import argparse
 from dataclasses import dataclass
 
 import control
 import numpy as np
 
-from exo_drake.analysis._common import add_scenario_text_argument, print_figures
+from exo_drake.analysis._common import (
+    add_scenario_text_argument,
+    print_figures,
+    program_main,
+)
 from exo_drake.frequency.exo_linearization import (
     DiscreteSpring,
     compliance_from_closed_loop,
@@ -144,8 +147,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

@@ -8,13 +8,12 @@ and uniform in between), and prints the worst condition number of G
 projections, and the unloaded foot's share of f_s in single support.
 """
 
-import argparse
 from dataclasses import asdict, dataclass
 
 import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
 
-from exo_drake.analysis._common import write_json
+from exo_drake.analysis._common import program_main, write_json
 from exo_drake.control.interfoot import (
     FootPose,
     InterFootConfig,
@@ -94,8 +93,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

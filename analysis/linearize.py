@@ -36,7 +36,6 @@ Jobs (one per settled operating point) run on a local process pool, or a
 Dask cluster with --scheduler. Writes DIR/linearize.json.
 """
 
-import argparse
 import json
 from pathlib import Path
 
@@ -46,6 +45,8 @@ from exo_drake.analysis._common import (
     add_scenario_text_argument,
     parallel_executor,
     print_figures,
+    program_main,
+    run_options,
     save_figure,
     write_json,
 )
@@ -103,7 +104,8 @@ def point_job(args):
 
     scenario_file, text, point, payload, grid, target, omega = args
     linearizer = _linearizer(scenario_file, text, LINEARIZED_AXES, point, payload)
-    nominal = linearizer.scenario.controller.bandwidth
+    # The scenario's own bandwidth (the linearizer's copy is built at its ceiling).
+    nominal = LoadScenario(scenario_file, data=text).controller.bandwidth
     out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
     lin = linearizer.linearize(nominal)
     out["growth_rate"] = lin.growth_rate(1.0)
@@ -367,21 +369,11 @@ def add_arguments(parser):
 
 
 def run_from_args(args):
-    return run(
-        scenario_file=args.scenario_file,
-        points=args.points,
-        onset_points=args.onset_points,
-        target_margin_deg=args.target_margin_deg,
-        onset=args.onset,
-        out_dir=args.out_dir,
-        scheduler=args.scheduler,
-        scenario_text=args.scenario_text,
-    )
+    return run(**run_options(args))
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

@@ -7,11 +7,14 @@ largest stable amplification bandwidth (from the diagram and, as a check,
 from the analytic eqs. 7-9 with the exact delay).
 """
 
-import argparse
 import time
 from dataclasses import dataclass
 
-from exo_drake.analysis._common import add_testbed_scenario_argument, write_json
+from exo_drake.analysis._common import (
+    add_testbed_scenario_argument,
+    program_main,
+    write_json,
+)
 from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.testbed_1dof import (
     MakeTestbedDiagram,
@@ -119,8 +122,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

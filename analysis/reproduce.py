@@ -16,12 +16,11 @@ is computed from the saved logs and scenarios by `results_from_logs`, so
 the report can be recomputed from DIR alone.
 """
 
-import argparse
 import json
 import time
 from pathlib import Path
 
-from exo_drake.analysis._common import add_testbed_scenario_argument
+from exo_drake.analysis._common import add_testbed_scenario_argument, program_main
 from exo_drake.analysis.reproduce_results import (  # noqa: F401 (re-exported)
     EXPERIMENTS,
     RUNS,
@@ -193,7 +192,12 @@ def run_from_args(args):
     from exo_drake.analysis import fig2_shaping, fig3_tuning
 
     for module in (fig2_shaping, fig3_tuning):
-        print(module.run(scenario_file=args.scenario, out_dir=args.out))
+        path = module.run(
+            scenario_file=args.scenario,
+            out_dir=args.out,
+            scenario_text=args.scenario_text,
+        )
+        print(path)
     return run(
         out_dir=args.out,
         duration=args.duration,
@@ -203,8 +207,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

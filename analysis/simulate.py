@@ -6,14 +6,17 @@ offline), scenario.yaml (the scenario as run) and summary.json (the
 backpack's mean sagittal load over the last half of the run, wall time).
 """
 
-import argparse
 import json
 import time
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from exo_drake.analysis._common import add_scenario_text_argument
+from exo_drake.analysis._common import (
+    add_scenario_text_argument,
+    program_main,
+    run_options,
+)
 from exo_drake.analysis.exo_plots import save_fig8_rows
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.diagrams.simulate_exo import SimulateScenario
@@ -71,30 +74,29 @@ def run(
 def add_arguments(parser):
     """The command-line options (`exo-drake simulate` takes the same)."""
     parser.add_argument(
-        "scenario", help="scenario YAML (or the name of an installed one)"
+        "scenario_file",
+        metavar="scenario",
+        help="scenario YAML (or the name of an installed one)",
     )
-    parser.add_argument("--out", default="out/simulation", help="output directory")
+    parser.add_argument(
+        "--out", dest="out_dir", default="out/simulation", help="output directory"
+    )
     parser.add_argument(
         "--duration", type=float, help="override simulation.duration, s"
     )
-    parser.add_argument("--no-replay", action="store_true", help="skip replay.html")
+    parser.add_argument(
+        "--no-replay", dest="replay", action="store_false", help="skip replay.html"
+    )
     add_scenario_text_argument(parser)
     return parser
 
 
 def run_from_args(args):
-    return run(
-        scenario_file=args.scenario,
-        out_dir=args.out,
-        duration=args.duration,
-        replay=not args.no_replay,
-        scenario_text=args.scenario_text,
-    )
+    return run(**run_options(args))
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,6 @@ Sweeps run on a local process pool, or on a Dask cluster with --scheduler
 ADDRESS.
 """
 
-import argparse
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +28,8 @@ from exo_drake.analysis._common import (
     add_scenario_text_argument,
     parallel_executor,
     print_figures,
+    program_main,
+    run_options,
     save_figure,
     write_json,
 )
@@ -148,33 +149,39 @@ def run(
 
 def add_arguments(parser):
     """The command-line options (`exo-drake tune` takes the same)."""
-    parser.add_argument("--scenario", default="vi_d4.yaml", help="exo scenario")
-    parser.add_argument("--target-margin", type=float, default=30.0, help="degrees")
+    parser.add_argument(
+        "--scenario", dest="scenario_file", default="vi_d4.yaml", help="exo scenario"
+    )
+    parser.add_argument(
+        "--target-margin",
+        dest="target_margin_deg",
+        type=float,
+        default=30.0,
+        help="degrees",
+    )
     parser.add_argument("--axes", nargs="+", help="amplification axes (ty fx fz)")
-    parser.add_argument("--phase-lags", type=float, nargs="+", help="phi, degrees")
+    parser.add_argument(
+        "--phase-lags",
+        dest="phase_lags_deg",
+        type=float,
+        nargs="+",
+        help="phi, degrees",
+    )
     parser.add_argument("--stiffness-scales", type=float, nargs="+")
     parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
-    parser.add_argument("--out", default="out/tune", help="output directory")
+    parser.add_argument(
+        "--out", dest="out_dir", default="out/tune", help="output directory"
+    )
     add_scenario_text_argument(parser)
     return parser
 
 
 def run_from_args(args):
-    return run(
-        scenario_file=args.scenario,
-        target_margin_deg=args.target_margin,
-        out_dir=args.out,
-        scheduler=args.scheduler,
-        axes=args.axes,
-        phase_lags_deg=args.phase_lags,
-        stiffness_scales=args.stiffness_scales,
-        scenario_text=args.scenario_text,
-    )
+    return run(**run_options(args))
 
 
 def main(argv=None):
-    parser = add_arguments(argparse.ArgumentParser(description=__doc__))
-    return run_from_args(parser.parse_args(argv))
+    return program_main(__doc__, add_arguments, run_from_args, argv)
 
 
 if __name__ == "__main__":

@@ -65,3 +65,13 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
     ):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     assert set(saved["per_tick"]) == set(reproduce.RUNS)
+    # The linearized points are taken at the scenario's own bandwidth
+    # (vi_d4_shared_slow: 0.8 rad/s), where the loop is stable.
+    linearized = json.loads((out / "linearize" / "linearize.json").read_text())
+    assert {(p["point"], p["payload"]) for p in linearized["points"]} == {
+        ("squat", False),
+        ("squat", True),
+    }
+    for point in linearized["points"]:
+        assert point["bandwidth"] == 0.8
+        assert point["growth_rate"] < 0.0, point["growth_rate"]
