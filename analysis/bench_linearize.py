@@ -14,8 +14,8 @@ import statistics
 import time
 
 from exo_drake.analysis._common import print_figures
-from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
-from exo_drake.frequency.exo_linearization import LINEARIZED_AXES, ExoLoopLinearizer
+from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+from exo_drake.frequency.exo_linearization import LINEARIZED_AXES
 
 
 def run(*, scenario_file="vi_d4_shared_slow.yaml", repeat=5):
@@ -23,7 +23,7 @@ def run(*, scenario_file="vi_d4_shared_slow.yaml", repeat=5):
 
     scenario = LoadScenario(scenario_file)
     start = time.perf_counter()
-    linearizer = ExoLoopLinearizer(scenario, make_diagram=MakeExoskeletonDiagram)
+    linearizer = MakeExoLoopLinearizer(scenario_file)
     settle = time.perf_counter() - start
     bandwidth = scenario.controller.bandwidth
     totals, linearize, margins = [], [], None

@@ -50,7 +50,7 @@ from exo_drake.analysis._common import (
     save_figure,
     write_json,
 )
-from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.frequency.exo_linearization import AXIS_SETS
 from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions
@@ -62,13 +62,12 @@ MAP_SCALES = np.geomspace(0.25, 4.0, 13)  # of the operator's stiffness
 
 
 def _linearizer(scenario_file, text, axes, point, payload=None):
-    from exo_drake.frequency.exo_linearization import ExoLoopLinearizer
-
     overrides = dict(controller=dict(amplified_axes=list(axes)))
     if payload is not None:
         overrides["plant"] = dict(payload_attached=bool(payload))
-    scenario = LoadScenario(scenario_file, data=[text, ScenarioOverrides(**overrides)])
-    return ExoLoopLinearizer(scenario, point, make_diagram=MakeExoskeletonDiagram)
+    return MakeExoLoopLinearizer(
+        scenario_file, point, data=[text, ScenarioOverrides(**overrides)]
+    )
 
 
 def _row_scenario(row):

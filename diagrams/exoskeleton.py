@@ -41,6 +41,13 @@ from exo_drake.diagrams.exo_scenario import (  # noqa: F401 (re-exported)
     SensorsConfig,
     SimulationConfig,
 )
+from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+from exo_drake.frequency.exo_linearization import (
+    OPERATING_POINTS,
+    ExoLoopLinearizer,
+    OperatingPoint,
+    linearization_overrides,
+)
 from exo_drake.frequency.probe import MultisineProbe
 from exo_drake.human.operator import (
     BackpackPoseError,
@@ -77,6 +84,7 @@ __all__ = [
     "ExoScenario",
     "ExoDiagram",
     "MakeExoskeletonDiagram",
+    "MakeExoLoopLinearizer",
     "BACKPACK_AXES",
 ]
 
@@ -466,3 +474,30 @@ def _add_monitor(builder, scenario, actuation, grf, soles, controller):
         )
     builder.Connect(torque, monitor.GetInputPort("actuator_torques"))
     builder.ExportOutput(monitor.get_output_port(), "safety_worst_case")
+
+
+def MakeExoLoopLinearizer(
+    scenario_file, operating_point="standing", *, data=None, **options
+):
+    """An ExoLoopLinearizer of this builder's closed loop: the scenario file
+    (with the `data` overrides, text or a list of texts) loaded with
+    linearization_overrides for the operating point (a name of
+    OPERATING_POINTS or an OperatingPoint), settled there. `options`: the
+    linearizer's (bandwidth_ceiling, settle_bandwidth, step, ...)."""
+    point = (
+        operating_point
+        if isinstance(operating_point, OperatingPoint)
+        else OPERATING_POINTS.get(operating_point)
+    )
+    if not isinstance(point, OperatingPoint):
+        raise ValueError(
+            f"operating_point must be one of {sorted(OPERATING_POINTS)} or an "
+            f"OperatingPoint, got {operating_point!r}"
+        )
+    ceiling = options.get("bandwidth_ceiling", 10.0)
+    texts = [data] if data is None or isinstance(data, str) else list(data)
+    needed = ScenarioOverrides(**linearization_overrides(point, ceiling))
+    scenario = LoadScenario(scenario_file, data=[*texts, needed])
+    return ExoLoopLinearizer(
+        scenario, point, make_diagram=MakeExoskeletonDiagram, **options
+    )

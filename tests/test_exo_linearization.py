@@ -313,3 +313,27 @@ def test_one_sided_check_keeps_each_column_on_one_piece():
         diagram, context, "u", "y", step=1e-4, one_sided_tolerance=1e-3
     )
     assert on_kink.nonsmooth_columns == ["kinked/0"]
+
+
+def test_the_linearized_scenario_is_loaded_with_its_overrides_and_checked():
+    """linearization_overrides through the scenario loader give exactly the
+    settings the linearizer checks (the operating point's keyframes survive
+    the YAML round trip bit for bit); a scenario without them is refused."""
+    from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+    from exo_drake.frequency.exo_linearization import (
+        OPERATING_POINTS,
+        linearization_overrides,
+        require_linearizable,
+    )
+
+    point = OPERATING_POINTS["single_support"]
+    overrides = ScenarioOverrides(**linearization_overrides(point, 10.0))
+    good = LoadScenario("vi_d4_shared_slow.yaml", data=overrides)
+    require_linearizable(good, point, 10.0)
+    assert good.operator.keyframes == point.keyframes
+    assert not good.plant.multibody.use_sampled_output_ports
+    assert good.sensors.fsr.noise_std == 0.0 and not good.controller.watchdog.enabled
+    with pytest.raises(ValueError, match="plant.multibody.use_sampled_output_ports"):
+        require_linearizable(LoadScenario("vi_d4_shared_slow.yaml"), point, 10.0)
+    with pytest.raises(ValueError, match="controller.bandwidth"):
+        require_linearizable(good, point, 5.0)

@@ -26,8 +26,7 @@ bandwidth search. The diagram is built at `bandwidth_ceiling` and scaled
 down.
 """
 
-import copy
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
@@ -55,6 +54,8 @@ __all__ = [
     "DiscreteSpring",
     "compliance_from_closed_loop",
     "AXIS_SETS",
+    "linearization_overrides",
+    "require_linearizable",
 ]
 
 #: The amplified backpack axes a linearization reports (torque first).
@@ -232,7 +233,9 @@ def _grid(period, points_per_decade=200):
 
 class ExoLoopLinearizer:
     """Settles a scenario's loop once at an operating point; linearizes it
-    at any bandwidth <= bandwidth_ceiling (rad/s).
+    at any bandwidth <= bandwidth_ceiling (rad/s). The scenario must carry
+    linearization_overrides(point, bandwidth_ceiling) (checked; the diagrams
+    layer's MakeExoLoopLinearizer loads it so).
 
     `make_diagram(scenario, *, operator_wrench_input)` builds the closed
     loop (diagrams' `MakeExoskeletonDiagram`): an object with `diagram` and
@@ -261,7 +264,11 @@ class ExoLoopLinearizer:
         step=1e-4,
         one_sided_tolerance=1e-3,
     ):
-        point = OPERATING_POINTS.get(operating_point, operating_point)
+        point = (
+            operating_point
+            if isinstance(operating_point, OperatingPoint)
+            else OPERATING_POINTS.get(operating_point)
+        )
         if not isinstance(point, OperatingPoint):
             raise ValueError(
                 f"operating_point must be one of {sorted(OPERATING_POINTS)} or an "
@@ -272,7 +279,8 @@ class ExoLoopLinearizer:
                 "settle_bandwidth must be in (0, bandwidth_ceiling], got "
                 f"{settle_bandwidth}"
             )
-        self.scenario = linearizable_scenario(scenario, point, bandwidth_ceiling)
+        require_linearizable(scenario, point, bandwidth_ceiling)
+        self.scenario = scenario
         self.operating_point = point
         self.ceiling = float(bandwidth_ceiling)
         self.step = step
@@ -344,31 +352,49 @@ class ExoLoopLinearizer:
         return middle, self.linearize(middle)
 
 
-def linearizable_scenario(scenario, point, bandwidth_ceiling):
-    """A copy of `scenario` set up for linearization (module docstring)."""
-    plant = replace(scenario.plant, multibody=copy.copy(scenario.plant.multibody))
-    plant.multibody.use_sampled_output_ports = False
-    s = replace(
-        scenario,
-        plant=plant,
-        operator=replace(scenario.operator, keyframes=list(point.keyframes)),
-        sensors=replace(
-            scenario.sensors,
-            **{
-                name: replace(getattr(scenario.sensors, name), noise_std=0.0)
-                for name in ("backpack", "fsr", "encoders", "actuator_torque")
-            },
-        ),
-        controller=replace(
-            scenario.controller,
+def linearization_overrides(point, bandwidth_ceiling):
+    """The scenario settings a linearization needs (module docstring), as
+    nested sections for a scenario loader's overrides (the diagrams layer's
+    ScenarioOverrides): the plant's outputs unsampled, no sensor noise, the
+    controller on at `bandwidth_ceiling` with no watchdog or schedule, no
+    probe, the operator holding `point`."""
+    noiseless = dict(noise_std=0.0)
+    return dict(
+        plant=dict(multibody=dict(use_sampled_output_ports=False)),
+        operator=dict(keyframes=list(point.keyframes)),
+        sensors={name: noiseless for name in _SENSOR_CHANNELS},
+        controller=dict(
             enabled=True,
             bandwidth=float(bandwidth_ceiling),
-            watchdog=replace(scenario.controller.watchdog, enabled=False),
+            watchdog=dict(enabled=False),
             bandwidth_steps=[],
         ),
-        probe=replace(scenario.probe, axis=""),
-        simulation=replace(
-            scenario.simulation, duration=point.settle_time, meshcat_replay=False
-        ),
+        probe=dict(axis=""),
+        simulation=dict(duration=float(point.settle_time), meshcat_replay=False),
     )
-    return s.validate()
+
+
+_SENSOR_CHANNELS = ("backpack", "fsr", "encoders", "actuator_torque")
+
+
+def require_linearizable(scenario, point, bandwidth_ceiling):
+    """Raises ValueError naming the first setting of `scenario` that is not
+    linearization_overrides(point, bandwidth_ceiling)'s."""
+    wanted = linearization_overrides(point, bandwidth_ceiling)
+    for path, value in _leaves(wanted):
+        actual = scenario
+        for name in path:
+            actual = getattr(actual, name)
+        if actual != value:
+            raise ValueError(
+                f"the linearized scenario needs {'.'.join(path)} = {value!r}, got "
+                f"{actual!r} (load it with linearization_overrides)"
+            )
+
+
+def _leaves(sections, path=()):
+    for name, value in sections.items():
+        if isinstance(value, dict):
+            yield from _leaves(value, (*path, name))
+        else:
+            yield (*path, name), value
