@@ -191,13 +191,8 @@ def run_from_args(args):
     """Figs. 2-3 of the testbed (--scenario) into DIR, then `run`."""
     from exo_drake.analysis import fig2_shaping, fig3_tuning
 
-    for module in (fig2_shaping, fig3_tuning):
-        path = module.run(
-            scenario_file=args.scenario,
-            out_dir=args.out,
-            scenario_text=args.scenario_text,
-        )
-        print(path)
+    for module in (fig2_shaping, fig3_tuning):  # their options are among ours
+        module.run_from_args(args)
     return run(
         out_dir=args.out,
         duration=args.duration,

@@ -43,10 +43,10 @@ from exo_drake.diagrams.exo_scenario import (  # noqa: F401 (re-exported)
 )
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.frequency.exo_linearization import (
-    OPERATING_POINTS,
+    DEFAULT_BANDWIDTH_CEILING,
     ExoLoopLinearizer,
-    OperatingPoint,
     linearization_overrides,
+    resolve_operating_point,
 )
 from exo_drake.frequency.probe import MultisineProbe
 from exo_drake.human.operator import (
@@ -484,17 +484,8 @@ def MakeExoLoopLinearizer(
     linearization_overrides for the operating point (a name of
     OPERATING_POINTS or an OperatingPoint), settled there. `options`: the
     linearizer's (bandwidth_ceiling, settle_bandwidth, step, ...)."""
-    point = (
-        operating_point
-        if isinstance(operating_point, OperatingPoint)
-        else OPERATING_POINTS.get(operating_point)
-    )
-    if not isinstance(point, OperatingPoint):
-        raise ValueError(
-            f"operating_point must be one of {sorted(OPERATING_POINTS)} or an "
-            f"OperatingPoint, got {operating_point!r}"
-        )
-    ceiling = options.get("bandwidth_ceiling", 10.0)
+    point = resolve_operating_point(operating_point)
+    ceiling = options.get("bandwidth_ceiling", DEFAULT_BANDWIDTH_CEILING)
     texts = [data] if data is None or isinstance(data, str) else list(data)
     needed = ScenarioOverrides(**linearization_overrides(point, ceiling))
     scenario = LoadScenario(scenario_file, data=[*texts, needed])

@@ -40,9 +40,9 @@ _LAYOUT = {
     "status": slice(44, 45),
 }
 _GROUPS = (
-    ("command", slice(0, 8)),
-    ("prediction", slice(8, 44)),
-    ("status", slice(44, 45)),
+    ("command", _LAYOUT["command"]),
+    ("prediction", slice(_LAYOUT["forces"].start, _LAYOUT["errors"].stop)),
+    ("status", _LAYOUT["status"]),
 )
 # Output port, its group and its entries within the group.
 _OUTPUTS = (

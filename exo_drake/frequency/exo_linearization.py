@@ -55,6 +55,8 @@ __all__ = [
     "compliance_from_closed_loop",
     "AXIS_SETS",
     "linearization_overrides",
+    "resolve_operating_point",
+    "DEFAULT_BANDWIDTH_CEILING",
     "require_linearizable",
 ]
 
@@ -104,6 +106,22 @@ OPERATING_POINTS = {
         5.0,
     ),
 }
+
+
+#: The bandwidth a linearized loop is built at (and scaled down from), rad/s.
+DEFAULT_BANDWIDTH_CEILING = 10.0
+
+
+def resolve_operating_point(operating_point):
+    """An OperatingPoint, or the one of OPERATING_POINTS a name names."""
+    if isinstance(operating_point, OperatingPoint):
+        return operating_point
+    if operating_point in OPERATING_POINTS:
+        return OPERATING_POINTS[operating_point]
+    raise ValueError(
+        f"operating_point must be one of {sorted(OPERATING_POINTS)} or an "
+        f"OperatingPoint, got {operating_point!r}"
+    )
 
 
 def compliance_from_closed_loop(G, K):
@@ -259,21 +277,12 @@ class ExoLoopLinearizer:
         operating_point="standing",
         *,
         make_diagram,
-        bandwidth_ceiling=10.0,
+        bandwidth_ceiling=DEFAULT_BANDWIDTH_CEILING,
         settle_bandwidth=0.8,
         step=1e-4,
         one_sided_tolerance=1e-3,
     ):
-        point = (
-            operating_point
-            if isinstance(operating_point, OperatingPoint)
-            else OPERATING_POINTS.get(operating_point)
-        )
-        if not isinstance(point, OperatingPoint):
-            raise ValueError(
-                f"operating_point must be one of {sorted(OPERATING_POINTS)} or an "
-                f"OperatingPoint, got {operating_point!r}"
-            )
+        point = resolve_operating_point(operating_point)
         if not 0.0 < settle_bandwidth <= bandwidth_ceiling:
             raise ValueError(
                 "settle_bandwidth must be in (0, bandwidth_ceiling], got "
