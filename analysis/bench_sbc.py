@@ -32,7 +32,7 @@ from exo_drake.control.sbc_lexicographic import (
     program_to_dense,
 )
 from exo_drake.control.sbc_model import ExoControllerModel
-from exo_drake.machine.exoskeleton import SOLE, AddExoskeleton, ExoPlantConfig
+from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
 
 def sample_states(n, seed=0):
@@ -44,7 +44,8 @@ def sample_states(n, seed=0):
     states = []
     for _ in range(n):
         q = exo.standing_positions(rng.uniform(0.05, 0.6))
-        q[7:19] += rng.uniform(-0.05, 0.05, 12)  # an uneven, leaning stance
+        joints = exo.joint_position_indices()
+        q[joints] += rng.uniform(-0.05, 0.05, len(joints))  # uneven, leaning
         poses = model.sole_poses(q)
         w1 = float(rng.choice([0.0, 1.0, rng.uniform()]))
         d = MakeInterFootDecomposition(*poses, w1, 1 - w1, config)
@@ -61,6 +62,13 @@ def sample_states(n, seed=0):
     return model, states
 
 
+def _lp(model, weights=None):
+    machine = model.machine
+    return SharedBodyLP(
+        weights, sole=machine.sole, torque_limits=machine.torque_limits()
+    )
+
+
 def _linprog(lp):
     """Solve the LP currently held in `lp` with HiGHS (same rows and bounds)."""
     c, A_ub, b_ub, bounds = program_to_dense(lp.prog)
@@ -74,7 +82,7 @@ def _tick(model, lp, state):
 
 
 def _rebuild(model, lp, state):
-    return _tick(model, SharedBodyLP(sole=SOLE), state)
+    return _tick(model, _lp(model), state)
 
 
 def _highs(model, lp, state):
@@ -99,7 +107,7 @@ def time_methods(model, states, *, rounds=2):
     over all states in turn (as a controller runs ticks back to back), and
     the passes alternate `rounds` times so drift hits all methods alike."""
     times = {name: [] for name in METHODS}
-    lp = SharedBodyLP(sole=SOLE)
+    lp = _lp(model)
     for _ in range(rounds):
         for name, method in METHODS.items():
             for state in states:
@@ -111,7 +119,7 @@ def time_methods(model, states, *, rounds=2):
 
 def agreement(model, states, weights=None):
     """(agreements, inversions, reference failures) over the states."""
-    lp = SharedBodyLP(weights, sole=SOLE)
+    lp = _lp(model, weights)
     agree = inversions = failures = 0
     for state in states:
         solution = _tick(model, lp, state)

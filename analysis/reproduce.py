@@ -83,12 +83,19 @@ def plot_fig8(out_dir):
 
     from exo_drake.analysis._common import save_figure
     from exo_drake.analysis.exo_plots import plot_fig8_rows
+    from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SimulationLog
 
     fig, axes = plt.subplots(3, 4, figsize=(20, 10), sharex=True)
     for column, experiment in enumerate(EXPERIMENTS):
         log = SimulationLog.load(Path(out_dir) / experiment / "log.npz")
-        plot_fig8_rows(log, axes[:, column], title=f"{'ABCD'[column]}: {experiment}")
+        machine = LoadScenario(f"{experiment}.yaml").plant.machine()
+        plot_fig8_rows(
+            log,
+            axes[:, column],
+            joints=machine.sagittal_joints(),
+            title=f"{'ABCD'[column]}: {experiment}",
+        )
     fig.tight_layout()
     return save_figure(fig, out_dir, "fig8.png")
 

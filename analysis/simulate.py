@@ -56,7 +56,12 @@ def run(
     start = time.perf_counter()
     log, _ = SimulateScenario(scenario, out_dir=out, progress=progress, meshcat=meshcat)
     wall = time.perf_counter() - start  # incl. building and saving the logs
-    save_fig8_rows(log, out / "fig8_rows.png", title=scenario.name)
+    save_fig8_rows(
+        log,
+        out / "fig8_rows.png",
+        joints=scenario.plant.machine().sagittal_joints(),
+        title=scenario.name,
+    )
     summary = {
         "scenario": scenario.name,
         "duration_s": scenario.simulation.duration,

@@ -16,7 +16,7 @@ from exo_drake.frequency.probe import ProbeConfig
 from exo_drake.human.operator import Keyframe
 from exo_drake.human.stiffness import HumanConfig
 from exo_drake.machine.actuator import ActuatorConfig
-from exo_drake.machine.exoskeleton import SOLE, ExoPlantConfig
+from exo_drake.machine.exoskeleton import ExoPlantConfig
 from exo_drake.machine.sensors import SensorChannelConfig
 from exo_drake.math.spatial_force import BACKPACK_AXES
 from exo_drake.math.validation import require_in_range
@@ -120,8 +120,9 @@ class SimulationConfig:
     duration: float = 5.0
     # Logging period, s.
     log_period: float = 0.01
-    # Knee flexion of the initial standing posture, rad.
-    knee_bend: float = 0.2
+    # Knee flexion of the initial standing posture, rad (unset: the
+    # machine's nominal, its description's standing.knee_bend).
+    knee_bend: float | None = None
     # Write a self-contained Meshcat HTML replay.
     meshcat_replay: bool = True
     # Drake's simulator settings (integrator for any continuous state,
@@ -182,7 +183,9 @@ class ExoScenario:
         self.controller.watchdog.validate("controller.watchdog")
         self.controller.weights.validate("controller.weights.")
         self.controller.limits.validate("controller.limits.")
-        self.controller.limits.cop_half_extents(SOLE, "controller.limits.")
+        self.controller.limits.cop_half_extents(
+            self.plant.machine().sole, "controller.limits."
+        )
         self.controller.interfoot.validate("controller.interfoot.")
         self.probe.validate("probe")
         self.controller.validate_bandwidth_steps()
@@ -198,10 +201,16 @@ class ExoScenario:
             low=0.0,
             low_inclusive=False,
         )
-        require_in_range(
-            "simulation.knee_bend", self.simulation.knee_bend, low=0.0, high=1.5
-        )
+        if self.simulation.knee_bend is not None:
+            require_in_range(
+                "simulation.knee_bend", self.simulation.knee_bend, low=0.0, high=1.5
+            )
         return self
+
+    def knee_bend(self):
+        """The standing knee bend, rad: the scenario's, else the machine's."""
+        bend = self.simulation.knee_bend
+        return self.plant.machine().knee_bend if bend is None else bend
 
     def backpack_springs(self):
         """The realized operator spring of each backpack axis."""

@@ -8,8 +8,8 @@
              actuator torque readings (each with bias, noise, saturation)
 
 Controller systems connect to the exported `actuator_torque_command` input
-(8 actuated joints, N m) as they land; with it fixed at zero the diagram is
-experiment VI-D.1 (exoskeleton on, zero torque).
+(the machine's actuated joints, N m; exo_p5 has 8) as they land; with it
+fixed at zero the diagram is experiment VI-D.1 (exoskeleton on, zero torque).
 """
 
 from dataclasses import dataclass
@@ -59,12 +59,9 @@ from exo_drake.human.operator import (
 from exo_drake.human.stiffness import HumanSpring
 from exo_drake.machine.actuator import ActuatorDynamics
 from exo_drake.machine.exoskeleton import (
-    SOLE,
-    SOLE_CENTRE_F,
     AddExoskeleton,
     FootContactForces,
     FootSolePoses,
-    actuated_joint_names,
     gravity_acceleration,
 )
 from exo_drake.machine.sensors import (
@@ -119,9 +116,9 @@ class ExoDiagram:
         return context
 
 
-def _sole_centre(plant, context, side):
-    X_WF = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(f"{side}_foot"))
-    return X_WF.multiply(SOLE_CENTRE_F)
+def _sole_centre(plant, context, foot):
+    X_WF = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(foot.body))
+    return X_WF.multiply(foot.sole_position)
 
 
 def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=False):
@@ -134,9 +131,9 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
     scenario.validate()
     builder = DiagramBuilder()
     exo = AddExoskeleton(builder, scenario.plant)
-    plant = exo.plant
+    plant, machine = exo.plant, exo.machine
     context = plant.CreateDefaultContext()
-    q0 = exo.standing_positions(scenario.simulation.knee_bend, context)
+    q0 = exo.standing_positions(scenario.knee_bend(), context)
     base = exo.base_joint()
     standing_pose = q0[base.position_start() : base.position_start() + 7]
     nx, nv = plant.num_multibody_states(), plant.num_velocities()
@@ -191,8 +188,9 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
         "operator_foot_loads",
         OperatorFootLoads(
             plant,
+            machine,
             scenario.operator.mass,
-            [_sole_centre(plant, context, side) for side in ("left", "right")],
+            [_sole_centre(plant, context, foot) for foot in machine.feet],
             scenario.operator.strap_stiffness,
             scenario.operator.strap_damping,
         ),
@@ -232,7 +230,7 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
     actuators, saturation, effort_limits = _add_actuators(builder, exo, scenario)
     sensors = _add_sensors(builder, exo, scenario, schedule)
     # The true sole poses: the InterFootTask's input, and logged (slip, tip).
-    soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant))
+    soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant, machine))
     builder.Connect(plant.get_body_poses_output_port(), soles.get_input_port())
     for name, side in (("pose_WF1", "left"), ("pose_WF2", "right")):
         builder.ExportOutput(soles.GetOutputPort(name), f"sole_pose_{side}_W")
@@ -243,13 +241,17 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
         builder.ExportInput(actuators.get_input_port(), "actuator_torque_command")
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
-    grf = builder.AddNamedSystem("foot_contact_forces", FootContactForces(plant))
+    grf = builder.AddNamedSystem(
+        "foot_contact_forces", FootContactForces(plant, machine)
+    )
     builder.Connect(plant.get_contact_results_output_port(), grf.get_input_port())
     builder.ExportOutput(
         grf.GetOutputPort("foot_contact_forces_W"), "foot_contact_forces_W"
     )
     builder.ExportOutput(grf.GetOutputPort("foot_cops_W"), "foot_cops_W")
-    _add_monitor(builder, scenario, (saturation, effort_limits), grf, soles, controller)
+    _add_monitor(
+        builder, exo, scenario, (saturation, effort_limits), grf, soles, controller
+    )
     builder.ExportOutput(
         schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
     )
@@ -280,16 +282,14 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
 
 
 def _add_actuators(builder, exo, scenario):
-    plant = exo.plant
-    names = actuated_joint_names()
+    plant, machine = exo.plant, exo.machine
+    names = machine.actuated
     model = scenario.actuator_model()
     actuators = builder.AddNamedSystem(
         "actuators",
         ActuatorDynamics([model] * len(names), period=scenario.plant.time_step),
     )
-    limits = np.array(
-        [plant.GetJointActuatorByName(n).effort_limit() for n in names], float
-    )
+    limits = np.array(machine.effort_limits)
     saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
     builder.Connect(actuators.get_output_port(), saturation.get_input_port())
     builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
@@ -305,9 +305,10 @@ def _add_actuators(builder, exo, scenario):
 
 
 def _add_sensors(builder, exo, scenario, schedule):
-    plant, sensors = exo.plant, scenario.sensors
+    plant, sensors, machine = exo.plant, scenario.sensors, exo.machine
     backpack = builder.AddNamedSystem(
-        "backpack_force_sensor", BackpackForceSensor(plant, sensors.force_leak)
+        "backpack_force_sensor",
+        BackpackForceSensor(plant, machine, sensors.force_leak),
     )
     builder.Connect(plant.get_reaction_forces_output_port(), backpack.get_input_port())
     builder.ExportOutput(
@@ -322,14 +323,15 @@ def _add_sensors(builder, exo, scenario, schedule):
     builder.ExportOutput(backpack_reading, "backpack_wrench_H")
 
     fsr = builder.AddNamedSystem(
-        "fsr_insoles", FsrInsoles(scenario.operator.mass * gravity_acceleration(plant))
+        "fsr_insoles",
+        FsrInsoles(scenario.operator.mass * gravity_acceleration(plant), machine),
     )
     for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
         builder.Connect(schedule.GetOutputPort(name), fsr.GetInputPort(name))
     fsr_reading = AddSensorChannel(
         builder, "fsr_sensor", fsr.get_output_port(), sensors.fsr
     )
-    cop = builder.AddNamedSystem("cop_estimator", CopEstimator(plant))
+    cop = builder.AddNamedSystem("cop_estimator", CopEstimator(plant, machine))
     builder.Connect(fsr_reading, cop.GetInputPort("fsr_forces"))
     builder.Connect(plant.get_body_poses_output_port(), cop.GetInputPort("body_poses"))
     builder.ExportOutput(fsr_reading, "fsr_forces")
@@ -399,7 +401,7 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
         )
     interfoot = builder.AddNamedSystem(
         "inter_foot_task",
-        InterFootTask(SOLE, c.interfoot),
+        InterFootTask(exo.machine.sole, c.interfoot),
     )
     builder.Connect(soles.GetOutputPort("pose_WF1"), interfoot.GetInputPort("pose_WF1"))
     builder.Connect(soles.GetOutputPort("pose_WF2"), interfoot.GetInputPort("pose_WF2"))
@@ -409,10 +411,11 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
         SharedBodyController(
             plant,
             plant_config=scenario.plant,
-            sole=SOLE,
+            sole=exo.machine.sole,
             weights=c.weights,
             limits=c.limits,
             period=c.period,
+            operator_stiffness=scenario.human.stiffness,
         ),
     )
     builder.Connect(plant.get_state_output_port(), sbc.GetInputPort("plant_state"))
@@ -422,7 +425,9 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     )
     for name in ("foot_force_to_task_map", "dead_zone_widths", "loaded_feet"):
         builder.Connect(interfoot.GetOutputPort(name), sbc.GetInputPort(name))
-    operator = builder.AddNamedSystem("operator_foot_wrenches", OperatorFootWrenches())
+    operator = builder.AddNamedSystem(
+        "operator_foot_wrenches", OperatorFootWrenches(exo.machine)
+    )
     builder.Connect(sensors["fsr"], operator.get_input_port())
     builder.Connect(
         operator.get_output_port(), sbc.GetInputPort("operator_foot_wrenches")
@@ -436,7 +441,7 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     return dict(sbc=sbc, interfoot=interfoot, operator=operator)
 
 
-def _add_monitor(builder, scenario, actuation, grf, soles, controller):
+def _add_monitor(builder, exo, scenario, actuation, grf, soles, controller):
     """SafetyMonitor at the control period, against the actuators' effort
     limits; it checks the controller's command (the actuators' saturation
     would hide an excess downstream). `actuation`: (saturation, limits)."""
@@ -444,7 +449,9 @@ def _add_monitor(builder, scenario, actuation, grf, soles, controller):
     period = scenario.controller.period if controller else scenario.plant.time_step
     monitor = builder.AddNamedSystem(
         "safety_monitor",
-        SafetyMonitor(effort_limits, scenario.controller.limits, period, sole=SOLE),
+        SafetyMonitor(
+            effort_limits, scenario.controller.limits, period, sole=exo.machine.sole
+        ),
     )
     builder.Connect(
         grf.GetOutputPort("foot_contact_forces_W"),

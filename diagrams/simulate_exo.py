@@ -13,25 +13,27 @@ from pydrake.systems.primitives import VectorLogSink
 from exo_drake.control.monitor import MONITOR_FIGURES
 from exo_drake.control.watchdog import WATCHDOG_FIGURES
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
-from exo_drake.machine.exoskeleton import SIDES, actuated_joint_names, joint_names
+from exo_drake.machine.exoskeleton import SIDES
 
 __all__ = [
     "SimulationLog",
-    "LOGGED_SIGNALS",
+    "logged_signals",
     "CONTROLLER_SIGNALS",
     "WATCHDOG_SIGNALS",
     "SimulateScenario",
 ]
 
 
-def _signal_columns():
+def logged_signals(machine):
+    """Exported output -> the named columns it fills in the log, for the
+    Machine's joints."""
     axes = ["x", "y", "z"]
     return {
         "backpack_wrench_H": [f"backpack_{a}" for a in BACKPACK_AXES],
         "backpack_wrench_true_H": [f"backpack_true_{a}" for a in BACKPACK_AXES],
-        "joint_positions": [f"q_{n}" for n in joint_names()],
-        "actuator_torques": [f"tau_{n}" for n in actuated_joint_names()],
-        "actuator_torque_applied": [f"tau_applied_{n}" for n in actuated_joint_names()],
+        "joint_positions": [f"q_{n}" for n in machine.joints],
+        "actuator_torques": [f"tau_{n}" for n in machine.actuated],
+        "actuator_torque_applied": [f"tau_applied_{n}" for n in machine.actuated],
         "human_cop_W": [f"cop_{a}" for a in axes],
         "foot_weight_shares": [f"share_{s}" for s in SIDES],
         "foot_contact_forces_W": [f"grf_{s}_{a}" for s in SIDES for a in axes],
@@ -57,9 +59,6 @@ def _signal_columns():
         ],
     }
 
-
-#: Exported output -> the named columns it fills in the log.
-LOGGED_SIGNALS = _signal_columns()
 
 #: Logged as well when the scenario runs the Shared-Body Controller.
 CONTROLLER_SIGNALS = {
@@ -169,7 +168,7 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
         )
     period = scenario.simulation.log_period
     sinks = {}
-    signals = dict(LOGGED_SIGNALS)
+    signals = logged_signals(exo_diagram.exo.machine)
     if not open_loop:
         signals |= CONTROLLER_SIGNALS
     if inner.HasOutputPort("watchdog_state"):

@@ -12,3 +12,25 @@ def standing_linearizer():
     from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
 
     return MakeExoLoopLinearizer("vi_d4_shared_slow.yaml")
+
+
+@pytest.fixture
+def edited_description(tmp_path):
+    """A factory: edited_description(edit, machine="exo_p5", name=...)
+    writes a copy of models/<machine>.yaml under tmp_path, its model file
+    path made absolute, after `edit(data)` changed the loaded YAML (a dict),
+    and returns the file's path."""
+    from pydrake.common.yaml import yaml_dump, yaml_load
+
+    from exo_drake.resources import models_path
+
+    def write(edit=None, machine="exo_p5", name="edited.yaml"):
+        data = yaml_load(filename=str(models_path() / f"{machine}.yaml"))
+        data["model"] = str(models_path() / data["model"])
+        if edit is not None:
+            edit(data)
+        path = tmp_path / name
+        path.write_text(yaml_dump(data))
+        return path
+
+    return write

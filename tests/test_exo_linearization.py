@@ -156,9 +156,7 @@ def test_exoskeleton_compliance_tends_to_its_task_space_inertia(standing_lineari
 
     lin = standing_linearizer.linearize(0.8)
     scenario = standing_linearizer.scenario
-    Lam_inv = np.linalg.inv(
-        task_space_inertia(scenario.plant, scenario.simulation.knee_bend)
-    )
+    Lam_inv = np.linalg.inv(task_space_inertia(scenario.plant, scenario.knee_bend()))
     w = 150.0  # above the amplification band and the springs' corners
     for axis in LINEARIZED_AXES:
         i = AXES.index(axis)

@@ -17,15 +17,9 @@ from exo_drake.diagrams.exoskeleton import (
 from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 from exo_drake.human.operator import Keyframe
-from exo_drake.machine.exoskeleton import (
-    SOLE,
-    SOLE_CENTRE_F,
-    AddExoskeleton,
-    ExoPlantConfig,
-    actuated_joint_names,
-    joint_names,
-)
-from exo_drake.machine.sensors import FSR_LOCATIONS_F, SensorChannelConfig
+from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
+from exo_drake.machine.machine import LoadMachine
+from exo_drake.machine.sensors import SensorChannelConfig
 from exo_drake.math.spatial_force import rotation_from_quaternion
 
 #: Standard gravity, m/s^2 (Drake's default field).
@@ -38,6 +32,9 @@ LINK_MASSES = {  # models/make_exo_sdf.py: backpack, interface, 2 x leg links
     "legs": 2 * (1.0 + 1.0 + 4.0 + 3.0 + 0.5 + 1.5),
 }
 EXO_MASS = sum(LINK_MASSES.values())
+#: The paper's machine, from models/exo_p5.yaml.
+MACHINE = LoadMachine()
+SOLE, SOLE_CENTRE_F = MACHINE.sole, MACHINE.feet[0].sole_position
 
 
 def _plant(config=None):
@@ -48,7 +45,7 @@ def _plant(config=None):
 def test_model_joints_actuators_and_mass():
     exo = _plant()
     plant = exo.plant
-    names = joint_names()
+    names = list(MACHINE.joints)
     assert len(names) == 12
     assert names[:6] == [
         "left_hip_abduction",
@@ -67,7 +64,7 @@ def test_model_joints_actuators_and_mass():
         plant.get_joint_actuator(i).joint().name()
         for i in plant.GetJointActuatorIndices()
     ]
-    assert actuated == actuated_joint_names() and len(actuated) == 8
+    assert actuated == list(MACHINE.actuated) and len(actuated) == 8
     assert not {"left_hip_rotation", "left_ankle_roll", "right_hip_rotation"} & set(
         actuated
     )
@@ -93,7 +90,7 @@ def test_sole_friction_is_what_the_model_says():
 
 
 def test_the_library_sole_is_the_one_the_model_stands_on():
-    """SOLE and SOLE_CENTRE_F (the library's one copy of the sole) against
+    """The description's sole (models/exo_p5.yaml) against
     the model file's sole contact spheres: they touch the sole plane and
     span the rectangle (the SDF writes positions to 0.1 mm)."""
     exo = _plant()
@@ -214,7 +211,7 @@ def test_fsr_centre_of_pressure_against_the_true_one():
         estimate = np.array([log["cop_x"][-1], log["cop_y"][-1]])
         # 12 sensors sampling the pressure: within 1.5 cm, exact when centred.
         np.testing.assert_allclose(estimate, truth, atol=0.015)
-    assert FSR_LOCATIONS_F.shape == (12, 3)
+    assert MACHINE.feet[0].fsr_points_F.shape == (12, 3)
 
 
 @pytest.mark.slow
@@ -254,8 +251,7 @@ def test_actuators_saturate_and_passive_joints_get_no_torque():
     Simulator(diagram.diagram, context).AdvanceTo(0.1)
     applied = diagram.diagram.GetOutputPort("actuator_torque_applied").Eval(context)
     limits = [
-        diagram.plant.GetJointActuatorByName(n).effort_limit()
-        for n in actuated_joint_names()
+        diagram.plant.GetJointActuatorByName(n).effort_limit() for n in MACHINE.actuated
     ]
     np.testing.assert_allclose(applied[:4], np.array(limits[:4]) * np.sign(command[:4]))
     np.testing.assert_allclose(applied[4], 10.0, rtol=0.05)  # eta settled

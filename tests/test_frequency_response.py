@@ -68,7 +68,7 @@ def test_simulated_high_frequency_compliance_is_the_task_space_inertia(measured_
     result = measured_ty
     # Above the amplification band and the springs' corners, C_H -> 1 / (J w^2)
     # with J the y-torque inertia with the other axes free (1 / Lambda^-1_ii).
-    Lam = task_space_inertia(scenario.plant, scenario.simulation.knee_bend)
+    Lam = task_space_inertia(scenario.plant, scenario.knee_bend())
     J = 1.0 / np.linalg.inv(Lam)[1, 1]
     w = result.omega[-1]
     np.testing.assert_allclose(np.abs(result.compliance[-1]) * J * w**2, 1.0, rtol=0.1)

@@ -15,8 +15,12 @@ from exo_drake.control.interfoot import (
     dead_zone_widths,
     weight_distribution,
 )
-from exo_drake.machine.exoskeleton import SOLE, FootSole
+from exo_drake.machine.exoskeleton import FootSole
+from exo_drake.machine.machine import LoadMachine
 from exo_drake.math.spatial_force import force_transform, inverse_force_transform
+
+#: The paper's machine's sole (models/exo_p5.yaml).
+SOLE = LoadMachine().sole
 
 CONFIG = InterFootConfig()
 

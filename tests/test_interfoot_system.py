@@ -13,7 +13,10 @@ from exo_drake.control.interfoot import (
     weight_distribution,
 )
 from exo_drake.control.interfoot_system import InterFootStatus, InterFootTask
-from exo_drake.machine.exoskeleton import SOLE
+from exo_drake.machine.machine import LoadMachine
+
+#: The paper's machine's sole (models/exo_p5.yaml).
+SOLE = LoadMachine().sole
 
 POSE1 = np.array([math.cos(0.1), 0, 0, math.sin(0.1), 0.05, 0.14, 0.0])
 POSE2 = np.array([1.0, 0, 0, 0, -0.05, -0.15, 0.02])

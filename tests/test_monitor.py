@@ -12,7 +12,10 @@ from exo_drake.control.monitor import (
     monitor_value,
 )
 from exo_drake.control.sbc import SbcLimits
-from exo_drake.machine.exoskeleton import SOLE
+from exo_drake.machine.machine import LoadMachine
+
+#: The paper's machine's sole (models/exo_p5.yaml).
+SOLE = LoadMachine().sole
 
 LIMITS = SbcLimits()
 TORQUE_LIMITS = [150.0, 200.0, 200.0, 120.0] * 2

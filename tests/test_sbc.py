@@ -16,20 +16,17 @@ from exo_drake.control.interfoot import (
 )
 from exo_drake.control.sbc import SbcLimits, SharedBodyLP
 from exo_drake.control.sbc_model import ExoControllerModel
-from exo_drake.machine.exoskeleton import (
-    SOLE,
-    AddExoskeleton,
-    ExoPlantConfig,
-    joint_names,
-)
+from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
 MODEL = ExoControllerModel(ExoPlantConfig())
+MACHINE = MODEL.machine
+SOLE, TORQUE = MACHINE.sole, MACHINE.torque_limits()
 EXO = AddExoskeleton(DiagramBuilder())
 LIMITS = SbcLimits()
 #: The COP rectangle: exo_p5's 0.13 x 0.055 m sole less the default 20 / 10 mm
 #: margins.
 COP_HALF_LENGTH, COP_HALF_WIDTH = 0.11, 0.045
-EXO_JOINTS = joint_names()
+EXO_JOINTS = list(MACHINE.joints)
 
 
 def _problem(knee_bend, w1, target, lean=(0.0, 0.0)):
@@ -89,7 +86,7 @@ def _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded):
             b_ub.append(np.array([-const]))
         A_ub.append(np.hstack([-gain[5], np.zeros(18)])[None])
         b_ub.append(np.array([off[5] - LIMITS.min_normal_force]))
-    bounds = [(-t, t) for t in LIMITS.torque] + [(0, None)] * 18
+    bounds = [(-t, t) for t in TORQUE] + [(0, None)] * 18
     result = linprog(
         np.concatenate([np.zeros(12), w]),
         A_ub=np.vstack(A_ub),
@@ -112,7 +109,7 @@ CASES = [
 @pytest.mark.parametrize("knee, w1, target, offset", CASES)
 def test_lp_optimum_matches_highs(knee, w1, target, offset):
     reaction, G_inv, target, widths, loaded, _ = _problem(knee, w1, target, offset)
-    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     lp.update(reaction, G_inv, target, widths, loaded)
     ours = lp.solve()
     theirs = _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded)
@@ -123,7 +120,7 @@ def test_lp_optimum_matches_highs(knee, w1, target, offset):
 
 def _check_solution(solution, reaction, loaded, q):
     tau = solution.tau
-    limits = np.asarray(LIMITS.torque)
+    limits = np.asarray(TORQUE)
     assert np.all(np.abs(tau) <= limits + 1e-7)
     # f recomputed from the plant's own statics: J^T f = g_e - S tau.
     plant, context = MODEL.plant, MODEL.context
@@ -151,7 +148,7 @@ def _check_solution(solution, reaction, loaded, q):
 @pytest.mark.parametrize("knee, w1, target, offset", CASES)
 def test_solution_satisfies_every_constraint_rechecked(knee, w1, target, offset):
     reaction, G_inv, target, widths, loaded, q = _problem(knee, w1, target, offset)
-    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     lp.update(reaction, G_inv, target, widths, loaded)
     solution = lp.solve()
     assert solution.success
@@ -160,7 +157,7 @@ def test_solution_satisfies_every_constraint_rechecked(knee, w1, target, offset)
 
 def test_gravity_compensation_unloads_the_backpack_in_the_model():
     reaction, G_inv, target, widths, loaded, _ = _problem(0.2, 0.5, np.zeros(6))
-    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     lp.update(reaction, G_inv, target, widths, loaded)
     f_a = lp.solve().forces[:6]
     zero_torque = reaction.offset[:6]  # VI-D.1 in the model
@@ -179,7 +176,7 @@ def test_gravity_compensation_unloads_the_backpack_in_the_model():
 def test_property_no_limit_violation_and_finite(knee, w1, wrench, left, right):
     reaction, G_inv, target, widths, _, q = _problem(knee, w1, wrench)
     loaded = [left, right]
-    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     for contacts in (True, False):
         lp.update(reaction, G_inv, target, widths, loaded, contacts=contacts)
         solution = lp.solve()
@@ -187,23 +184,35 @@ def test_property_no_limit_violation_and_finite(knee, w1, wrench, left, right):
             break
     assert solution.success  # without contact rows the LP is always feasible
     assert np.all(np.isfinite(solution.tau)) and np.all(np.isfinite(solution.forces))
-    assert np.all(np.abs(solution.tau) <= np.asarray(LIMITS.torque) + 1e-7)
+    assert np.all(np.abs(solution.tau) <= np.asarray(TORQUE) + 1e-7)
     if contacts:
         _check_solution(solution, reaction, loaded, q)
 
 
-def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
+def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
+    edited_description,
+):
     from exo_drake.control.sbc_system import SbcStatus, SharedBodyController
     from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
 
     scenario = ExoScenario()
     exo = MakeExoskeletonDiagram(scenario)
     plant = exo.plant
-    # Zero torque limits: the feet cannot hold the exoskeleton within the
-    # contact constraints, so the LP is infeasible and the relaxed one acts.
-    tight = SbcLimits(torque=[0.0] * 12, min_normal_force=500.0)
+
+    def weak(data):  # 1 mN m everywhere: torque limits of nearly zero
+        data["effort_limits"] = {j: 1e-3 for j in MACHINE.actuated}
+        for leg in data["legs"]:
+            leg["passive"] = {j: 1e-3 for j in leg["passive"]}
+
+    # Near-zero torque limits: the feet cannot hold the exoskeleton within
+    # the contact constraints, so the LP is infeasible and the relaxed one
+    # acts.
+    tight = SbcLimits(min_normal_force=500.0)
     controller = SharedBodyController(
-        plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=tight
+        plant,
+        plant_config=ExoPlantConfig(exoskeleton=str(edited_description(weak))),
+        sole=SOLE,
+        limits=tight,
     )
     context = controller.CreateDefaultContext()
     x = np.concatenate([exo.initial_positions, np.zeros(plant.num_velocities())])
@@ -215,7 +224,7 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds():
     controller.GetInputPort("loaded_feet").FixValue(context, [1.0, 1.0])
     state = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
     assert state[44] == SbcStatus.RELAXED
-    np.testing.assert_allclose(state[:8], 0.0, atol=1e-9)  # within limits
+    np.testing.assert_allclose(state[:8], 0.0, atol=1e-3 + 1e-9)  # within limits
     # A good command is held and decays when an input goes non-finite.
     controller = SharedBodyController(
         plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=LIMITS, decay_time=0.1
@@ -259,7 +268,7 @@ def test_vi_d2_gravity_compensation_unloads_the_backpack_in_simulation():
 
 
 @pytest.mark.slow
-def test_the_controller_models_the_scenarios_machine(tmp_path):
+def test_the_controller_models_the_scenarios_machine(tmp_path, edited_description):
     """The controller's model is parsed from the scenario's plant section:
     a machine whose hip (backpack) is 5 kg heavier is compensated as well
     as the stock one (VI-D.2 residual), where the stock model would leave
@@ -275,11 +284,12 @@ def test_the_controller_models_the_scenarios_machine(tmp_path):
     heavy = tmp_path / "exo_heavy_hip.sdf"
     heavy.write_text(sdf.replace(stock_hip, "<mass>23.56</mass>"))
     residual = {}
-    for name, url in (("stock", None), ("heavy", f"file://{heavy}")):
+    heavy_description = edited_description(lambda d: d.update(model=str(heavy)))
+    for name, description in (("stock", None), ("heavy", heavy_description)):
         scenario = LoadScenario("vi_d2.yaml")
         scenario.simulation.duration = 3.0
-        if url:
-            scenario.plant.model_url = url
+        if description:
+            scenario.plant.exoskeleton = str(description)
         exo = MakeExoskeletonDiagram(scenario)
         sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
         model = sbc.controller_model_plant()
@@ -301,7 +311,7 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
         priority_levels,
     )
 
-    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     levels = priority_levels(lp.weights)
     assert [len(level) for level in levels] == [1, 9, 1, 2, 2, 3]
     solved = 0
@@ -320,7 +330,7 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
         # tolerance (1e-7 per column after its internal scaling, up to 12
         # columns per level).
         assert np.all(lex.level_costs >= -1e-5)
-        assert np.all(np.abs(lex.tau) <= np.asarray(LIMITS.torque) + 1e-7)
+        assert np.all(np.abs(lex.tau) <= np.asarray(TORQUE) + 1e-7)
     assert solved >= 3
 
 
@@ -398,7 +408,7 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
 def test_nearly_straight_knees_still_solve(knee):
     # cond(J) reaches 3e4 at 0.001 rad; the LP's rows are scaled for Clp.
     reaction, G_inv, target, widths, loaded, q = _problem(knee, 0.5, np.zeros(6))
-    lp = SharedBodyLP(sole=SOLE, limits=LIMITS)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     lp.update(reaction, G_inv, target, widths, loaded)
     solution = lp.solve()
     assert solution.success
@@ -419,7 +429,7 @@ def test_row_scaling_lets_clp_solve_an_ill_conditioned_tick():
     )
     x = np.array(data["plant_state"])
     reaction = MODEL.reaction_map(x[:19])
-    lp = SharedBodyLP(sole=SOLE)
+    lp = SharedBodyLP(sole=SOLE, torque_limits=TORQUE)
     lp.update(
         reaction,
         np.array(data["foot_force_to_task_map"]).reshape(12, 12),
@@ -445,11 +455,15 @@ def test_counting_the_operators_weight_relaxes_the_cop_limit():
     )
     operator = np.zeros(12)
     operator[5] = operator[11] = 368.0
-    conservative = SharedBodyLP(sole=SOLE, limits=LIMITS)
+    conservative = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     conservative.update(
         reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
     )
-    shared = SharedBodyLP(sole=SOLE, limits=SbcLimits(count_operator_weight=True))
+    shared = SharedBodyLP(
+        sole=SOLE,
+        limits=SbcLimits(count_operator_weight=True),
+        torque_limits=TORQUE,
+    )
     shared.update(
         reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
     )
@@ -462,10 +476,11 @@ def test_counting_the_operators_weight_relaxes_the_cop_limit():
 
 
 def test_operator_foot_wrenches_from_the_insoles():
-    from exo_drake.machine.exoskeleton import SOLE_CENTRE_X
-    from exo_drake.machine.sensors import FSR_LOCATIONS_F, OperatorFootWrenches
+    from exo_drake.machine.sensors import OperatorFootWrenches
 
-    system = OperatorFootWrenches()
+    fsr_F = MACHINE.feet[0].fsr_points_F  # noqa: N806
+    centre_x = MACHINE.feet[0].sole_position[0]
+    system = OperatorFootWrenches(MACHINE)
     context = system.CreateDefaultContext()
     rng = np.random.default_rng(9)
     forces = rng.uniform(0.0, 40.0, 24)
@@ -475,9 +490,9 @@ def test_operator_foot_wrenches_from_the_insoles():
         f = forces[12 * i : 12 * i + 12]
         np.testing.assert_allclose(wrench[6 * i + 5], f.sum(), rtol=1e-12)
         # Moment of vertical forces about the sole centre: (sum y F, -sum (x - cx) F).
-        np.testing.assert_allclose(wrench[6 * i], f @ FSR_LOCATIONS_F[:, 1], atol=1e-9)
+        np.testing.assert_allclose(wrench[6 * i], f @ fsr_F[:, 1], atol=1e-9)
         np.testing.assert_allclose(
-            wrench[6 * i + 1], -f @ (FSR_LOCATIONS_F[:, 0] - SOLE_CENTRE_X), atol=1e-9
+            wrench[6 * i + 1], -f @ (fsr_F[:, 0] - centre_x), atol=1e-9
         )
 
 
@@ -498,7 +513,7 @@ def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
     ):
         assert f"{key}: " in printed and np.isfinite(results[key])
     assert 0.0 <= results["lexicographic_agreement"] <= 1.0
-    table_v = priority_levels(SharedBodyLP(sole=SOLE).weights)
+    table_v = priority_levels(SharedBodyLP(sole=SOLE, torque_limits=TORQUE).weights)
     separated = bench_sbc.separated_weights(1e3).vector()
     for a, b in zip(table_v, priority_levels(separated), strict=True):
         np.testing.assert_array_equal(a, b)

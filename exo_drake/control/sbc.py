@@ -1,6 +1,6 @@
 """The Shared-Body Controller's weighted 1-norm LP (paper Sec. V, eqs. 40-41).
 
-The problem (eqs. 40-41): choose the 12 joint torques tau minimizing
+The problem (eqs. 40-41): choose the n joint torques tau minimizing
 sum_k w_k |e_k(tau)| (with the dead-zone copy, Sec. VI-C) subject to the
 torque bounds and the contact limits, where the task errors are affine in
 tau through the reaction map f(tau) of eq. 43 and G^-1 of eq. 42:
@@ -15,8 +15,9 @@ the exoskeleton adds in the direction of the operator's push, which the
 static model sees as the backpack grounding holding back that much. With
 alpha0 = 1 the target is 0: gravity compensation.
 
-Solved form (the same optimum, fewer rows). With J and G invertible the
-map tau -> (f_a, f_d) is a bijection: f_a and f_d fix the foot forces
+Solved form (the same optimum, fewer rows). With J and G invertible (a
+machine of twelve leg joints, as the paper's) the map tau -> (f_a, f_d)
+is a bijection: f_a and f_d fix the foot forces
 through G (eq. 42) and the floating base's equilibrium rows of eq. 39,
 and f fixes tau = S^T (g_e - J^T f) through its joint rows. So the LP is
 posed in the task errors themselves, each split into nonnegative parts
@@ -27,7 +28,7 @@ posed in the task errors themselves, each split into nonnegative parts
 with cost w_a (p_a + n_a) + w_d (p1 + n1) + (w_d + w_lim) (p2 + n2): the
 split of e_d is the epigraph of the convex w_d |e| + w_lim max(|e| - width,
 0), reached because w_lim > 0. The 1-norm needs no slack rows; what is
-left as rows is what the problem constrains: the 12 torque bounds (ranged
+left as rows is what the problem constrains: the n torque bounds (ranged
 rows) and 11 contact rows per loaded foot. 36 bounded columns and 34 rows,
 against 30 columns and 58 rows (plus bounds) in tau; and J is never
 inverted (near a straight knee cond(J) reaches ~1e6, whose J^-T made
@@ -35,12 +36,24 @@ unscaled Clp call feasible ticks infeasible). tests/test_sbc.py solves the
 tau form of eqs. 40-41, assembled independently, with HiGHS and checks
 the optima agree.
 
+A machine with n < 12 leg joints (exo_s8: 8) has J^T of 6 + n rows: the
+columns x still fix f and, through the joint rows, tau, but 12 - n
+directions of x change f and not tau: forces Z z (Z spanning null(J^T))
+the structure carries between the groundings. The statics alone leave them
+free (the structure is statically indeterminate); what fixes them is the
+groundings' compliance C (the operator at the backpack, the contacts at
+the soles; ReactionMap.compliance): their deflections C f must be a rigid
+motion of the machine, C f in range(J), i.e. Z^T C f = 0. The LP takes
+these 12 - n compatibility rows as equalities, so f(tau) is the physical
+split (ReactionMap's map) and the optimum is a vertex, not a face.
+
 Contact limits, for each loaded foot in its sole frame: f_z >= f_z_min,
 |f_x|, |f_y| <= mu f_z (friction pyramid), |tau_x| <= b f_z, |tau_y| <=
 a f_z (centre of pressure within the sole rectangle a x b, the machine's
 sole less a margin on each edge), |tau_z| <= mu_torsion f_z. Torque
 limits |tau_j| <= limit_j (actuated: the actuator limits; passive: what the
-operator can be expected to supply).
+operator can be expected to supply); the machine's, in its joint order
+(exo_drake.machine.machine.Machine.torque_limits).
 
 Weights: Table V (its 1e-6 ... 1e6 span), per component, configurable.
 """
@@ -106,12 +119,7 @@ class SbcWeights:
 
 @dataclass
 class SbcLimits:
-    # |tau| limits of the 12 joints, N m (left leg then right, torso down).
-    # Actuated: the model's effort limits; passive (hip rotation, ankle
-    # roll): what the operator is expected to supply.
-    torque: list[float] = field(
-        default_factory=lambda: [150.0, 200.0, 15.0, 200.0, 120.0, 15.0] * 2
-    )
+    # (The |tau| limits are the machine's: its description and model file.)
     friction: float = 0.6  # pyramid coefficient (the sole's 0.8, with margin)
     torsional_friction: float = 0.01  # |tau_z| <= this * f_z, m
     # The centre of pressure stays this far inside the sole's edges, m:
@@ -128,12 +136,6 @@ class SbcLimits:
     def validate(self, prefix=""):
         """Raises ValueError naming the bad field (under `prefix`, e.g.
         "controller.limits."); returns self."""
-        t = np.asarray(self.torque, float)
-        if t.shape != (12,) or not np.all(np.isfinite(t)) or np.any(t < 0):
-            raise ValueError(
-                f"{prefix}torque must be 12 finite limits >= 0 (N m), "
-                f"got {self.torque!r}"
-            )
         for name in ("friction", "torsional_friction"):
             require_in_range(
                 f"{prefix}{name}", getattr(self, name), low=0.0, low_inclusive=False
@@ -159,7 +161,7 @@ class SbcLimits:
 @dataclass(frozen=True)
 class LPSolution:
     success: bool
-    tau: np.ndarray  # (12,)
+    tau: np.ndarray  # (n,) every leg joint's torque
     cost: float
     errors: np.ndarray  # (18,) e(tau)
     forces: np.ndarray  # (18,) f(tau)
@@ -232,9 +234,22 @@ class SharedBodyLP:
     both within one discrete update).
     """
 
-    def __init__(self, weights=None, limits=None, *, sole):
+    def __init__(self, weights=None, limits=None, *, sole, torque_limits):
+        """`sole`: the FootSole of both feet; `torque_limits`: |tau| limit per
+        leg joint, N m (actuated: effort limit; passive: operator's share)."""
         self.weights = (weights or SbcWeights()).vector()
         self.limits = (limits or SbcLimits()).validate()
+        self.torque_limits = np.array(torque_limits, float)
+        if self.torque_limits.ndim != 1 or not np.all(
+            np.isfinite(self.torque_limits) & (self.torque_limits >= 0)
+        ):
+            raise ValueError(
+                "torque_limits must be finite limits >= 0 (N m), one per joint, "
+                f"got {torque_limits!r}"
+            )
+        n = self.num_joints = self.torque_limits.size
+        if not 0 < n <= 12:
+            raise ValueError(f"torque_limits: 1 to 12 joints, got {n}")
         self._C, self._c = contact_rows(self.limits, sole)
         self._D_a, self._D_d = _error_maps()
         self.component_costs = component_costs()
@@ -242,12 +257,22 @@ class SharedBodyLP:
         self.x = prog.NewContinuousVariables(NUM_COLUMNS, "x")
         prog.AddLinearCost(self.weights @ self.component_costs, 0.0, self.x)
         self._torque = prog.AddLinearConstraint(
-            np.zeros((12, NUM_COLUMNS)), -np.ones(12), np.ones(12), self.x
+            np.zeros((n, NUM_COLUMNS)), -np.ones(n), np.ones(n), self.x
         )
-        n = 2 * CONTACT_ROWS
+        m = 2 * CONTACT_ROWS
         self._contact = prog.AddLinearConstraint(
-            np.zeros((n, NUM_COLUMNS)), np.full(n, -np.inf), np.full(n, np.inf), self.x
+            np.zeros((m, NUM_COLUMNS)), np.full(m, -np.inf), np.full(m, np.inf), self.x
         )
+        # The compatibility rows of a machine of fewer than 12 joints.
+        k = 12 - n
+        self._compatibility = (
+            prog.AddLinearEqualityConstraint(
+                np.zeros((k, NUM_COLUMNS)), np.zeros(k), self.x
+            )
+            if k
+            else None
+        )
+        self._compatibility_rows = (np.zeros((0, NUM_COLUMNS)), np.zeros(0))
         self._bounds = prog.AddBoundingBoxConstraint(
             np.zeros(NUM_COLUMNS), np.full(NUM_COLUMNS, np.inf), self.x
         )
@@ -272,12 +297,14 @@ class SharedBodyLP:
         operator's weight on each plate, sole frame, [N m x3; N x3]) enters
         the contact rows when limits.count_operator_weight."""
         self._affine_maps(reaction, G_inv, np.asarray(target_a, float))
-        limit = np.asarray(self.limits.torque, float)
+        limit = self.torque_limits
         rows, lower, upper = scale_rows(
             self._tau_x, -limit - self._tau_0, limit - self._tau_0
         )
         self._torque.evaluator().UpdateCoefficients(rows, lower, upper)
         self._torque_rows = (rows, lower, upper)
+        if self._compatibility is not None:
+            self._update_compatibility(reaction)
         self._update_contact_rows(loaded, contacts, operator_foot_wrenches)
         width = np.asarray(dead_zone, float)
         upper = np.full(NUM_COLUMNS, np.inf)
@@ -305,6 +332,13 @@ class SharedBodyLP:
         self._target = target_a
         self._reaction = reaction
 
+    def _update_compatibility(self, reaction):
+        """Z^T C (f_0 + F x) = 0 (see the module docstring)."""
+        ZC = reaction.internal_forces.T * reaction.compliance  # Z^T C
+        rows, rhs = scale_rows(ZC @ self._f_x, -ZC @ self._f_0)
+        self._compatibility.evaluator().UpdateCoefficients(rows, rhs)
+        self._compatibility_rows = (rows, rhs)
+
     def _update_contact_rows(self, loaded, contacts, operator_foot_wrenches):
         n = CONTACT_ROWS
         rows = np.zeros((2 * n, NUM_COLUMNS))
@@ -330,13 +364,16 @@ class SharedBodyLP:
         contact, contact_lower = self._contact_bounds
         finite = np.isfinite(contact_lower)
         bounded = np.isfinite(self._upper)
+        equal, rhs = self._compatibility_rows
         eye = np.eye(NUM_COLUMNS)
-        G = np.vstack([rows, -rows, contact[finite], eye, -eye[bounded]])
+        G = np.vstack([rows, -rows, contact[finite], equal, -equal, eye, -eye[bounded]])
         h = np.concatenate(
             [
                 lower,
                 -upper,
                 contact_lower[finite],
+                rhs,
+                -rhs,
                 np.zeros(NUM_COLUMNS),
                 -self._upper[bounded],
             ]
@@ -348,7 +385,12 @@ class SharedBodyLP:
         if not result.is_success():
             nan = np.full(18, np.nan)
             return LPSolution(
-                False, np.zeros(12), np.inf, nan, nan, np.full(NUM_COLUMNS, np.nan)
+                False,
+                np.zeros(self.num_joints),
+                np.inf,
+                nan,
+                nan,
+                np.full(NUM_COLUMNS, np.nan),
             )
         x = result.GetSolution(self.x)
         tau, forces, errors = self.outputs(x)
@@ -368,7 +410,8 @@ class SharedBodyLP:
         return np.concatenate([f_d, forces[0:6] - self._target, f_d])
 
     def evaluate(self, tau):
-        """(f(tau), e(tau)) through eq. 43 for the data of the last update()
-        (for checks: the LP itself never inverts J)."""
+        """(f(tau), e(tau)) through eq. 43 (or, for fewer than twelve joints,
+        its compatible solution) for the data of the last update() (for
+        checks: the LP itself never inverts J)."""
         forces = self._reaction.offset + self._reaction.gain @ tau
         return forces, self._errors(forces)

@@ -103,7 +103,9 @@ def _solve_lexicographic_highs(lp, hold):
         c[index] = level_cost
         result = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
         if result.status != 0:
-            return LexicographicSolution(False, np.zeros(12), np.array(level_costs))
+            return LexicographicSolution(
+                False, np.zeros(lp.num_joints), np.array(level_costs)
+            )
         level_costs.append(result.fun)
         A_ub = np.vstack([A_ub, c])
         b_ub = np.append(b_ub, result.fun + 1e-9 * abs(result.fun) + hold)
@@ -120,7 +122,7 @@ def _solve_lexicographic(lp, hold):
         [prog.decision_variable(lp.prog.FindDecisionVariableIndex(v)) for v in lp.x]
     )
     level_costs = []
-    tau = np.zeros(12)
+    tau = np.zeros(lp.num_joints)
     cost = None
     for level_cost in _level_costs(lp):
         if cost is not None:

@@ -14,7 +14,6 @@ from exo_drake.control.sbc_jacobian import (
     solution_on_basis,
 )
 from exo_drake.control.sbc_model import ExoControllerModel
-from exo_drake.machine.exoskeleton import PASSIVE_LEG_JOINTS, joint_names
 from exo_drake.math.spatial_force import values_of
 
 __all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
@@ -29,43 +28,48 @@ class SbcStatus(enum.IntEnum):
     # command, decaying toward zero with time constant decay_time
 
 
-# The tick's 45 values as they are computed (held command, predicted
-# forces, task errors, status); they are held in three discrete-state
-# groups: the command (fed back to the plant), the predictions (logged only,
-# so a linearization leaves them out) and the status.
-_LAYOUT = {
-    "command": slice(0, 8),
-    "forces": slice(8, 26),
-    "errors": slice(26, 44),
-    "status": slice(44, 45),
-}
-_GROUPS = (
-    ("command", _LAYOUT["command"]),
-    ("prediction", slice(_LAYOUT["forces"].start, _LAYOUT["errors"].stop)),
-    ("status", _LAYOUT["status"]),
-)
-# Output port, its group and its entries within the group.
-_OUTPUTS = (
-    ("actuator_torque_command", "command", slice(0, 8)),
-    ("predicted_reaction_forces", "prediction", slice(0, 18)),
-    ("task_errors", "prediction", slice(18, 36)),
-    ("status", "status", slice(0, 1)),
-)
+# The tick's values as they are computed (held command of the machine's
+# n_a actuated joints, predicted forces, task errors, status; 37 + n_a, 45
+# on the paper's machine); they are held in three discrete-state groups: the
+# command (fed back to the plant), the predictions (logged only, so a
+# linearization leaves them out) and the status.
+def _layout(na):
+    """(the tick's entries, the state groups, the output ports: port, its
+    group and its entries within the group) for n_a actuated joints."""
+    layout = {
+        "command": slice(0, na),
+        "forces": slice(na, na + 18),
+        "errors": slice(na + 18, na + 36),
+        "status": slice(na + 36, na + 37),
+    }
+    groups = (
+        ("command", layout["command"]),
+        ("prediction", slice(na, na + 36)),
+        ("status", layout["status"]),
+    )
+    outputs = (
+        ("actuator_torque_command", "command", slice(0, na)),
+        ("predicted_reaction_forces", "prediction", slice(0, 18)),
+        ("task_errors", "prediction", slice(18, 36)),
+        ("status", "status", slice(0, 1)),
+    )
+    return layout, groups, outputs
 
 
 class _ControllerCore:
     """The double-precision tick, shared by the float and AutoDiff forms."""
 
-    def __init__(self, nq, weights, limits, period, decay_time, plant_config, sole):
-        self.model = ExoControllerModel(plant_config)
-        self.lp = SharedBodyLP(weights, limits, sole=sole)
-        self.active = np.array(
-            [
-                i
-                for i, n in enumerate(joint_names())
-                if not n.endswith(PASSIVE_LEG_JOINTS)
-            ]
+    def __init__(self, nq, weights, limits, period, decay_time, plant_config, **kw):
+        self.model = ExoControllerModel(plant_config, kw["operator_stiffness"])
+        sole = kw["sole"]
+        machine = self.model.machine
+        self.lp = SharedBodyLP(
+            weights, limits, sole=sole, torque_limits=machine.torque_limits()
         )
+        # The LP's torques are every leg joint's; the command, the actuated.
+        self.active = np.array(machine.actuated_indices())
+        self.na = len(self.active)
+        self.layout, self.groups, self.outputs = _layout(self.na)
         self.nq = nq
         self.decay = float(np.exp(-period / decay_time))
 
@@ -84,7 +88,7 @@ class _ControllerCore:
         return reaction, target
 
     def solve(self, x, wrench, g_inv, dead_zone, loaded, operator):
-        """(status, outputs (44) or None, the LP's columns or None): the LP,
+        """(status, outputs (36 + n_a) or None, the LP's columns or None): the LP,
         then the relaxed LP. `operator`: the operator's foot wrenches (12)
         or None."""
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
@@ -98,7 +102,7 @@ class _ControllerCore:
         return SbcStatus.HOLD_AND_DECAY, None, None
 
     def outputs_on_basis(self, theta, basis, loaded, contacts, operator):
-        """The 44 outputs with the LP's basis held fixed (see sbc_jacobian)."""
+        """The 36 + n_a outputs with the LP's basis held fixed (sbc_jacobian)."""
         nx = theta.size - 156
         x, wrench = theta[:nx], theta[nx : nx + 6]
         g_inv, dead_zone = theta[nx + 6 : nx + 150], theta[nx + 150 :]
@@ -140,6 +144,10 @@ def SharedBodyController_(T):
         Torques never exceed the limits (they are LP bounds; the fallback
         only shrinks a command).
 
+        `operator_stiffness` (6, torque first): the operator's |K_h| per
+        backpack axis, which a machine of fewer than twelve leg joints needs
+        for its statics (exo_drake.control.sbc_model.ReactionMap).
+
         AutoDiffXd form (for linearization): the tick is solved in double
         and the derivatives are those of the LP's local linear piece (its
         optimal basis held fixed, exo_drake.control.sbc_jacobian); at a non-vertex
@@ -156,6 +164,7 @@ def SharedBodyController_(T):
             limits=None,
             period=0.001,
             decay_time=0.2,
+            operator_stiffness=None,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter)
@@ -166,6 +175,7 @@ def SharedBodyController_(T):
                 limits=limits,
                 period=period,
                 decay_time=decay_time,
+                operator_stiffness=operator_stiffness,
             )
             self._plant = plant
             self._core = _ControllerCore(
@@ -175,7 +185,8 @@ def SharedBodyController_(T):
                 period,
                 decay_time,
                 plant_config,
-                sole,
+                sole=sole,
+                operator_stiffness=operator_stiffness,
             )
             nx = plant.num_multibody_states()
             self._state_port = self.DeclareVectorInputPort("plant_state", nx)
@@ -189,10 +200,10 @@ def SharedBodyController_(T):
             )
             self._groups = {
                 name: int(self.DeclareDiscreteState(entries.stop - entries.start))
-                for name, entries in _GROUPS
+                for name, entries in self._core.groups
             }
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
-            for name, group, entries in _OUTPUTS:
+            for name, group, entries in self._core.outputs:
                 index = self._groups[group]
                 self.DeclareVectorOutputPort(
                     name,
@@ -214,7 +225,7 @@ def SharedBodyController_(T):
 
         @property
         def command_state_group(self):
-            """Index of the discrete-state group of the held command (8)."""
+            """Index of the discrete-state group of the held command (n_a)."""
             return self._groups["command"]
 
         @property
@@ -224,9 +235,9 @@ def SharedBodyController_(T):
             return self._groups["prediction"]
 
         def held_values(self, discrete_values):
-            """The 45 held values of a DiscreteValues (a context's, or an
-            update's): command (8), predicted forces (18), task errors (18),
-            status."""
+            """The 37 + n_a held values of a DiscreteValues (a context's, or
+            an update's): command (n_a), predicted forces (18), task errors
+            (18), status."""
             return np.concatenate(
                 [
                     discrete_values.get_vector(i).CopyToVector()
@@ -235,14 +246,14 @@ def SharedBodyController_(T):
             )
 
         def set_held_values(self, context, values):
-            """Sets a context's held values (45, in held_values' order)."""
+            """Sets a context's held values (in held_values' order)."""
             self._store(context.get_mutable_discrete_state(), np.asarray(values))
 
         def _held(self, context):
             return self.held_values(context.get_discrete_state())
 
         def _store(self, discrete_state, values):
-            for name, entries in _GROUPS:
+            for name, entries in self._core.groups:
                 discrete_state.get_mutable_vector(self._groups[name]).SetFromVector(
                     values[entries]
                 )
@@ -258,7 +269,7 @@ def SharedBodyController_(T):
 
         def _tick(self, held, inputs, operator):
             """(new state values, status, the LP's columns or None) in double."""
-            new = held.copy()
+            new, layout = held.copy(), self._core.layout
             status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
             if all(np.all(np.isfinite(v)) for v in inputs):
                 x, wrench, g_inv, dead_zone, loaded = inputs
@@ -266,10 +277,10 @@ def SharedBodyController_(T):
                     x, wrench, g_inv, dead_zone, loaded > 0.5, operator
                 )
             if out is None:
-                new[_LAYOUT["command"]] = self._core.decay * held[_LAYOUT["command"]]
+                new[layout["command"]] = self._core.decay * held[layout["command"]]
             else:
-                new[:44] = out
-            new[44] = float(status)
+                new[: layout["status"].start] = out
+            new[layout["status"]] = float(status)
             return new, status, columns
 
         def _operator_wrenches(self, context):
@@ -302,11 +313,10 @@ def SharedBodyController_(T):
                 return g if g.shape[1] == width else np.zeros((n, width))
 
             new, status, columns = self._tick(held_value, values, operator)
-            gradient = np.zeros((45, width))
+            command, n = self._core.layout["command"], new.size
+            gradient = np.zeros((n, width))
             if status == SbcStatus.HOLD_AND_DECAY:
-                gradient[_LAYOUT["command"]] = (
-                    self._core.decay * grad(held_gradient, 45)[_LAYOUT["command"]]
-                )
+                gradient[command] = self._core.decay * grad(held_gradient, n)[command]
             else:
                 theta = np.concatenate(values[:4])
                 theta_gradient = np.vstack(
@@ -318,7 +328,7 @@ def SharedBodyController_(T):
                 jacobian = self._lp_jacobian(
                     theta, values[4] > 0.5, status, columns, operator
                 )
-                gradient[:44] = jacobian @ theta_gradient
+                gradient[: n - 1] = jacobian @ theta_gradient
             return InitializeAutoDiff(new, gradient).ravel()
 
         def _lp_jacobian(self, theta, loaded, status, columns, operator, step=1e-6):
@@ -328,7 +338,7 @@ def SharedBodyController_(T):
             G, h = core.lp.constraint_rows()
             basis = active_basis(G, h, columns)
             if basis is None:
-                return np.zeros((44, theta.size))
+                return np.zeros((36 + core.na, theta.size))
             nx = theta.size - 156
             _, jacobian = central_difference_jacobian(
                 lambda t: core.outputs_on_basis(t, basis, loaded, contacts, operator),

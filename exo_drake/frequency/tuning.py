@@ -29,11 +29,7 @@ from exo_drake.frequency.margins import (
 )
 from exo_drake.human.stiffness import ComplexStiffnessHuman
 from exo_drake.machine.actuator import ActuatorModel
-from exo_drake.machine.exoskeleton import (
-    SIDES,
-    SOLE_CENTRE_F,
-    AddExoskeleton,
-)
+from exo_drake.machine.exoskeleton import AddExoskeleton
 from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = [
@@ -48,34 +44,47 @@ __all__ = [
 
 
 def task_space_inertia(plant_config, knee_bend):
-    """Lambda (6 x 6) at the backpack (hip frame, torque first), feet fixed."""
+    """Lambda (6 x 6) at the backpack (hip frame, torque first), feet fixed.
+
+    On a machine whose legs leave the hip fewer than six motions with both
+    feet still (exo_s8: three, the sagittal ones), the axes it cannot move
+    along carry the structure's reaction, not an inertia: their rows and
+    columns are inf."""
     exo = AddExoskeleton(DiagramBuilder(), plant_config)
-    plant = exo.plant
+    plant, machine = exo.plant, exo.machine
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, exo.standing_positions(knee_bend, context))
-    world, hip = plant.world_frame(), plant.GetFrameByName("hip")
+    world, hip = plant.world_frame(), plant.GetFrameByName(machine.hip_frame)
     J_a = plant.CalcJacobianSpatialVelocity(
         context, JacobianWrtVariable.kV, hip, np.zeros(3), world, hip
     )
-    sole = SOLE_CENTRE_F
     J_f = np.vstack(
         [
             plant.CalcJacobianSpatialVelocity(
                 context,
                 JacobianWrtVariable.kV,
-                plant.GetFrameByName(f"{side}_foot"),
-                sole,
+                plant.GetFrameByName(foot.body),
+                foot.sole_position,
                 world,
-                plant.GetFrameByName(f"{side}_foot"),
+                plant.GetFrameByName(foot.body),
             )
-            for side in SIDES
+            for foot in machine.feet
         ]
     )
-    _, _, Vt = np.linalg.svd(J_f)
-    N = Vt[J_f.shape[0] :].T  # the 6 motions that keep both feet still
+    _, sigma, Vt = np.linalg.svd(J_f)
+    rank = int(np.sum(sigma > 1e-9 * sigma[0]))
+    N = Vt[rank:].T  # the motions that keep both feet still
     M_r = N.T @ plant.CalcMassMatrix(context) @ N
-    JN_inv = np.linalg.inv(J_a @ N)
-    return JN_inv.T @ M_r @ JN_inv
+    JN = J_a @ N
+    if JN.shape == (6, 6):
+        JN_inv = np.linalg.inv(JN)
+        return JN_inv.T @ M_r @ JN_inv
+    JN_inv = np.linalg.pinv(JN)
+    Lam = JN_inv.T @ M_r @ JN_inv
+    # An axis the hip cannot move along alone (e_i outside J_a N's range).
+    blocked = np.linalg.norm(JN @ JN_inv - np.eye(6), axis=0) > 1e-6
+    Lam[blocked, :] = Lam[:, blocked] = np.inf
+    return Lam
 
 
 @dataclass(frozen=True)
@@ -180,7 +189,7 @@ def one_dof_predictions(scenario, axes=("ty", "fx", "fz")):
         axes=axes,
         stiffness_scales=(1.0,),
         phase_lags_deg=(scenario.human.phase_lag_deg,),
-        knee_bends=(scenario.simulation.knee_bend,),
+        knee_bends=(scenario.knee_bend(),),
         payloads=(scenario.plant.payload_attached,),
         target_margin_deg=0.0,
     )

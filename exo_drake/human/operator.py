@@ -17,8 +17,6 @@ from pydrake.systems.framework import LeafSystem, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from exo_drake.machine.exoskeleton import (
-    SIDES,
-    SOLE_CENTRE_F,
     gravity_acceleration,
 )
 from exo_drake.math.spatial_force import rotation_from_quaternion
@@ -283,6 +281,7 @@ class OperatorFootLoads(LeafSystem):
     def __init__(
         self,
         plant,
+        machine,
         operator_mass,
         stance_sole_centres_W,
         strap_stiffness=5000.0,
@@ -295,8 +294,8 @@ class OperatorFootLoads(LeafSystem):
         self._stance = [np.asarray(p, float) for p in stance_sole_centres_W]
         self._weight = operator_mass * gravity_acceleration(plant)
         self._k, self._d = strap_stiffness, strap_damping
-        self._feet = [plant.GetBodyByName(f"{side}_foot") for side in SIDES]
-        self._sole_F = SOLE_CENTRE_F
+        self._feet = [plant.GetBodyByName(foot.body) for foot in machine.feet]
+        self._sole_F = [foot.sole_position for foot in machine.feet]
         self._no_advance = np.zeros(2)
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
         self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)
@@ -333,9 +332,9 @@ class OperatorFootLoads(LeafSystem):
             if self._advance.HasValue(context)
             else self._no_advance
         )
-        sole = self._sole_F
         forces = []
         for i, foot in enumerate(self._feet):
+            sole = self._sole_F[i]
             load = ExternallyAppliedSpatialForce()
             load.body_index = foot.index()
             X_WF = self._poses.Eval(context)[foot.index()]

@@ -1,10 +1,11 @@
-"""The lower-body exoskeleton plant (models/exo_p5.sdf) and its names.
+"""The exoskeleton plant, from the machine a scenario names.
 
-Twelve joints, six per leg from the torso (paper Sec. VI-A): hip
-abduction/adduction, hip flexion/extension, hip internal/external rotation
-(passive), knee, ankle flexion/extension, ankle roll (passive). The floating
-base is the backpack interface body, welded to the hip by the
-`backpack_sensor` joint whose reaction force is the 6-axis F/T reading.
+The machine's description (models/*.yaml, exo_drake.machine.description)
+names its model file, the backpack interface body (the floating base,
+welded to the hip by the F/T sensor joint whose reaction is the 6-axis
+reading), each leg's joints and feet; exo_drake.machine.machine checks it
+against the model. The default is the paper's machine (models/exo_p5.yaml:
+twelve joints, six per leg, Sec. VI-A).
 """
 
 from dataclasses import dataclass, field
@@ -13,7 +14,6 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlant,
     CoulombFriction,
@@ -22,20 +22,16 @@ from pydrake.multibody.plant import (
 from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from exo_drake.machine.description import DEFAULT_EXOSKELETON, SIDES
+from exo_drake.machine.machine import FootSole, LoadMachine, ParseModel
+from exo_drake.machine.machine_checks import standing_positions
 from exo_drake.math.validation import require_in_range
-from exo_drake.resources import AddExoDrakeModels
 
 __all__ = [
-    "LEG_JOINTS",
-    "PASSIVE_LEG_JOINTS",
     "SIDES",
-    "joint_names",
-    "actuated_joint_names",
+    "DEFAULT_EXOSKELETON",
     "gravity_acceleration",
-    "EXO_MODEL_URL",
     "FootSole",
-    "SOLE",
-    "SOLE_CENTRE_F",
     "ExoPlantConfig",
     "AddExoskeletonModel",
     "ExoskeletonPlant",
@@ -43,74 +39,6 @@ __all__ = [
     "FootContactForces",
     "FootSolePoses",
 ]
-
-SIDES = ("left", "right")
-LEG_JOINTS = (
-    "hip_abduction",
-    "hip_flexion",
-    "hip_rotation",
-    "knee",
-    "ankle_flexion",
-    "ankle_roll",
-)
-PASSIVE_LEG_JOINTS = ("hip_rotation", "ankle_roll")
-#: The exoskeleton's description, unless a scenario names another.
-EXO_MODEL_URL = "package://exo_drake_models/exo_p5.sdf"
-
-
-@dataclass(frozen=True)
-class FootSole:
-    """A rectangular sole: centre and half extents in the sole frame, m."""
-
-    half_length: float  # along the foot frame's x
-    half_width: float  # along the foot frame's y
-    centre_x: float = 0.0
-    centre_y: float = 0.0
-
-    def __post_init__(self):
-        for name in ("half_length", "half_width"):
-            require_in_range(name, getattr(self, name), low=0.0, low_inclusive=False)
-        for name in ("centre_x", "centre_y"):
-            require_in_range(name, getattr(self, name))
-
-    def corners_F(self):
-        """The four sole corners in the foot frame (z = 0), 4 x 3."""
-        a, b = self.half_length, self.half_width
-        return np.array(
-            [
-                [self.centre_x + sx * a, self.centre_y + sy * b, 0.0]
-                for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
-            ]
-        )
-
-
-#: Sole-plane height below the ankle axis and the sole centre's x in the
-#: foot frame, m (models/make_exo_sdf.py; its sole contact spheres span SOLE
-#: about this centre, which tests/test_exoskeleton.py checks).
-ANKLE_HEIGHT = 0.07
-SOLE_CENTRE_X = 0.04
-#: The sole frame's origin in the foot frame (the sole centre), m: where the
-#: foot's ground reaction, the operator's plate load and the controller's
-#: foot Jacobians are taken.
-SOLE_CENTRE_F = np.array([SOLE_CENTRE_X, 0.0, -ANKLE_HEIGHT])
-SOLE_CENTRE_F.setflags(write=False)
-#: The sole rectangle about SOLE_CENTRE_F.
-SOLE = FootSole(half_length=0.13, half_width=0.055)
-
-
-def joint_names():
-    """The 12 joints, left leg then right, each from the torso down."""
-    return [f"{side}_{joint}" for side in SIDES for joint in LEG_JOINTS]
-
-
-def actuated_joint_names():
-    """The 8 actuated joints, in the order of the plant's actuation input."""
-    return [
-        f"{side}_{joint}"
-        for side in SIDES
-        for joint in LEG_JOINTS
-        if joint not in PASSIVE_LEG_JOINTS
-    ]
 
 
 def gravity_acceleration(plant):
@@ -129,8 +57,8 @@ DISCRETE_CONTACT_APPROXIMATIONS = ("", "tamsi", "sap", "similar", "lagged")
 
 @dataclass
 class ExoPlantConfig:
-    # Robot description.
-    model_url: str = EXO_MODEL_URL
+    # The machine: its description file (package://... or a path).
+    exoskeleton: str = DEFAULT_EXOSKELETON
     # Drake's plant configuration: a discrete step, s (1 kHz like the paper's
     # controller), point contact at the soles' spheres solved by SAP
     # (hydroelastic feet cost ~3x), and use_sampled_output_ports (True:
@@ -146,15 +74,27 @@ class ExoPlantConfig:
     ground_friction: float = 0.8
     # Attach the payload behind the backpack (paper Fig. 7)?
     payload_attached: bool = False
-    # Its mass, kg (VI-D.3/4: 11 kg, 110 N).
-    payload_mass: float = 11.0
-    # Payload position in the hip frame, m.
-    payload_offset: list[float] = field(default_factory=lambda: [-0.30, 0.0, -0.10])
+    # Its mass, kg (unset: the description's default; exo_p5's is VI-D.3/4's
+    # 11 kg, 110 N) and position in the description's payload frame, m
+    # (empty: the description's).
+    payload_mass: float | None = None
+    payload_offset: list[float] = field(default_factory=list)
 
     @property
     def time_step(self):
         """The plant's discrete step, s."""
         return self.multibody.time_step
+
+    def machine(self):
+        """The Machine this plant section names (read once per file)."""
+        return LoadMachine(self.exoskeleton)
+
+    def payload(self):
+        """(mass kg, offset m in the payload frame), defaults filled in."""
+        machine = self.machine()
+        mass = machine.payload_mass if self.payload_mass is None else self.payload_mass
+        offset = self.payload_offset or machine.payload_offset
+        return float(mass), np.asarray(offset, float)
 
     def validate(self, prefix="plant."):
         """Raises ValueError naming the bad field; returns self."""
@@ -172,12 +112,17 @@ class ExoPlantConfig:
                     f"got {getattr(m, name)!r}"
                 )
         require_in_range(f"{prefix}ground_friction", self.ground_friction, low=0.0)
-        require_in_range(f"{prefix}payload_mass", self.payload_mass, low=0.0)
-        if len(self.payload_offset) != 3:
+        if self.payload_mass is not None:
+            require_in_range(f"{prefix}payload_mass", self.payload_mass, low=0.0)
+        if self.payload_offset and len(self.payload_offset) != 3:
             raise ValueError(
                 f"{prefix}payload_offset must be 3 numbers (m, hip frame), "
                 f"got {self.payload_offset!r}"
             )
+        try:
+            self.machine()
+        except (ValueError, FileNotFoundError) as e:
+            raise ValueError(f"{prefix}exoskeleton: {e}") from None
         return self
 
 
@@ -189,56 +134,55 @@ class ExoskeletonPlant:
     scene_graph: object
     model_instance: object
     payload_body: object  # None without a payload
+    machine: object  # the Machine (exo_drake.machine.machine)
 
     def joint(self, name):
         return self.plant.GetJointByName(name)
 
     def base_joint(self):
-        return self.plant.GetJointByName("backpack_interface")
+        """The interface body's floating joint."""
+        body = self.plant.GetBodyByName(self.machine.interface_body)
+        return self.plant.get_joint(
+            next(
+                j
+                for j in self.plant.GetJointIndices(self.model_instance)
+                if self.plant.get_joint(j).child_body().index() == body.index()
+            )
+        )
 
     def sensor_joint(self):
-        return self.plant.GetJointByName("backpack_sensor")
+        return self.plant.GetJointByName(self.machine.sensor_joint)
 
     def joint_position_indices(self):
-        return [self.joint(n).position_start() for n in joint_names()]
+        return [self.joint(n).position_start() for n in self.machine.joints]
 
     def joint_velocity_indices(self):
-        return [self.joint(n).velocity_start() for n in joint_names()]
+        return [self.joint(n).velocity_start() for n in self.machine.joints]
 
     def exoskeleton_mass(self, context=None):
         context = context or self.plant.CreateDefaultContext()
         return self.plant.CalcTotalMass(context, [self.model_instance])
 
-    def standing_positions(self, knee_bend=0.2, context=None):
-        """Positions with both soles flat on z = 0 and the knees bent by
-        `knee_bend` rad (hip and ankle take half each, so feet stay flat)."""
-        plant = self.plant
-        context = context or plant.CreateDefaultContext()
-        for side in SIDES:
-            self.joint(f"{side}_hip_flexion").set_angle(context, -0.5 * knee_bend)
-            self.joint(f"{side}_knee").set_angle(context, knee_bend)
-            self.joint(f"{side}_ankle_flexion").set_angle(context, -0.5 * knee_bend)
-        plant.SetFreeBodyPose(
-            context, plant.GetBodyByName("backpack_interface"), RigidTransform()
+    def standing_positions(self, knee_bend=None, context=None):
+        """Positions with both soles flat on z = 0 and the machine's
+        standing rule at `knee_bend` rad (None: its nominal bend)."""
+        machine = self.machine
+        knee_bend = machine.knee_bend if knee_bend is None else knee_bend
+        return standing_positions(
+            self.plant,
+            machine.bend,
+            knee_bend,
+            context or self.plant.CreateDefaultContext(),
+            machine.interface_body,
+            machine.feet,
         )
-        foot = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName("left_foot"))
-        height = -(foot.translation()[2] - ANKLE_HEIGHT)
-        plant.SetFreeBodyPose(
-            context,
-            plant.GetBodyByName("backpack_interface"),
-            RigidTransform([0.0, 0.0, height]),
-        )
-        return plant.GetPositions(context)
 
 
 def AddExoskeletonModel(plant, config):
     """Parses config.model_url into `plant` (not finalized); returns its
     model instance. The simulated plant and the controller's own model are
     both made by this, from the same scenario plant section."""
-    parser = Parser(plant)
-    AddExoDrakeModels(parser.package_map())
-    (instance,) = parser.AddModels(url=config.model_url)
-    return instance
+    return ParseModel(plant, config.machine().description)
 
 
 def AddExoskeleton(builder, config=None):
@@ -256,20 +200,19 @@ def AddExoskeleton(builder, config=None):
     plant.RegisterVisualGeometry(
         plant.world_body(), X_WG, ground, "ground", [0.7, 0.7, 0.7, 1.0]
     )
-    payload = None
-    if config.payload_attached and config.payload_mass > 0:
+    machine, payload = config.machine(), None
+    mass, offset = config.payload()
+    if config.payload_attached and mass > 0:
         payload = plant.AddRigidBody(
-            "payload",
-            instance,
-            SpatialInertia.SolidSphereWithMass(config.payload_mass, 0.1),
+            "payload", instance, SpatialInertia.SolidSphereWithMass(mass, 0.1)
         )
         plant.WeldFrames(
-            plant.GetFrameByName("hip"),
+            plant.GetFrameByName(machine.payload_frame, instance),
             payload.body_frame(),
-            RigidTransform(np.asarray(config.payload_offset, float)),
+            RigidTransform(offset),
         )
     plant.Finalize()
-    return ExoskeletonPlant(plant, scene_graph, instance, payload)
+    return ExoskeletonPlant(plant, scene_graph, instance, payload, machine)
 
 
 class FootContactForces(LeafSystem):
@@ -289,11 +232,11 @@ class FootContactForces(LeafSystem):
     centre of pressure [x y z] (m, world; zeros while unloaded).
     """
 
-    def __init__(self, plant):
+    def __init__(self, plant, machine):
         super().__init__()
         self._feet = {
-            plant.GetBodyByName(f"{side}_foot").index(): i
-            for i, side in enumerate(SIDES)
+            plant.GetBodyByName(foot.body).index(): i
+            for i, foot in enumerate(machine.feet)
         }
         self._contacts = self.DeclareAbstractInputPort(
             "contact_results", plant.get_contact_results_output_port().Allocate()
@@ -357,9 +300,10 @@ class FootSolePoses(LeafSystem):
     Each as [qw qx qy qz x y z] (m), the InterFootTask's input layout.
     """
 
-    def __init__(self, plant):
+    def __init__(self, plant, machine):
         super().__init__()
-        self._feet = [plant.GetBodyByName(f"{side}_foot").index() for side in SIDES]
+        self._feet = [plant.GetBodyByName(foot.body).index() for foot in machine.feet]
+        self._sole_F = [foot.sole_position for foot in machine.feet]
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate()
         )
@@ -371,7 +315,7 @@ class FootSolePoses(LeafSystem):
             X_WF = self._poses.Eval(context)[self._feet[i]]
             q = X_WF.rotation().ToQuaternion()
             output.SetFromVector(
-                np.concatenate([q.wxyz(), X_WF.multiply(SOLE_CENTRE_F)])
+                np.concatenate([q.wxyz(), X_WF.multiply(self._sole_F[i])])
             )
 
         return calc

@@ -14,12 +14,6 @@ from pydrake.systems.primitives import (
     Saturation,
 )
 
-from exo_drake.machine.exoskeleton import (
-    SIDES,
-    SOLE_CENTRE_F,
-    SOLE_CENTRE_X,
-)
-
 __all__ = [
     "SensorChannelConfig",
     "AddSensorChannel",
@@ -27,7 +21,6 @@ __all__ = [
     "FsrInsoles",
     "CopEstimator",
     "OperatorFootWrenches",
-    "FSR_LOCATIONS_F",
 ]
 
 
@@ -107,13 +100,13 @@ class BackpackForceSensor(LeafSystem):
         - backpack_wrench_H
         - backpack_wrench_true_H
 
-    The true wrench is the `backpack_sensor` weld's reaction on the hip
+    The true wrench is the machine's sensor weld's reaction on the hip
     ([N m x3; N x3] about the hip origin, in the hip frame): the load the
     operator carries. The reading lets `force_leak` of it (per axis,
     fractions in [0, 1]; the paper's Sec. VI-E finding) bypass the sensor.
     """
 
-    def __init__(self, plant, force_leak=(0.0,) * 6):
+    def __init__(self, plant, machine, force_leak=(0.0,) * 6):
         super().__init__()
         leak = np.asarray(force_leak, float)
         if (
@@ -123,7 +116,7 @@ class BackpackForceSensor(LeafSystem):
         ):
             raise ValueError("force_leak must be 6 fractions in [0, 1]")
         self._leak = leak
-        self._joint = plant.GetJointByName("backpack_sensor").index()
+        self._joint = plant.GetJointByName(machine.sensor_joint).index()
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
         )
@@ -140,18 +133,8 @@ class BackpackForceSensor(LeafSystem):
         output.SetFromVector((1.0 - self._leak) * self._true(context))
 
 
-#: 12 FSR locations per foot in the foot frame (4 along x by 3 across), m.
-FSR_LOCATIONS_F = np.array(
-    [
-        SOLE_CENTRE_F + [x, y, 0.0]
-        for x in (-0.09, -0.03, 0.03, 0.09)
-        for y in (-0.035, 0.0, 0.035)
-    ]
-)
-
-
 class FsrInsoles(LeafSystem):
-    """The 24 insole pressure sensors (12 per foot), N.
+    """The insole pressure sensors (the machine's n per foot), N.
 
     .. pydrake_system::
 
@@ -166,26 +149,28 @@ class FsrInsoles(LeafSystem):
     The operator's load on a stance foot is spread over the sensors by a
     Gaussian pressure kernel (width `spread`, m) centred on their centre of
     pressure: what each sensor reads sums to the load, but its centroid is
-    only an estimate of the true COP (the kernel is sampled at 12 points).
+    only an estimate of the true COP (the kernel is sampled at n points).
+    fsr_forces: the left foot's n, then the right's.
     """
 
-    def __init__(self, operator_weight, spread=0.04):
+    def __init__(self, operator_weight, machine, spread=0.04):
         super().__init__()
         self._weight = float(operator_weight)
         self._spread = spread
+        self._feet = machine.feet
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
         self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)
         self._swing = self.DeclareVectorInputPort("swing_heights", 2)
-        self.DeclareVectorOutputPort("fsr_forces", 24, self._Calc)
+        self.DeclareVectorOutputPort("fsr_forces", 2 * machine.num_fsr, self._Calc)
 
     def _Calc(self, context, output):
         shares = self._shares.Eval(context)
         cops = self._cop.Eval(context)
         swings = self._swing.Eval(context)
         readings = []
-        for i in range(2):
-            centre = np.array([SOLE_CENTRE_X + cops[i], 0.0])
-            d2 = np.sum((FSR_LOCATIONS_F[:, :2] - centre) ** 2, axis=1)
+        for i, foot in enumerate(self._feet):
+            centre = foot.sole_position[:2] + [cops[i], 0.0]
+            d2 = np.sum((foot.fsr_points_F[:, :2] - centre) ** 2, axis=1)
             kernel = np.exp(-0.5 * d2 / self._spread**2)
             load = 0.0 if swings[i] > 0 else shares[i] * self._weight
             readings.append(load * kernel / kernel.sum())
@@ -193,7 +178,7 @@ class FsrInsoles(LeafSystem):
 
 
 class CopEstimator(LeafSystem):
-    """The operator's centre of pressure in world from the 24 FSR forces.
+    """The operator's centre of pressure in world from the FSR forces.
 
     .. pydrake_system::
 
@@ -208,11 +193,12 @@ class CopEstimator(LeafSystem):
     than `min_load` N on the insoles it holds the midpoint of the soles.
     """
 
-    def __init__(self, plant, min_load=20.0):
+    def __init__(self, plant, machine, min_load=20.0):
         super().__init__()
-        self._feet = [plant.GetBodyByName(f"{side}_foot").index() for side in SIDES]
+        self._feet = [plant.GetBodyByName(foot.body).index() for foot in machine.feet]
+        self._points_F = [foot.fsr_points_F for foot in machine.feet]
         self._min_load = min_load
-        self._fsr = self.DeclareVectorInputPort("fsr_forces", 24)
+        self._fsr = self.DeclareVectorInputPort("fsr_forces", 2 * machine.num_fsr)
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate()
         )
@@ -222,7 +208,10 @@ class CopEstimator(LeafSystem):
         forces = np.clip(self._fsr.Eval(context), 0.0, None)
         poses = self._poses.Eval(context)
         points = np.vstack(
-            [poses[foot].multiply(FSR_LOCATIONS_F.T).T for foot in self._feet]
+            [
+                poses[foot].multiply(points.T).T
+                for foot, points in zip(self._feet, self._points_F, strict=True)
+            ]
         )
         total = forces.sum()
         if total < self._min_load:
@@ -242,23 +231,24 @@ class OperatorFootWrenches(LeafSystem):
         output_ports:
         - operator_foot_wrenches
 
-    From the 24 insole forces: per foot, in its sole frame (at the sole
+    From the insole forces: per foot, in its sole frame (at the sole
     centre), [N m x3; N x3], the upward reaction sum_j F_j e_z at the FSR
     points (the operator pushes the plate down with the same). For the
     Shared-Body Controller's optimistic contact model.
     """
 
-    def __init__(self):
+    def __init__(self, machine):
         super().__init__()
-        r = FSR_LOCATIONS_F - SOLE_CENTRE_F
-        # [r x (0, 0, F); (0, 0, F)] = F [r_y, -r_x, 0, 0, 0, 1] per sensor.
-        per_sensor = np.column_stack(
-            [r[:, 1], -r[:, 0], np.zeros(12), np.zeros(12), np.zeros(12), np.ones(12)]
-        ).T  # (6, 12)
-        self._map = np.zeros((12, 24))
-        self._map[:6, :12] = per_sensor
-        self._map[6:, 12:] = per_sensor
-        self._fsr = self.DeclareVectorInputPort("fsr_forces", 24)
+        n = machine.num_fsr
+        self._map = np.zeros((12, 2 * n))
+        for i, foot in enumerate(machine.feet):
+            r = foot.fsr_points_F - foot.sole_position
+            # [r x (0, 0, F); (0, 0, F)] = F [r_y, -r_x, 0, 0, 0, 1] per sensor.
+            zeros = np.zeros(n)
+            self._map[6 * i : 6 * i + 6, n * i : n * i + n] = np.column_stack(
+                [r[:, 1], -r[:, 0], zeros, zeros, zeros, np.ones(n)]
+            ).T
+        self._fsr = self.DeclareVectorInputPort("fsr_forces", 2 * n)
         self.DeclareVectorOutputPort("operator_foot_wrenches", 12, self._Calc)
 
     def _Calc(self, context, output):

@@ -1,0 +1,211 @@
+"""A machine: an exoskeleton description checked against its model file.
+
+MakeMachine reads what the description names from the parsed model (the
+actuators and their effort limits, the feet's contact points, the bodies'
+masses) and returns a Machine, the one object every part of the pipeline
+reads its facts from: the plant, the controller's own model, the
+inter-foot task, the sensors, the operator, the monitor and the tuning.
+machine_problems lists every inconsistency as one line naming the item,
+for `exo-drake check-model`.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
+
+from exo_drake.machine.description import (
+    DEFAULT_EXOSKELETON,
+    LoadExoskeletonDescription,
+    resolve_description_path,
+)
+from exo_drake.math.validation import require_in_range
+from exo_drake.resources import AddExoDrakeModels
+
+__all__ = [
+    "FootSole",
+    "Foot",
+    "Machine",
+    "MakeMachine",
+    "LoadMachine",
+    "machine_problems",
+    "ParseModel",
+]
+
+#: How far (m) the sole may reach beyond the foot's contact points, and the
+#: sole plane lie from their lowest points, before it is an error.
+SOLE_TOLERANCE = 0.002
+
+
+@dataclass(frozen=True)
+class FootSole:
+    """A rectangular sole: centre and half extents in the sole frame, m."""
+
+    half_length: float  # along the foot frame's x
+    half_width: float  # along the foot frame's y
+    centre_x: float = 0.0
+    centre_y: float = 0.0
+
+    def __post_init__(self):
+        for name in ("half_length", "half_width"):
+            require_in_range(name, getattr(self, name), low=0.0, low_inclusive=False)
+        for name in ("centre_x", "centre_y"):
+            require_in_range(name, getattr(self, name))
+
+    def corners_F(self):
+        """The four sole corners in the sole frame (z = 0), 4 x 3."""
+        a, b = self.half_length, self.half_width
+        return np.array(
+            [
+                [self.centre_x + sx * a, self.centre_y + sy * b, 0.0]
+                for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+            ]
+        )
+
+
+def _frozen(array):
+    array = np.array(array, float)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class Foot:
+    side: str
+    body: str
+    sole_position: np.ndarray  # (3,) the sole frame's origin in the foot frame
+    sole: FootSole  # about the sole frame's origin
+    sole_source: str  # "description" or "collision"
+    fsr_points_F: np.ndarray  # noqa: N815 (n, 3) insole sensors in the foot frame, m
+    contact_points_F: np.ndarray  # noqa: N815 (k, 3) lowest points of its collision shapes
+
+
+@dataclass(frozen=True)
+class Machine:
+    """One exoskeleton's facts, from its description and model file."""
+
+    description: object  # the ExoskeletonDescription
+    model_name: str
+    joints: tuple  # every leg joint: the controller's order
+    actuated: tuple  # the actuated joints in the plant's actuation order
+    passive: dict  # passive joint -> the operator's share, N m
+    effort_limits: np.ndarray  # per actuated joint, N m (model or override)
+    interface_body: str
+    sensor_joint: str
+    hip_frame: str  # the sensor weld's child body: the backpack task frame
+    feet: tuple  # (left Foot, right Foot)
+    payload_frame: str
+    payload_offset: np.ndarray
+    payload_mass: float
+    knee_bend: float  # nominal standing knee bend, rad
+    bend: dict  # joint -> angle per rad of knee bend
+    masses: dict  # body name -> kg
+
+    @property
+    def sides(self):
+        return tuple(foot.side for foot in self.feet)
+
+    @property
+    def sole(self):
+        """The sole rectangle (the same on both feet; MakeMachine checks)."""
+        return self.feet[0].sole
+
+    @property
+    def num_fsr(self):
+        """Insole sensors per foot."""
+        return len(self.feet[0].fsr_points_F)
+
+    def torque_limits(self):
+        """|tau| limit per joint in the controller's order, N m: actuated,
+        the effort limit; passive, the operator's share."""
+        effort = dict(zip(self.actuated, self.effort_limits, strict=True))
+        return np.array([effort.get(j, self.passive.get(j)) for j in self.joints])
+
+    def sagittal_joints(self):
+        """The joints the standing rule bends (the legs' sagittal chains),
+        in the joint order."""
+        return tuple(j for j in self.joints if self.bend.get(j, 0.0))
+
+    def actuated_indices(self):
+        """Positions of the actuated joints (plant order) in self.joints."""
+        return [self.joints.index(j) for j in self.actuated]
+
+    def total_mass(self):
+        return float(sum(self.masses.values()))
+
+
+def ParseModel(plant, description):
+    """Parses the description's model file into `plant` (not finalized);
+    returns its model instance."""
+    parser = Parser(plant)
+    AddExoDrakeModels(parser.package_map())
+    kind, location = description.model_location()
+    if kind == "url":
+        (instance,) = parser.AddModels(url=location)
+    else:
+        (instance,) = parser.AddModels(file_name=location)
+    return instance
+
+
+@lru_cache(maxsize=16)
+def _load(path, mtime):
+    del mtime  # part of the key: an edited file is read again
+    return MakeMachine(LoadExoskeletonDescription(path))
+
+
+def LoadMachine(location=DEFAULT_EXOSKELETON):
+    """The Machine of the description at `location` (package:// or path),
+    checked; cached per file (and re-read when the file changes).
+
+    Raises ValueError listing the problems, FileNotFoundError if missing."""
+    path = resolve_description_path(location)
+    if not path.is_file():
+        raise FileNotFoundError(f"exoskeleton description not found: {location}")
+    path = path.resolve()
+    return _load(str(path), path.stat().st_mtime_ns)
+
+
+def MakeMachine(description):
+    """The Machine of a validated description; raises ValueError listing
+    every problem machine_problems finds (one per line)."""
+    machine, problems = machine_problems(description)
+    if problems:
+        raise ValueError(
+            f"{description.path or 'exoskeleton description'}: " + "; ".join(problems)
+        )
+    return machine
+
+
+def _parsed(description):
+    """(plant, scene_graph, instance) of the model, finalized, or raises
+    ValueError naming the model file."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    kind, location = description.model_location()
+    if kind == "file" and not Path(location).is_file():
+        raise ValueError(f"model: file not found: {location}")
+    try:
+        instance = ParseModel(plant, description)
+        plant.Finalize()
+    except RuntimeError as e:
+        raise ValueError(f"model: {location} does not parse: {e}") from None
+    return plant, scene_graph, instance
+
+
+def machine_problems(description):
+    """(Machine or None, [problem, ...]): every item of the description
+    missing from the model or inconsistent with it, one line each."""
+    try:
+        plant, scene_graph, instance = _parsed(description)
+    except ValueError as e:
+        return None, [str(e)]
+    from exo_drake.machine.machine_checks import check_model
+
+    facts, problems = check_model(description, plant, scene_graph, instance)
+    if problems:
+        return None, problems
+    return Machine(description=description, **facts), []

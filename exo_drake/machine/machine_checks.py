@@ -1,0 +1,284 @@
+"""The description-against-model checks of exo_drake.machine.machine.
+
+check_model reads each item the description names from the finalized
+model and returns (the Machine's fields, [problem, ...]); each problem is
+one line that names the item (the key in the description, the body or
+joint in the model) and what is wrong with it.
+"""
+
+import numpy as np
+from pydrake.geometry import Sphere
+from pydrake.math import RigidTransform
+
+from exo_drake.machine.machine import SOLE_TOLERANCE, Foot, FootSole
+
+__all__ = ["check_model", "standing_positions", "foot_contact_points"]
+
+
+def check_model(description, plant, scene_graph, instance):
+    problems = []
+    joints = description.joints()
+    interface, hip = _check_interface(description, plant, instance, problems)
+    _check_joints(description, plant, instance, problems)
+    actuated, effort = _check_actuators(description, plant, instance, problems)
+    masses = _check_bodies(plant, instance, problems)
+    feet = _check_feet(description, plant, scene_graph, instance, problems)
+    payload = description.payload
+    if payload.frame and not plant.HasFrameNamed(payload.frame, instance):
+        problems.append(f"payload.frame: no frame {payload.frame!r} in the model")
+    if not problems:
+        _check_standing(description, plant, feet, interface, problems)
+    facts = dict(
+        model_name=plant.GetModelInstanceName(instance),
+        joints=tuple(joints),
+        actuated=tuple(actuated),
+        passive={
+            j: float(s) for leg in description.legs for j, s in leg.passive.items()
+        },
+        effort_limits=_frozen(effort),
+        interface_body=description.interface.body,
+        sensor_joint=description.interface.sensor_joint,
+        hip_frame=hip,
+        feet=tuple(feet),
+        payload_frame=payload.frame or hip,
+        payload_offset=_frozen(payload.offset),
+        payload_mass=float(payload.mass),
+        knee_bend=float(description.standing.knee_bend),
+        bend=dict(description.standing.bend),
+        masses=masses,
+    )
+    return facts, problems
+
+
+def _frozen(values):
+    array = np.array(values, float)
+    array.setflags(write=False)
+    return array
+
+
+def _check_interface(description, plant, instance, problems):
+    body_name = description.interface.body
+    joint_name = description.interface.sensor_joint
+    hip = None
+    if not plant.HasBodyNamed(body_name, instance):
+        problems.append(f"interface.body: no body {body_name!r} in the model")
+    elif not plant.GetBodyByName(body_name, instance).is_floating_base_body():
+        problems.append(
+            f"interface.body: {body_name!r} is not the model's floating base "
+            "(the operator holds it; nothing may join it to the world)"
+        )
+    if not plant.HasJointNamed(joint_name, instance):
+        problems.append(f"interface.sensor_joint: no joint {joint_name!r} in the model")
+        return body_name, hip
+    joint = plant.GetJointByName(joint_name, instance)
+    if joint.type_name() != "weld":
+        problems.append(
+            f"interface.sensor_joint: {joint_name!r} is a {joint.type_name()} "
+            "joint; the F/T sensor is modelled as a weld's reaction"
+        )
+    if joint.parent_body().name() != body_name:
+        problems.append(
+            f"interface.sensor_joint: {joint_name!r} must join {body_name!r} "
+            f"(parent) to the hip, its parent is {joint.parent_body().name()!r}"
+        )
+    child = joint.frame_on_child()
+    if not child.GetFixedPoseInBodyFrame().IsExactlyIdentity():
+        problems.append(
+            f"interface.sensor_joint: {joint_name!r}'s child frame must be its "
+            "child body's frame (the hip centre, where the wrench is read)"
+        )
+    hip = joint.child_body().name()
+    return body_name, hip
+
+
+def _check_joints(description, plant, instance, problems):
+    named = set(description.joints())
+    for name in description.joints():
+        if not plant.HasJointNamed(name, instance):
+            problems.append(f"legs[].joints: no joint {name!r} in the model")
+        elif plant.GetJointByName(name, instance).num_velocities() != 1:
+            problems.append(f"legs[].joints: {name!r} is not a one-degree joint")
+    for index in plant.GetJointIndices(instance):
+        joint = plant.get_joint(index)
+        if joint.num_velocities() == 0 or joint.name() in named:
+            continue
+        if joint.child_body().is_floating_base_body():
+            continue
+        problems.append(
+            f"legs[].joints: the model's joint {joint.name()!r} is in no leg"
+        )
+
+
+def _check_actuators(description, plant, instance, problems):
+    passive = {j for leg in description.legs for j in leg.passive}
+    actuated, effort = [], []
+    for index in plant.GetJointActuatorIndices(instance):
+        actuator = plant.get_joint_actuator(index)
+        name = actuator.joint().name()
+        if name in passive:
+            problems.append(
+                f"legs[].passive: {name!r} is marked passive but the model "
+                f"has an actuator on it ({actuator.name()!r})"
+            )
+            continue
+        limit = description.effort_limits.get(name, actuator.effort_limit())
+        if not np.isfinite(limit) or limit <= 0:
+            problems.append(
+                f"effort_limits.{name}: the effort limit must be finite and > 0"
+                f" N m (the model gives {actuator.effort_limit()})"
+            )
+        actuated.append(name)
+        effort.append(limit)
+    for name in description.joints():
+        if name not in actuated and name not in passive:
+            if plant.HasJointNamed(name, instance):
+                problems.append(
+                    f"legs[].passive: {name!r} has no actuator in the model and "
+                    "is not marked passive (give the operator's share, N m)"
+                )
+    for name in description.effort_limits:
+        if name not in actuated:
+            problems.append(f"effort_limits.{name}: not an actuated joint")
+    return actuated, effort
+
+
+def _check_bodies(plant, instance, problems):
+    masses = {}
+    for index in plant.GetBodyIndices(instance):
+        body = plant.get_body(index)
+        mass = body.default_mass()
+        inertia = body.default_rotational_inertia().CopyToFullMatrix3()
+        if not mass > 0 or not np.all(np.linalg.eigvalsh(inertia) > 0):
+            problems.append(
+                f"model: body {body.name()!r} has no inertia (mass {mass} kg, "
+                "rotational inertia not positive definite)"
+            )
+        masses[body.name()] = float(mass)
+    return masses
+
+
+def _check_feet(description, plant, scene_graph, instance, problems):
+    feet = []
+    for i, leg in enumerate(description.legs):
+        key, spec = f"legs[{i}].foot", leg.foot
+        if not plant.HasBodyNamed(spec.body, instance):
+            problems.append(f"{key}.body: no body {spec.body!r} in the model")
+            continue
+        body = plant.GetBodyByName(spec.body, instance)
+        points = foot_contact_points(plant, scene_graph, body)
+        centre = np.asarray(spec.sole_position, float)
+        if len(points) == 0:
+            problems.append(f"{key}.body: {spec.body!r} has no collision geometry")
+            continue
+        sole = _sole(spec, points, centre, key, problems)
+        if sole is None:
+            continue
+        fsr = np.array([[x, y, 0.0] for x, y in spec.fsr_points]) + centre
+        outside = [
+            p
+            for p in spec.fsr_points
+            if abs(p[0]) > sole.half_length or abs(p[1]) > sole.half_width
+        ]
+        if outside:
+            problems.append(f"{key}.fsr_points: {outside} lie outside the sole")
+        feet.append(
+            Foot(
+                leg.side,
+                spec.body,
+                _frozen(centre),
+                sole,
+                spec.sole.source,
+                _frozen(fsr),
+                _frozen(points),
+            )
+        )
+    if len(feet) == 2:
+        if feet[0].sole != feet[1].sole:
+            problems.append(
+                "legs[1].foot.sole: the right sole must equal the left "
+                f"({feet[1].sole} vs {feet[0].sole}): the controller's contact "
+                "model has one sole rectangle"
+            )
+        if len(feet[0].fsr_points_F) != len(feet[1].fsr_points_F):
+            problems.append("legs[1].foot.fsr_points: both insoles need as many")
+    return feet
+
+
+def _sole(spec, points, centre, key, problems):
+    """The FootSole, from the description or the contact points."""
+    offsets = points - centre
+    low = offsets[:, 2].min()
+    if abs(low) > SOLE_TOLERANCE:
+        problems.append(
+            f"{key}.sole_position: the sole plane is {low:+.4f} m from the "
+            f"lowest contact point of {spec.body!r} (z along the foot frame)"
+        )
+        return None
+    reach = np.abs(offsets[:, :2]).max(axis=0)
+    if spec.sole.source == "collision":
+        return FootSole(*reach)
+    sole = FootSole(spec.sole.half_length, spec.sole.half_width)
+    lo, hi = offsets[:, :2].min(axis=0), offsets[:, :2].max(axis=0)
+    corners = sole.corners_F()[:, :2]
+    if np.any(corners < lo - SOLE_TOLERANCE) or np.any(corners > hi + SOLE_TOLERANCE):
+        problems.append(
+            f"{key}.sole: the rectangle {2 * sole.half_length:.3f} x "
+            f"{2 * sole.half_width:.3f} m reaches outside the foot's contact "
+            f"points ({lo.round(3).tolist()} to {hi.round(3).tolist()} m about "
+            "the sole centre): the controller would count on support the foot "
+            "does not have"
+        )
+    return sole
+
+
+def standing_positions(plant, machine_like, knee_bend, context, interface, feet):
+    """Positions of the standing rule with both soles on z = 0 (the first
+    foot's sole frame at height 0), the interface body level at x = y = 0."""
+    for joint, per_rad in machine_like.items():
+        plant.GetJointByName(joint).set_angle(context, per_rad * knee_bend)
+    body = plant.GetBodyByName(interface)
+    plant.SetFreeBodyPose(context, body, RigidTransform())
+    foot = feet[0]
+    X_WF = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(foot.body))
+    height = -X_WF.multiply(foot.sole_position)[2]
+    plant.SetFreeBodyPose(context, body, RigidTransform([0.0, 0.0, height]))
+    return plant.GetPositions(context)
+
+
+def _check_standing(description, plant, feet, interface, problems):
+    context = plant.CreateDefaultContext()
+    standing = description.standing
+    standing_positions(
+        plant, standing.bend, standing.knee_bend, context, interface, feet
+    )
+    heights = []
+    for foot in feet:
+        X_WF = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(foot.body))
+        z_axis = X_WF.rotation().matrix()[:, 2]
+        tilt = np.degrees(np.arccos(np.clip(z_axis[2], -1.0, 1.0)))
+        if tilt > 0.1:
+            problems.append(
+                f"standing.bend: the {foot.side} sole is tilted {tilt:.2f} deg "
+                f"from level at knee bend {standing.knee_bend} rad"
+            )
+        heights.append(X_WF.multiply(foot.sole_position)[2])
+    if abs(heights[0] - heights[1]) > SOLE_TOLERANCE:
+        problems.append(
+            "standing.bend: the soles are at different heights "
+            f"({heights[0]:.4f}, {heights[1]:.4f} m) standing"
+        )
+
+
+def foot_contact_points(plant, scene_graph, body):
+    """(k, 3) the lowest point of each collision shape of `body` in its
+    frame (a sphere's bottom; another shape's frame origin)."""
+    inspector = scene_graph.model_inspector()
+    points = []
+    for geometry in plant.GetCollisionGeometriesForBody(body):
+        X_BG = inspector.GetPoseInFrame(geometry)
+        shape = inspector.GetShape(geometry)
+        p = X_BG.translation().copy()
+        if isinstance(shape, Sphere):
+            p[2] -= shape.radius()
+        points.append(p)
+    return np.array(points).reshape(-1, 3)
