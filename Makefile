@@ -1,6 +1,7 @@
 # Two entry points for a fresh machine with only python3, pip and make:
 #   make demo   set everything up, then run the main job (margins, figures,
-#               inter-foot report, and exo-drake reproduce into out/reproduce)
+#               inter-foot report, exo-drake reproduce into out/reproduce and
+#               the second machine's runs into out/machine)
 #   make test   set everything up, then lint and run the tests
 #   make check  the quick subset for the edit loop (lint, tests not marked slow)
 PYTHON ?= python3

@@ -19,11 +19,13 @@ from exo_drake.analysis import (
     bench_margins,
     bench_plant,
     bench_sbc,
+    check_model,
     fig2_shaping,
     fig3_tuning,
     frequency_response,
     interfoot_report,
     linearize,
+    machine_runs,
     margin_report,
     reproduce,
     simulate,
@@ -69,6 +71,7 @@ def _run_demo(args):
     _run_figures(args)
     interfoot_report.run(json_out=str(out / "interfoot.json"))
     reproduce.run(out_dir=out / "reproduce")
+    machine_runs.run(out_dir=out / "machine")  # the second machine, exo_s8
 
 
 BENCH_SUITES = ("all", "margins", "plant", "sbc", "closed_loop", "linearize")
@@ -108,7 +111,8 @@ FIGURES = Composite(
 )
 DEMO = Composite(
     "The margins report (DIR/margins.json), Figs. 2-3, the inter-foot figures "
-    "(DIR/interfoot.json) and reproduce into DIR/reproduce (make demo).",
+    "(DIR/interfoot.json), reproduce into DIR/reproduce and the second "
+    "machine's runs into DIR/machine (make demo).",
     _add_demo_arguments,
     _run_demo,
 )
@@ -124,7 +128,7 @@ BENCH = Composite(
 COMMANDS = {
     "margins": (margin_report, "human phase margin and max stable bandwidth"),
     "figures": (FIGURES, "Fig. 2 (H-K) and Fig. 3 as PNG"),
-    "demo": (DEMO, "margins, figures, inter-foot figures and reproduce"),
+    "demo": (DEMO, "margins, figures, inter-foot, reproduce and machine-runs"),
     "bench": (BENCH, "benchmarks: margins, plant real-time factor, SBC tick"),
     "interfoot": (interfoot_report, "inter-foot task acceptance figures"),
     "simulate": (simulate, "simulate an exoskeleton scenario file"),
@@ -133,6 +137,14 @@ COMMANDS = {
     "reproduce": (
         reproduce,
         "re-run the paper's experiments (Table VI, Figs. 2-3, 8-10)",
+    ),
+    "machine-runs": (
+        machine_runs,
+        "one machine's scenario files through the pipeline (exo_s8 by default)",
+    ),
+    "check-model": (
+        check_model,
+        "check an exoskeleton description: joints, masses, feet, standing, LP",
     ),
     "onset": (bandwidth_onset, "simulated onset of oscillation per amplified axis"),
     "frequency-response": (
@@ -182,12 +194,13 @@ def main(argv=None):
         import matplotlib
 
         matplotlib.use("Agg")
-        command.run_from_args(args)
+        status = command.run_from_args(args)
     except (ValueError, FileNotFoundError) as e:
         # A user's mistake (a bad value, a missing scenario file): one line.
         print(f"exo-drake: error: {e}", file=sys.stderr)
         return 2
-    return 0
+    # A program whose verdict is its exit status (check-model) returns it.
+    return status if type(status) is int else 0
 
 
 if __name__ == "__main__":

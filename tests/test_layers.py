@@ -22,9 +22,10 @@ LIBRARY_RANKS["frequency"] = 1.5
 FOLDER_RANKS = {"models": 0.0, "exo_drake": 1.0, "diagrams": 2.0, "analysis": 3.0}
 #: Installed names of the top-level folders (pyproject's package-dir).
 INSTALLED_FOLDERS = {"diagrams", "analysis", "models"}
-#: Modules allowed to import programs: the command table, its runner, and
-#: `reproduce`, which is by definition every experiment run in turn.
-COMMAND_TABLE = {"cli", "__main__", "reproduce"}
+#: Modules allowed to import programs: the command table, its runner,
+#: `reproduce`, which is by definition every experiment run in turn, and
+#: `machine_runs`, every experiment of one machine run in turn.
+COMMAND_TABLE = {"cli", "__main__", "reproduce", "machine_runs"}
 
 
 def module_layer(parts):

@@ -1,0 +1,241 @@
+"""exo-drake check-model DESCRIPTION: what to run first on your own machine.
+
+Reads an exoskeleton description (models/*.yaml; see README "Your own
+exoskeleton") and its model file, and reports: the joints found and the
+role of each, the actuators and their effort limits (from the model or the
+description), the total and per-body mass, each foot's sole (frame,
+rectangle and where it came from, contact points, insole sensors); then a
+short zero-torque settle standing with the operator's springs (the
+backpack load, and whether the machine falls over), the controller
+Jacobian's condition number at standing and whether the Shared-Body
+Controller's LP is feasible there (gravity compensation, even weight).
+
+Every missing or inconsistent item is one `error:` line naming it; the
+exit status is then 1 (and the dynamic checks are skipped when the
+description does not match its model). --json writes the report.
+"""
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from exo_drake.analysis._common import (
+    add_scenario_text_argument,
+    program_main,
+    write_json,
+)
+from exo_drake.control.monitor import tilt_deg
+from exo_drake.machine.description import LoadExoskeletonDescription
+from exo_drake.machine.machine import machine_problems
+
+#: Falling over at zero torque within the settle: the hip drops this far
+#: (m) or tilts this far from level (deg).
+FALL_DROP_M = 0.05
+FALL_TILT_DEG = 10.0
+
+
+@dataclass
+class ModelCheck:
+    description: str
+    errors: list = field(default_factory=list)
+    joints: list = field(default_factory=list)  # [name, role, limit N m]
+    masses: dict = field(default_factory=dict)  # body -> kg
+    total_mass: float = 0.0
+    feet: list = field(default_factory=list)  # dicts
+    zero_torque: dict = field(default_factory=dict)  # backpack load, fall
+    jacobian_condition: float = float("nan")
+    lp_feasible: bool = False
+
+
+def check_model(description_path, *, settle=1.0, scenario_text=None):
+    """A ModelCheck of the description at `description_path`."""
+    try:
+        description = LoadExoskeletonDescription(description_path)
+    except ValueError as e:
+        return ModelCheck(str(description_path), errors=[str(e)])
+    machine, problems = machine_problems(description)
+    report = ModelCheck(description.path, errors=list(problems))
+    if machine is None:
+        return report
+    report.joints = _joint_roles(machine)
+    report.masses, report.total_mass = dict(machine.masses), machine.total_mass()
+    report.feet = [_foot(foot) for foot in machine.feet]
+    scenario = _scenario(description.path, settle, scenario_text)
+    report.zero_torque = _zero_torque(scenario)
+    if report.zero_torque["falls"]:
+        report.errors.append(
+            "standing: the machine falls over at zero torque with the "
+            f"operator's springs (hip drop {report.zero_torque['hip_drop_m']:.3f} "
+            f"m, tilt {report.zero_torque['tilt_deg']:.1f} deg in {settle} s)"
+        )
+    report.jacobian_condition, report.lp_feasible = _controller_at_standing(scenario)
+    if not report.lp_feasible:
+        report.errors.append(
+            "controller: the Shared-Body Controller's LP is infeasible standing "
+            "(gravity compensation, even weight): check effort limits and soles"
+        )
+    return report
+
+
+def _joint_roles(machine):
+    effort = dict(zip(machine.actuated, machine.effort_limits, strict=True))
+    overridden = machine.description.effort_limits
+    rows = [
+        [machine.interface_body, "floating base (the operator's backpack)", None],
+        [machine.sensor_joint, f"weld: the F/T sensor (hip {machine.hip_frame})", None],
+    ]
+    for name in machine.joints:
+        if name in effort:
+            source = "description" if name in overridden else "model"
+            rows.append([name, f"actuated ({source})", float(effort[name])])
+        else:
+            rows.append([name, "passive (operator's share)", machine.passive[name]])
+    return rows
+
+
+def _foot(foot):
+    r = foot.contact_points_F - foot.sole_position
+    return dict(
+        side=foot.side,
+        body=foot.body,
+        sole_position_m=foot.sole_position.tolist(),
+        sole_size_m=[2 * foot.sole.half_length, 2 * foot.sole.half_width],
+        sole_source=foot.sole_source,
+        contact_points_in_sole_frame_m=np.round(r, 4).tolist(),
+        fsr_sensors=len(foot.fsr_points_F),
+    )
+
+
+def _scenario(path, settle, scenario_text):
+    from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+
+    overrides = ScenarioOverrides(
+        plant=dict(exoskeleton=str(path)),
+        simulation=dict(duration=float(settle), meshcat_replay=False),
+    )
+    return LoadScenario(data=[overrides, scenario_text])
+
+
+def _zero_torque(scenario):
+    """The backpack load over the settle's last 20 % and the fall verdict."""
+    from exo_drake.diagrams.simulate_exo import SimulateScenario
+
+    log, _ = SimulateScenario(scenario)
+    late = log.time >= 0.8 * log.time[-1]
+    drop = float(log["hip_z"][0] - log["hip_z"].min())
+    tilt = float(np.max(tilt_deg(log["hip_qx"], log["hip_qy"])))
+    return dict(
+        backpack_fz_n=float(np.mean(log["backpack_true_fz"][late])),
+        backpack_ty_nm=float(np.mean(log["backpack_true_ty"][late])),
+        hip_drop_m=drop,
+        tilt_deg=tilt,
+        falls=bool(drop > FALL_DROP_M or tilt > FALL_TILT_DEG),
+    )
+
+
+def _controller_at_standing(scenario):
+    """(cond(J), LP feasible) at the standing posture, even weight."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    from exo_drake.control.interfoot import (
+        MakeInterFootDecomposition,
+        dead_zone_widths,
+    )
+    from exo_drake.control.sbc import SharedBodyLP
+    from exo_drake.control.sbc_model import ExoControllerModel
+    from exo_drake.machine.exoskeleton import AddExoskeleton
+
+    exo = AddExoskeleton(DiagramBuilder(), scenario.plant)
+    q = exo.standing_positions(scenario.knee_bend())
+    model = ExoControllerModel(scenario.plant, scenario.human.stiffness)
+    machine, config = model.machine, scenario.controller.interfoot
+    reaction = model.reaction_map(q)
+    decomposition = MakeInterFootDecomposition(*model.sole_poses(q), 0.5, 0.5, config)
+    lp = SharedBodyLP(
+        scenario.controller.weights,
+        scenario.controller.limits,
+        sole=machine.sole,
+        torque_limits=machine.torque_limits(),
+    )
+    lp.update(
+        reaction,
+        decomposition.G_inv,
+        np.zeros(6),
+        dead_zone_widths(0.5, 0.5, config),
+        [True, True],
+    )
+    return float(np.linalg.cond(reaction.J)), bool(lp.solve().success)
+
+
+def format_report(report):
+    """The report as text lines."""
+    lines = [f"exoskeleton description: {report.description}"]
+    if report.joints:
+        lines.append("joints, torso down, left leg then right (|tau| limit):")
+        lines += [
+            f"  {n:<22} {role:<40} " + ("" if v is None else f"{v:7.1f} N m")
+            for n, role, v in report.joints
+        ]
+        lines.append(f"mass: {report.total_mass:.2f} kg in total")
+        lines += [f"  {body:<28} {kg:8.3f} kg" for body, kg in report.masses.items()]
+    for foot in report.feet:
+        length, width = foot["sole_size_m"]
+        lines.append(
+            f"foot {foot['side']}: body {foot['body']}, sole centre "
+            f"{np.round(foot['sole_position_m'], 4).tolist()} m, sole {length:.3f} x "
+            f"{width:.3f} m (from the {foot['sole_source']}), "
+            f"{len(foot['contact_points_in_sole_frame_m'])} contact points, "
+            f"{foot['fsr_sensors']} insole sensors"
+        )
+        lines += [f"    contact {p}" for p in foot["contact_points_in_sole_frame_m"]]
+    if report.zero_torque:
+        z = report.zero_torque
+        lines.append(
+            f"zero torque, standing: backpack Fz {z['backpack_fz_n']:.1f} N, Ty "
+            f"{z['backpack_ty_nm']:.2f} N m; hip drop {z['hip_drop_m']:.4f} m, "
+            f"tilt {z['tilt_deg']:.2f} deg ({'falls' if z['falls'] else 'stands'})"
+        )
+        lines.append(
+            f"controller at standing: cond(J) {report.jacobian_condition:.3g}, LP "
+            f"{'feasible' if report.lp_feasible else 'INFEASIBLE'}"
+        )
+    lines += [f"error: {e}" for e in report.errors]
+    lines.append(f"{len(report.errors)} error(s)")
+    return lines
+
+
+def run(*, description, settle=1.0, json_out=None, scenario_text=None):
+    """Prints the report; returns it (a ModelCheck)."""
+    report = check_model(description, settle=settle, scenario_text=scenario_text)
+    print("\n".join(format_report(report)))
+    write_json(asdict(report), json_out)
+    return report
+
+
+def add_arguments(parser):
+    parser.add_argument("description", help="exoskeleton description YAML")
+    parser.add_argument(
+        "--settle", type=float, default=1.0, help="zero-torque settle, s"
+    )
+    parser.add_argument("--json", dest="json_out", help="write the report here")
+    add_scenario_text_argument(parser)
+    return parser
+
+
+def run_from_args(args):
+    """Runs; the exit status: 1 with errors, else 0."""
+    report = run(
+        description=args.description,
+        settle=args.settle,
+        json_out=args.json_out,
+        scenario_text=args.scenario_text,
+    )
+    return 1 if report.errors else 0
+
+
+def main(argv=None):
+    return program_main(__doc__, add_arguments, run_from_args, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

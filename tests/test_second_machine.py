@@ -1,0 +1,144 @@
+"""The second machine (models/exo_s8.yaml: a URDF, 8 joints, all actuated)
+through the pipeline, and the controller's statics for a machine of fewer
+than twelve leg joints (exo_drake.control.sbc_model.ReactionMap)."""
+
+import numpy as np
+import pytest
+from pydrake.solvers import ClarabelSolver, MathematicalProgram
+from pydrake.systems.framework import DiagramBuilder
+
+from exo_drake.control.interfoot import (
+    InterFootConfig,
+    MakeInterFootDecomposition,
+    dead_zone_widths,
+)
+from exo_drake.control.sbc import SharedBodyLP
+from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.diagrams.exo_scenario import ExoScenario
+from exo_drake.diagrams.scenario import LoadScenario
+from exo_drake.diagrams.simulate_exo import SimulateScenario
+from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
+
+S8 = "package://exo_drake_models/exo_s8.yaml"
+CONFIG = ExoPlantConfig(exoskeleton=S8)
+STIFFNESS = ExoScenario().human.stiffness
+MODEL = ExoControllerModel(CONFIG, STIFFNESS)
+EXO = AddExoskeleton(DiagramBuilder(), CONFIG)
+
+
+def test_the_machine_is_what_its_description_and_urdf_say():
+    machine = MODEL.machine
+    assert len(machine.joints) == 8 and machine.actuated == machine.joints
+    assert machine.passive == {}
+    assert EXO.plant.num_velocities() == 6 + 8
+    np.testing.assert_allclose(machine.effort_limits, [80, 150, 150, 100] * 2)
+    np.testing.assert_allclose(EXO.exoskeleton_mass(), 22.6, rtol=1e-12)
+    np.testing.assert_allclose(
+        [machine.sole.half_length, machine.sole.half_width], [0.125, 0.045]
+    )
+
+
+def test_operator_stiffness_is_required_below_twelve_joints():
+    with pytest.raises(ValueError, match="operator_stiffness"):
+        ExoControllerModel(CONFIG)
+
+
+def test_the_statics_are_the_compliance_weighted_solution():
+    """f(tau) against a second solver: the least complementary energy
+    1/2 f^T C f subject to the statics J^T f = g_e - S tau (a QP solved by
+    MathematicalProgram and Clarabel), whose optimum is the compatible split."""
+    q = EXO.standing_positions(0.3)
+    reaction = MODEL.reaction_map(q)
+    tau = np.random.default_rng(3).uniform(-20.0, 20.0, 8)
+    f = reaction.offset + reaction.gain @ tau
+    rhs = reaction.g_e - reaction.S @ tau
+    np.testing.assert_allclose(reaction.J.T @ f, rhs, atol=1e-8 * np.abs(rhs).max())
+    # In y = C^(1/2) f the energy is 1/2 |y|^2 (C spans 1e-8 to 1e-2).
+    root = np.sqrt(reaction.compliance)
+    prog = MathematicalProgram()
+    y = prog.NewContinuousVariables(18, "y")
+    prog.AddQuadraticCost(np.eye(18), np.zeros(18), y)
+    prog.AddLinearEqualityConstraint(reaction.J.T / root, rhs, y)
+    result = ClarabelSolver().Solve(prog)  # interior point, not our algebra
+    assert result.is_success()
+    f_qp = result.GetSolution(y) / root
+    np.testing.assert_allclose(f, f_qp, atol=1e-5 * np.abs(f).max())
+    # The structure's internal forces carry no compliance-weighted part.
+    Z = reaction.internal_forces
+    assert Z.shape == (18, 4)
+    np.testing.assert_allclose(Z.T @ (reaction.compliance * f), 0.0, atol=1e-12)
+
+
+def test_the_lp_predicts_the_compatible_forces_of_its_own_torques():
+    q = EXO.standing_positions(0.2)
+    poses = MODEL.sole_poses(q)
+    config = InterFootConfig()
+    for w1 in (0.5, 0.7, 1.0):
+        d = MakeInterFootDecomposition(*poses, w1, 1 - w1, config)
+        machine = MODEL.machine
+        lp = SharedBodyLP(sole=machine.sole, torque_limits=machine.torque_limits())
+        reaction = MODEL.reaction_map(q)
+        loaded = [w1 > 0.02, w1 < 0.98]
+        target = np.array([0.0, -5.0, 0.0, 0.0, 0.0, -20.0])
+        lp.update(
+            reaction, d.G_inv, target, dead_zone_widths(w1, 1 - w1, config), loaded
+        )
+        solution = lp.solve()
+        assert solution.success
+        forces, _ = lp.evaluate(solution.tau)
+        np.testing.assert_allclose(solution.forces, forces, atol=1e-6)
+
+
+@pytest.mark.slow
+def test_the_predicted_split_is_the_simulated_one():
+    """A 70/30 stance: the controller's compatible statics (its predicted
+    foot normal forces) against Drake's contact solution (the ground's
+    force less the operator's plate load), within 2 N of ~110 N."""
+    scenario = LoadScenario(
+        "exo_s8_weight_shift.yaml",
+        data="{operator: {keyframes: [{time: 0.0, left_share: 0.7}]}, "
+        "simulation: {duration: 1.5, meshcat_replay: false}}",
+    )
+    log, _ = SimulateScenario(scenario)
+    for side in ("left", "right"):
+        simulated = log[f"grf_{side}_z"][-1] + log[f"operator_force_{side}_z"][-1]
+        np.testing.assert_allclose(log[f"sbc_f_{side}_fz"][-1], simulated, atol=2.0)
+    share = log["sbc_f_left_fz"][-1] / (
+        log["sbc_f_left_fz"][-1] + log["sbc_f_right_fz"][-1]
+    )
+    assert 0.6 <= share <= 0.7 + 1e-9
+
+
+@pytest.mark.slow
+def test_zero_torque_and_gravity_compensation_at_a_short_duration():
+    """exo_s8_d1 and _d2 for 1.5 s: gravity compensation removes >= 90 % of
+    the zero-torque backpack Fz and Ty (the means over the last 0.5 s)."""
+    means = {}
+    for name in ("exo_s8_d1.yaml", "exo_s8_d2.yaml"):
+        scenario = LoadScenario(name, data="{simulation: {duration: 1.5}}")
+        log, _ = SimulateScenario(scenario)
+        means[name] = [log.mean("backpack_fz", 1.0), log.mean("backpack_ty", 1.0)]
+    (fz1, ty1), (fz2, ty2) = means["exo_s8_d1.yaml"], means["exo_s8_d2.yaml"]
+    assert fz1 > 100.0 and ty1 > 5.0, means  # the machine rests on the operator
+    assert abs(fz2) <= 0.1 * fz1 and abs(ty2) <= 0.1 * ty1, means
+
+
+def test_task_space_inertia_is_inf_along_the_axes_the_legs_block():
+    """With both feet down, exo_s8's legs leave the hip its three sagittal
+    motions (x, z, pitch); across the body (y, roll, yaw) the structure
+    carries the load and there is no inertia to amplify against."""
+    from exo_drake.frequency.tuning import one_dof_predictions, task_space_inertia
+
+    Lam = task_space_inertia(CONFIG, 0.2)
+    diagonal = dict(
+        zip(("tx", "ty", "tz", "fx", "fy", "fz"), np.diag(Lam), strict=True)
+    )
+    for axis in ("tx", "tz", "fy"):
+        assert np.isinf(diagonal[axis])
+    for axis in ("ty", "fx", "fz"):
+        assert np.isfinite(diagonal[axis]) and diagonal[axis] > 0
+    # A vertical hip motion of the nearly straight legs (0.2 rad knee bend)
+    # swings the knees forward several times as fast: more than the mass.
+    assert diagonal["fz"] > EXO.exoskeleton_mass()
+    limits = one_dof_predictions(LoadScenario("exo_s8_d4.yaml"))
+    assert all(np.isfinite(b) and b > 0 for b in limits.values()), limits
