@@ -11,8 +11,8 @@ Jacobian's condition number at standing and whether the Shared-Body
 Controller's LP is feasible there (gravity compensation, even weight).
 
 Every missing or inconsistent item is one `error:` line naming it; the
-exit status is then 1 (and the dynamic checks are skipped when the
-description does not match its model). --json writes the report.
+exit status is then 1 (and the settle and the LP are skipped while the
+description has static errors). --json writes the report.
 """
 
 from dataclasses import asdict, dataclass, field
@@ -61,6 +61,9 @@ def check_model(description_path, *, settle=1.0, scenario_text=None):
     report.masses, report.total_mass = dict(machine.masses), machine.total_mass()
     report.feet = [_foot(foot) for foot in machine.feet]
     scenario = _scenario(description.path, settle, scenario_text)
+    report.errors += _friction_errors(machine, scenario)
+    if report.errors:  # fix what is wrong before anything is simulated
+        return report
     report.zero_torque = _zero_torque(scenario)
     if report.zero_torque["falls"]:
         report.errors.append(
@@ -103,7 +106,31 @@ def _foot(foot):
         sole_source=foot.sole_source,
         contact_points_in_sole_frame_m=np.round(r, 4).tolist(),
         fsr_sensors=len(foot.fsr_points_F),
+        friction=foot.friction,
     )
+
+
+def _friction_errors(machine, scenario):
+    """The controller's friction pyramid must fit the contact's coefficient
+    (Drake's combination of the sole's and the ground's, 2 a b / (a + b))."""
+    ground, pyramid = (
+        scenario.plant.ground_friction,
+        scenario.controller.limits.friction,
+    )
+    errors = []
+    for i, foot in enumerate(machine.feet):
+        mu = foot.friction
+        if not np.isfinite(mu):
+            errors.append(f"legs[{i}].foot.body: {foot.body!r} states no friction")
+            continue
+        contact = 2 * mu * ground / (mu + ground)
+        if pyramid > contact:
+            errors.append(
+                f"legs[{i}].foot: controller.limits.friction {pyramid} exceeds the "
+                f"contact's friction coefficient {contact:.3g} (sole {mu:g}, ground "
+                f"{ground:g}): the controller would count on grip the feet lack"
+            )
+    return errors
 
 
 def _scenario(path, settle, scenario_text):
@@ -185,7 +212,7 @@ def format_report(report):
             f"{np.round(foot['sole_position_m'], 4).tolist()} m, sole {length:.3f} x "
             f"{width:.3f} m (from the {foot['sole_source']}), "
             f"{len(foot['contact_points_in_sole_frame_m'])} contact points, "
-            f"{foot['fsr_sensors']} insole sensors"
+            f"friction {foot['friction']:g}, {foot['fsr_sensors']} insole sensors"
         )
         lines += [f"    contact {p}" for p in foot["contact_points_in_sole_frame_m"]]
     if report.zero_torque:

@@ -109,6 +109,26 @@ def test_a_body_without_inertia_is_named(edited_description, tmp_path, capsys):
     assert "error: model: body 'l_shank' has no inertia (mass 0.0 kg" in out
 
 
+def test_a_slippery_sole_is_named(tmp_path, edited_description, capsys):
+    """Soles of friction 0.3 on the 0.8 ground: contact 0.44, below the
+    controller's default 0.6 pyramid."""
+    urdf = (models_path() / "exo_s8.urdf").read_text()
+    assert urdf.count('<drake:mu_static value="0.8"/>') == 12
+    slippery = tmp_path / "slippery.urdf"
+    slippery.write_text(
+        urdf.replace(
+            '<drake:mu_static value="0.8"/>', '<drake:mu_static value="0.3"/>'
+        ).replace('<drake:mu_dynamic value="0.8"/>', '<drake:mu_dynamic value="0.3"/>')
+    )
+    path = edited_description(lambda d: d.update(model=str(slippery)), machine="exo_s8")
+    status, out = _check(path, capsys)
+    assert status == 1
+    assert (
+        "error: legs[0].foot: controller.limits.friction 0.6 exceeds the contact's "
+        "friction coefficient 0.436 (sole 0.3, ground 0.8)"
+    ) in out
+
+
 def test_unknown_keys_and_missing_files_are_one_line(
     edited_description, tmp_path, capsys
 ):

@@ -145,9 +145,22 @@ def test_vi_d1_statics_balance_and_calibration():
     # Horizontal: nothing else pushes.
     np.testing.assert_allclose(ground_W[:2], -backpack_W[:2], atol=0.01 * weights)
     backpack = log.mean("backpack_true_fz", since)
-    # Fig. 8.A: about 300 N and 35 N m with zero torque (the calibration).
-    np.testing.assert_allclose(backpack, 300.0, rtol=0.03)
-    np.testing.assert_allclose(log.mean("backpack_true_ty", since), 35.0, rtol=0.05)
+    # Fig. 8.A: about 300 N and 35 N m with zero torque, the calibration
+    # targets models/exo_p5.yaml states (and the paper's numbers).
+    calibration = MACHINE.description.calibration
+    assert (
+        calibration.zero_torque_backpack_fz,
+        calibration.zero_torque_backpack_ty,
+    ) == (
+        300.0,
+        35.0,
+    )
+    np.testing.assert_allclose(backpack, calibration.zero_torque_backpack_fz, rtol=0.03)
+    np.testing.assert_allclose(
+        log.mean("backpack_true_ty", since),
+        calibration.zero_torque_backpack_ty,
+        rtol=0.05,
+    )
     np.testing.assert_allclose(log["tau_applied_left_knee"], 0.0, atol=0)
 
 

@@ -21,7 +21,7 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
                 "--out",
                 str(out),
                 "--duration",
-                "1.5",
+                "1.0",
                 "--no-replay",
                 # One point, no onset bisections: the linearized limits are
                 # tested on their own (test_exo_linearization.py).

@@ -90,16 +90,25 @@ def test_the_lp_predicts_the_compatible_forces_of_its_own_torques():
 
 
 @pytest.mark.slow
-def test_the_predicted_split_is_the_simulated_one():
-    """A 70/30 stance: the controller's compatible statics (its predicted
-    foot normal forces) against Drake's contact solution (the ground's
-    force less the operator's plate load), within 2 N of ~110 N."""
+def test_gravity_compensation_and_the_predicted_split_at_a_short_duration():
+    """exo_s8 at zero torque (exo_s8_d1, 1 s) and with the Shared-Body
+    Controller at alpha0 = 1 standing 70/30 (1.5 s): gravity compensation
+    removes >= 90 % of the zero-torque backpack Fz and Ty; and the
+    controller's compatible statics (its predicted foot normal forces)
+    agree with Drake's contact solution (the ground's force less the
+    operator's plate load) within 2 N of ~110 N."""
+    zero = LoadScenario("exo_s8_d1.yaml", data="{simulation: {duration: 1.0}}")
+    log0, _ = SimulateScenario(zero)
     scenario = LoadScenario(
         "exo_s8_weight_shift.yaml",
         data="{operator: {keyframes: [{time: 0.0, left_share: 0.7}]}, "
         "simulation: {duration: 1.5, meshcat_replay: false}}",
     )
     log, _ = SimulateScenario(scenario)
+    for axis, floor in (("fz", 100.0), ("ty", 5.0)):
+        unloaded = log0.mean(f"backpack_{axis}", 0.5)
+        assert unloaded > floor  # the machine rests on the operator
+        assert abs(log.mean(f"backpack_{axis}", 1.0)) <= 0.1 * unloaded, axis
     for side in ("left", "right"):
         simulated = log[f"grf_{side}_z"][-1] + log[f"operator_force_{side}_z"][-1]
         np.testing.assert_allclose(log[f"sbc_f_{side}_fz"][-1], simulated, atol=2.0)
@@ -107,20 +116,6 @@ def test_the_predicted_split_is_the_simulated_one():
         log["sbc_f_left_fz"][-1] + log["sbc_f_right_fz"][-1]
     )
     assert 0.6 <= share <= 0.7 + 1e-9
-
-
-@pytest.mark.slow
-def test_zero_torque_and_gravity_compensation_at_a_short_duration():
-    """exo_s8_d1 and _d2 for 1.5 s: gravity compensation removes >= 90 % of
-    the zero-torque backpack Fz and Ty (the means over the last 0.5 s)."""
-    means = {}
-    for name in ("exo_s8_d1.yaml", "exo_s8_d2.yaml"):
-        scenario = LoadScenario(name, data="{simulation: {duration: 1.5}}")
-        log, _ = SimulateScenario(scenario)
-        means[name] = [log.mean("backpack_fz", 1.0), log.mean("backpack_ty", 1.0)]
-    (fz1, ty1), (fz2, ty2) = means["exo_s8_d1.yaml"], means["exo_s8_d2.yaml"]
-    assert fz1 > 100.0 and ty1 > 5.0, means  # the machine rests on the operator
-    assert abs(fz2) <= 0.1 * fz1 and abs(ty2) <= 0.1 * ty1, means
 
 
 def test_task_space_inertia_is_inf_along_the_axes_the_legs_block():

@@ -82,6 +82,7 @@ class Foot:
     sole_source: str  # "description" or "collision"
     fsr_points_F: np.ndarray  # noqa: N815 (n, 3) insole sensors in the foot frame, m
     contact_points_F: np.ndarray  # noqa: N815 (k, 3) lowest points of its collision shapes
+    friction: float  # its collision shapes' (smallest) static friction coefficient
 
 
 @dataclass(frozen=True)

@@ -190,6 +190,7 @@ def _check_feet(description, plant, scene_graph, instance, problems):
                 spec.sole.source,
                 _frozen(fsr),
                 _frozen(points),
+                foot_friction(plant, scene_graph, body),
             )
         )
     if len(feet) == 2:
@@ -267,6 +268,19 @@ def _check_standing(description, plant, feet, interface, problems):
             "standing.bend: the soles are at different heights "
             f"({heights[0]:.4f}, {heights[1]:.4f} m) standing"
         )
+
+
+def foot_friction(plant, scene_graph, body):
+    """The smallest static friction coefficient of `body`'s collision
+    shapes (Drake's coulomb_friction property; nan when none states one)."""
+    inspector = scene_graph.model_inspector()
+    values = []
+    for geometry in plant.GetCollisionGeometriesForBody(body):
+        props = inspector.GetProximityProperties(geometry)
+        if props is not None and props.HasProperty("material", "coulomb_friction"):
+            friction = props.GetProperty("material", "coulomb_friction")
+            values.append(friction.static_friction())
+    return float(min(values)) if values else float("nan")
 
 
 def foot_contact_points(plant, scene_graph, body):
