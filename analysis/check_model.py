@@ -24,14 +24,14 @@ from exo_drake.analysis._common import (
     program_main,
     write_json,
 )
+from exo_drake.analysis.reproduce_results import FALL_DROP_M, FALL_TILT_DEG
 from exo_drake.control.monitor import tilt_deg
 from exo_drake.machine.description import LoadExoskeletonDescription
 from exo_drake.machine.machine import machine_problems
 
-#: Falling over at zero torque within the settle: the hip drops this far
-#: (m) or tilts this far from level (deg).
-FALL_DROP_M = 0.05
-FALL_TILT_DEG = 10.0
+# Falling over at zero torque within the settle is reproduce's fall: the
+# hip drops FALL_DROP_M (m) or tilts FALL_TILT_DEG from level. (exo_p5
+# pitches ~11 deg on the operator's spring as it settles: not a fall.)
 
 
 @dataclass
@@ -85,7 +85,11 @@ def _joint_roles(machine):
     overridden = machine.description.effort_limits
     rows = [
         [machine.interface_body, "floating base (the operator's backpack)", None],
-        [machine.sensor_joint, f"weld: the F/T sensor (hip {machine.hip_frame})", None],
+        [
+            machine.sensor_joint,
+            f"weld: the F/T sensor, child {machine.hip_frame} (the hip centre)",
+            None,
+        ],
     ]
     for name in machine.joints:
         if name in effort:

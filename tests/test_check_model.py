@@ -138,6 +138,10 @@ def test_unknown_keys_and_missing_files_are_one_line(
     status = main(["check-model", str(tmp_path / "absent.yaml")])
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and "absent.yaml" in err
+    # A model file given where the description goes: one line, not a trace.
+    status, out = _check(models_path() / "exo_s8.urdf", capsys)
+    assert status == 1
+    assert "error: " in out and "not a valid exoskeleton description" in out
 
 
 @pytest.mark.slow
@@ -159,3 +163,12 @@ def test_a_machine_that_falls_over_at_zero_torque(edited_description, capsys):
     tilt = float(out.split("tilt ")[1].split(" deg")[0])
     assert tilt > 10.0
     np.testing.assert_array_less(10.0, tilt)
+
+
+@pytest.mark.slow
+def test_the_papers_machine_checks_clean(capsys):
+    status, out = _check(models_path() / "exo_p5.yaml", capsys)
+    assert status == 0, out
+    assert out.count("passive (operator's share)") == 4
+    assert "mass: 40.76 kg in total" in out  # models/make_exo_sdf.py's links
+    assert "(stands)" in out and "LP feasible" in out

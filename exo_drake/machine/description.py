@@ -14,6 +14,7 @@ Loaded like the scenarios: pydrake's yaml_load_typed, unknown keys refused.
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml  # pydrake.common.yaml's parser (PyYAML, a dependency of drake)
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.parsing import PackageMap
 
@@ -245,8 +246,11 @@ def LoadExoskeletonDescription(location=DEFAULT_EXOSKELETON):
         raise FileNotFoundError(f"exoskeleton description not found: {location}")
     try:
         description = yaml_load_typed(schema=ExoskeletonDescription, filename=str(path))
-    except RuntimeError as e:
-        raise ValueError(f"{path}: {e}") from None
+    except (RuntimeError, yaml.YAMLError) as e:  # unknown keys, bad types; not YAML
+        message = " ".join(str(e).split())
+        raise ValueError(
+            f"{path}: not a valid exoskeleton description: {message}"
+        ) from None
     description.path = str(path.resolve())
     try:
         return description.validate()
