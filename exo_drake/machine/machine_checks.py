@@ -10,7 +10,7 @@ import numpy as np
 from pydrake.geometry import Sphere
 from pydrake.math import RigidTransform
 
-from exo_drake.machine.machine import SOLE_TOLERANCE, Foot, FootSole
+from exo_drake.machine.feet import SOLE_TOLERANCE, Foot, FootSole
 
 __all__ = ["check_model", "standing_positions", "foot_contact_points"]
 
