@@ -56,9 +56,19 @@ from exo_drake.frequency.exo_linearization import AXIS_SETS
 from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions
 from exo_drake.math.bisection import log_midpoint
 from exo_drake.math.spatial_force import BACKPACK_AXES
+from exo_drake.math.validation import require_int_in_range
 
 POINTS = ("standing", "squat", "single_support")
 MAP_SCALES = np.geomspace(0.25, 4.0, 13)  # of the operator's stiffness
+#: The recommendation's bandwidth grid: GRID_POINTS from 0.1 to 4 rad/s,
+#: geometric (a coarser grid is faster and recommends more cautiously).
+GRID_POINTS = 14
+
+
+def bandwidth_grid(points=GRID_POINTS):
+    """The recommendation's bandwidth grid, rad/s."""
+    points = require_int_in_range("grid_points", points, low=2, high=200)
+    return np.geomspace(0.1, 4.0, points)
 
 
 def _linearizer(scenario_file, text, axes, point, payload=None):
@@ -263,8 +273,9 @@ def run(
     out_dir="out/linearize",
     scheduler=None,
     scenario_text=None,
+    grid_points=GRID_POINTS,
 ):
-    grid = np.geomspace(0.1, 4.0, 14)
+    grid = bandwidth_grid(grid_points)
     omega = np.geomspace(0.3, 300.0, 300)
     text = scenario_text
     jobs = [(scenario_file, text, a, p) for p in onset_points for a in AXIS_SETS]
@@ -359,6 +370,12 @@ def add_arguments(parser):
         help="degrees",
     )
     parser.add_argument("--onset", help="onset.json of bandwidth_onset to compare")
+    parser.add_argument(
+        "--grid-points",
+        type=int,
+        default=GRID_POINTS,
+        help="bandwidths of the recommendation's grid, 0.1 to 4 rad/s",
+    )
     parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
     parser.add_argument(
         "--out", dest="out_dir", default="out/linearize", help="output directory"

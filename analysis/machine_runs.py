@@ -161,6 +161,7 @@ def run(
     replay=False,
     linearize_points=("standing", "squat", "single_support"),
     analyses=True,
+    linearize_grid_points=None,
 ):
     """Simulates the runs, then linearize and tune on PREFIX_d4 (unless not
     `analyses`); returns the results (dict)."""
@@ -184,6 +185,7 @@ def run(
             out_dir=out / "linearize",
             points=tuple(linearize_points),
             onset_points=(),
+            grid_points=linearize_grid_points or linearize.GRID_POINTS,
         )
         recommended, _ = tune.run(
             scenario_file=f"{prefix}_d4.yaml", out_dir=out / "tune"
@@ -223,6 +225,11 @@ def add_arguments(parser):
         help="operating points",
     )
     parser.add_argument(
+        "--linearize-grid-points",
+        type=int,
+        help="bandwidths of linearize's recommendation grid (default: its 14)",
+    )
+    parser.add_argument(
         "--no-analyses",
         dest="analyses",
         action="store_false",
@@ -239,6 +246,7 @@ def run_from_args(args):
         replay=args.replay,
         linearize_points=args.linearize_points,
         analyses=args.analyses,
+        linearize_grid_points=args.linearize_grid_points,
     )
 
 

@@ -143,6 +143,7 @@ def run(
     duration=None,
     replay=True,
     linearize_points=("standing", "squat", "single_support"),
+    linearize_grid_points=None,
 ):
     from exo_drake.analysis import simulate
 
@@ -171,6 +172,7 @@ def run(
         out_dir=Path(out_dir) / "linearize",
         points=tuple(linearize_points),
         onset_points=("standing",) if "standing" in linearize_points else (),
+        grid_points=linearize_grid_points or linearize.GRID_POINTS,
     )
     print(report.read_text())
     return results
@@ -191,6 +193,11 @@ def add_arguments(parser):
         help="operating points linearized (linearize/); 'standing' adds the "
         "bandwidth limits",
     )
+    parser.add_argument(
+        "--linearize-grid-points",
+        type=int,
+        help="bandwidths of linearize's recommendation grid (default: its 14)",
+    )
     return parser
 
 
@@ -205,6 +212,7 @@ def run_from_args(args):
         duration=args.duration,
         replay=not args.no_replay,
         linearize_points=args.linearize_points,
+        linearize_grid_points=args.linearize_grid_points,
     )
 
 

@@ -27,6 +27,10 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
                 # tested on their own (test_exo_linearization.py).
                 "--linearize-points",
                 "squat",
+                # A coarse recommendation grid (its 14 points: exo-drake
+                # linearize's own runs).
+                "--linearize-grid-points",
+                "3",
             ]
         )
         == 0

@@ -137,3 +137,35 @@ def test_task_space_inertia_is_inf_along_the_axes_the_legs_block():
     assert diagonal["fz"] > EXO.exoskeleton_mass()
     limits = one_dof_predictions(LoadScenario("exo_s8_d4.yaml"))
     assert all(np.isfinite(b) and b > 0 for b in limits.values()), limits
+
+
+@pytest.mark.slow
+def test_machine_runs_recomputes_its_rows_from_the_saved_logs(tmp_path):
+    """exo-drake machine-runs at 1 s per run, linearize at one point on a
+    coarse grid and tune: every step runs on the second machine, and the
+    saved rows are what its logs give again."""
+    import json
+
+    from exo_drake.analysis import machine_runs
+    from exo_drake.analysis.cli import main
+
+    out = tmp_path / "machine"
+    argv = ["machine-runs", "--out", str(out), "--duration", "1.0"]
+    argv += ["--linearize-points", "standing", "--linearize-grid-points", "3"]
+    assert main(argv) == 0
+    saved = json.loads((out / "results.json").read_text())
+    again = machine_runs.machine_results(out, "exo_s8")
+    simulated = [
+        row
+        for row in saved["rows"]
+        if not row["quantity"].startswith(("linearize", "tune"))
+    ]
+    assert [r["quantity"] for r in simulated] == [r[0] for r in again["rows"]]
+    np.testing.assert_allclose(
+        [r["ours"] for r in simulated], [r[1] for r in again["rows"]], rtol=1e-12
+    )
+    analyses = {r["quantity"] for r in saved["rows"]} - {r[0] for r in again["rows"]}
+    assert len(analyses) == 6  # linearize and tune, per amplified axis
+    for name in ("linearize/linearize.json", "tune/tuning.json", "report.md"):
+        assert (out / name).stat().st_size > 0
+    assert (out / "report.md").read_text().count("\n| ") == len(saved["rows"]) + 1
