@@ -141,31 +141,37 @@ def test_task_space_inertia_is_inf_along_the_axes_the_legs_block():
 
 @pytest.mark.slow
 def test_machine_runs_recomputes_its_rows_from_the_saved_logs(tmp_path):
-    """exo-drake machine-runs at 1 s per run, linearize at one point on a
-    coarse grid and tune: every step runs on the second machine, and the
-    saved rows are what its logs give again."""
+    """exo-drake machine-runs at 1 s per run (its linearize and tune are
+    the programs reproduce's test runs; the tutorial linearizes exo_s8): the
+    saved rows are what its logs give again, and the report has them all."""
     import json
 
     from exo_drake.analysis import machine_runs
     from exo_drake.analysis.cli import main
 
     out = tmp_path / "machine"
-    argv = ["machine-runs", "--out", str(out), "--duration", "1.0"]
-    argv += ["--linearize-points", "standing", "--linearize-grid-points", "3"]
+    argv = ["machine-runs", "--out", str(out), "--duration", "1.0", "--no-analyses"]
     assert main(argv) == 0
     saved = json.loads((out / "results.json").read_text())
     again = machine_runs.machine_results(out, "exo_s8")
-    simulated = [
-        row
-        for row in saved["rows"]
-        if not row["quantity"].startswith(("linearize", "tune"))
-    ]
-    assert [r["quantity"] for r in simulated] == [r[0] for r in again["rows"]]
+    assert [r["quantity"] for r in saved["rows"]] == [r[0] for r in again["rows"]]
     np.testing.assert_allclose(
-        [r["ours"] for r in simulated], [r[1] for r in again["rows"]], rtol=1e-12
+        [r["ours"] for r in saved["rows"]], [r[1] for r in again["rows"]], rtol=1e-12
     )
-    analyses = {r["quantity"] for r in saved["rows"]} - {r[0] for r in again["rows"]}
-    assert len(analyses) == 6  # linearize and tune, per amplified axis
-    for name in ("linearize/linearize.json", "tune/tuning.json", "report.md"):
-        assert (out / name).stat().st_size > 0
+    assert set(saved["per_tick"]) == {f"exo_s8_{run}" for run in machine_runs.RUNS}
     assert (out / "report.md").read_text().count("\n| ") == len(saved["rows"]) + 1
+
+
+def test_the_bandwidth_rows_hold_the_scenario_to_the_recommendation():
+    """exo_s8_d4 runs 1.2856 rad/s: a recommendation at or above it passes,
+    one below it fails; tune's one-DOF figures are reported, not judged."""
+    from exo_drake.analysis.machine_runs import _bandwidth_rows
+
+    bandwidth = LoadScenario("exo_s8_d4.yaml").controller.bandwidth
+    linearized = {"ty": bandwidth, "fx": 2.0, "fz": 0.99 * bandwidth}
+    rows = _bandwidth_rows("exo_s8", linearized, {"ty": 0.9, "fx": 1.4, "fz": 1.2})
+    verdicts = {row[0]: row[3] for row in rows}
+    assert verdicts["linearize: recommended bandwidth, ty (rad/s)"] is True
+    assert verdicts["linearize: recommended bandwidth, fx (rad/s)"] is True
+    assert verdicts["linearize: recommended bandwidth, fz (rad/s)"] is False
+    assert verdicts["tune: recommended bandwidth, fz (rad/s)"] is None
