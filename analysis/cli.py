@@ -19,6 +19,7 @@ from exo_drake.analysis import (
     bench_margins,
     bench_plant,
     bench_sbc,
+    bench_tick,
     check_model,
     fig2_shaping,
     fig3_tuning,
@@ -74,7 +75,15 @@ def _run_demo(args):
     machine_runs.run(out_dir=out / "machine")  # the second machine, exo_s8
 
 
-BENCH_SUITES = ("all", "margins", "plant", "sbc", "closed_loop", "linearize")
+BENCH_SUITES = (
+    "all",
+    "margins",
+    "plant",
+    "sbc",
+    "closed_loop",
+    "linearize",
+    "tick",
+)
 
 
 def _add_bench_arguments(parser):
@@ -100,6 +109,8 @@ def _run_bench(args):
         bench_sbc.run()
     if chosen("linearize"):
         bench_linearize.run()
+    if chosen("tick"):
+        bench_tick.run()
 
 
 FIGURES = Composite(
@@ -118,8 +129,9 @@ DEMO = Composite(
 )
 BENCH = Composite(
     "Benchmarks: margin timing (bench_margins), plant and closed-loop "
-    "real-time factors (bench_plant), the SBC LP tick (bench_sbc) and one "
-    "linearization plus margins (bench_linearize); --suite picks one.",
+    "real-time factors (bench_plant), the SBC LP tick (bench_sbc), one "
+    "linearization plus margins (bench_linearize) and each closed-loop "
+    "block's cost per tick (bench_tick); --suite picks one.",
     _add_bench_arguments,
     _run_bench,
 )
