@@ -144,7 +144,10 @@ def _scenario(path, settle, scenario_text):
         plant=dict(exoskeleton=str(path)),
         simulation=dict(duration=float(settle), meshcat_replay=False),
     )
-    return LoadScenario(data=[overrides, scenario_text])
+    # The user's text first: it may change the operator or the contact
+    # model, not the machine, the zero torque or the settle.
+    zero_torque = ScenarioOverrides(controller=dict(enabled=False))
+    return LoadScenario(data=[scenario_text, overrides, zero_torque])
 
 
 def _zero_torque(scenario):

@@ -17,7 +17,8 @@ def plot_fig8_rows(log, axes, *, joints, title=None):
     ax_force.plot(t, log["backpack_ty"], label="Ty (N m)")
     for k, name in enumerate(joints):
         style = "-" if k < len(joints) // 2 else "--"  # left leg, right leg
-        ax_torque.plot(t, log[f"tau_{name}"], style, label=name)
+        if f"tau_{name}" in log.columns:  # a passive joint has no torque log
+            ax_torque.plot(t, log[f"tau_{name}"], style, label=name)
         ax_angle.plot(t, log[f"q_{name}"], style, label=name)
     ax_force.set_ylabel("backpack (hip frame)")
     ax_torque.set_ylabel("joint torque (N m)")

@@ -134,7 +134,7 @@ def point_job(args):
             compliance_unstable_poles=[[p.real, p.imag] for p in unstable],
             compliance=[response.real.tolist(), response.imag.tolist()],
         )
-    worst, maps = _scan(linearizer, grid)
+    worst, maps = scan_margins(linearizer, grid)
     for axis in LINEARIZED_AXES:
         out[axis]["recommended_bandwidth"] = recommend(grid, worst[axis], target)
         out[axis]["worst_margin_deg"] = list(worst[axis])
@@ -143,17 +143,19 @@ def point_job(args):
     return out
 
 
-def _scan(linearizer, grid):
+def scan_margins(linearizer, grid, *, with_maps=True):
     """Per axis, over the bandwidth grid: the worst margin over the `tune`
     operator set, and the margin against the scenario's operator at
     MAP_SCALES of its stiffness (the other axes' operators as they are);
-    -inf where the loop is unstable, NaN where the margin does not apply."""
+    -inf where the loop is unstable, NaN where the margin does not apply.
+    Without `with_maps`, only the worst margins (each map row empty)."""
     from exo_drake.frequency.exo_linearization import LINEARIZED_AXES
     from exo_drake.human.stiffness import ComplexStiffnessHuman
 
     scenario = linearizer.scenario
     worst = {a: [] for a in LINEARIZED_AXES}
     maps = {a: [] for a in LINEARIZED_AXES}
+    scales = MAP_SCALES if with_maps else ()
     for bandwidth in grid:
         lin = linearizer.linearize(bandwidth)
         stable = lin.growth_rate(1.0) <= 0.0
@@ -162,7 +164,7 @@ def _scan(linearizer, grid):
             if not (stable and lin.margin_applicable(axis)):
                 value = np.nan if stable else -np.inf
                 worst[axis].append(value)
-                maps[axis].append([value] * len(MAP_SCALES))
+                maps[axis].append([value] * len(scales))
                 continue
             humans = _operators(scenario, i)
             worst[axis].append(min(lin.margin(axis, h).margin_deg for h in humans))
@@ -170,7 +172,7 @@ def _scan(linearizer, grid):
             maps[axis].append(
                 [
                     lin.margin(axis, ComplexStiffnessHuman(k * m, phi)).margin_deg
-                    for m in MAP_SCALES
+                    for m in scales
                 ]
             )
     return worst, maps

@@ -239,7 +239,8 @@ def add_arguments(parser):
 
 
 def run_from_args(args):
-    return run(
+    """Runs; the exit status: 1 when a row fails its criterion, else 0."""
+    results = run(
         prefix=args.prefix,
         out_dir=args.out_dir,
         duration=args.duration,
@@ -248,6 +249,7 @@ def run_from_args(args):
         analyses=args.analyses,
         linearize_grid_points=args.linearize_grid_points,
     )
+    return 1 if any(row["passed"] is False for row in results["rows"]) else 0
 
 
 def main(argv=None):

@@ -31,13 +31,26 @@ def test_the_second_machine_checks_clean(capsys):
     status, out = _check(models_path() / "exo_s8.yaml", capsys)
     assert status == 0, out
     assert "0 error(s)" in out
+    lines = {
+        line.split()[0]: line for line in out.splitlines() if line.startswith("  ")
+    }
     for joint in ("l_hip_abd", "l_hip_flex", "l_knee", "l_ankle", "r_ankle"):
-        assert f"  {joint} " in out and "actuated (model)" in out
+        assert "actuated (model)" in lines[joint], lines.get(joint)
     assert "passive" not in out  # no passive joints on this machine
     masses = _urdf_masses()
     assert f"mass: {sum(masses.values()):.2f} kg in total" in out
     assert "sole 0.250 x 0.090 m (from the description)" in out
     assert "LP feasible" in out and "(stands)" in out
+
+
+def _drop_right_ankle(data):
+    data["legs"][1]["joints"].remove("r_ankle")
+    del data["standing"]["bend"]["r_ankle"]
+
+
+def _right_knee_in_left_leg(data):
+    left, right = data["legs"][0]["joints"], data["legs"][1]["joints"]
+    left[2], right[2] = right[2], left[2]
 
 
 def _misspell_knee(data):
@@ -74,6 +87,20 @@ def _edit_leg(key, value, leg=0):
             lambda d: d["interface"].__setitem__("sensor_joint", "l_knee"),
             "interface.sensor_joint: 'l_knee' is a revolute joint",
         ),
+        (_drop_right_ankle, "legs[].joints: the model's joint 'r_ankle' is in no leg"),
+        (_right_knee_in_left_leg, "legs[0].joints: ['l_hip_abd', 'l_hip_flex', "),
+        (
+            lambda d: d["legs"][0]["foot"]["fsr_points"].append([0.2, 0.0]),
+            "legs[0].foot.fsr_points: [[0.2, 0.0]] lie outside the sole",
+        ),
+        (
+            lambda d: d["standing"]["bend"].__setitem__("l_ankle", -0.3),
+            "standing.bend: the left sole is tilted 2.29 deg from level",
+        ),
+        (
+            lambda d: d["standing"].__setitem__("angles", {"r_hip_abd": 0.1}),
+            "standing.bend: the right sole is tilted 5.73 deg from level",
+        ),
         (
             lambda d: d["legs"][0]["foot"].__setitem__(
                 "sole_position", [0.05, 0.0, -0.03]
@@ -90,6 +117,38 @@ def test_each_broken_description_is_one_error_line(
     assert status == 1
     errors = [line for line in out.splitlines() if line.startswith("error: ")]
     assert any(message in line for line in errors), out
+
+
+def test_a_passive_joint_needs_an_operator_share(edited_description, capsys):
+    """exo_p5's hip rotation has no actuator: without its 15 N m share the
+    description leaves the controller no limit there."""
+    path = edited_description(
+        lambda d: d["legs"][0]["passive"].pop("left_hip_rotation")
+    )
+    status, out = _check(path, capsys)
+    assert status == 1
+    assert (
+        "error: legs[].passive: 'left_hip_rotation' has no actuator in the model "
+        "and is not marked passive"
+    ) in out
+
+
+def test_a_hip_frame_turned_in_the_model_is_named(edited_description, tmp_path, capsys):
+    """A y-up export: the pelvis welded to the interface turned 90 deg about
+    x would amplify the wrong axes."""
+    urdf = (models_path() / "exo_s8.urdf").read_text()
+    weld = urdf.index('<joint name="hip_ft_sensor"')
+    origin = urdf.index('<origin xyz="0 0 0"/>', weld)
+    turned = tmp_path / "turned.urdf"
+    turned.write_text(
+        urdf[:origin]
+        + '<origin xyz="0 0 0" rpy="1.5708 0 0"/>'
+        + urdf[origin + len('<origin xyz="0 0 0"/>') :]
+    )
+    path = edited_description(lambda d: d.update(model=str(turned)), machine="exo_s8")
+    status, out = _check(path, capsys)
+    assert status == 1
+    assert "error: interface.sensor_joint: the hip frame ('pelvis') is turned" in out
 
 
 def test_a_body_without_inertia_is_named(edited_description, tmp_path, capsys):
@@ -161,8 +220,7 @@ def test_a_machine_that_falls_over_at_zero_torque(edited_description, capsys):
     assert status == 1, out
     assert "error: standing: the machine falls over at zero torque" in out
     tilt = float(out.split("tilt ")[1].split(" deg")[0])
-    assert tilt > 10.0
-    np.testing.assert_array_less(10.0, tilt)
+    np.testing.assert_array_less(45.0, tilt)  # reproduce's fall
 
 
 @pytest.mark.slow

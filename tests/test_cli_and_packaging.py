@@ -124,7 +124,12 @@ def test_every_program_is_a_command_or_part_of_one():
         else:
             reached.add(command.__name__.rsplit(".", 1)[1])
     # The benchmarks are run (with their default options) by `exo-drake bench`.
-    assert programs - reached == {"bench_margins", "bench_plant", "bench_sbc"}
+    assert programs - reached == {
+        "bench_margins",
+        "bench_plant",
+        "bench_sbc",
+        "bench_tick",
+    }
 
 
 def test_unknown_command_is_one_line_on_stderr(capsys):

@@ -175,3 +175,24 @@ def test_the_bandwidth_rows_hold_the_scenario_to_the_recommendation():
     assert verdicts["linearize: recommended bandwidth, fx (rad/s)"] is True
     assert verdicts["linearize: recommended bandwidth, fz (rad/s)"] is False
     assert verdicts["tune: recommended bandwidth, fz (rad/s)"] is None
+
+
+def test_committed_urdf_is_what_the_generator_writes():
+    import sys
+    from pathlib import Path
+
+    models = Path(__file__).resolve().parents[1] / "models"
+    sys.path.insert(0, str(models))
+    try:
+        import make_exo_urdf
+    finally:
+        sys.path.pop(0)
+    assert (models / "exo_s8.urdf").read_text() == make_exo_urdf.make_urdf()
+
+
+def test_an_axis_the_legs_block_is_refused_by_name():
+    from exo_drake.frequency.tuning import sweep_cases
+
+    scenario = LoadScenario("exo_s8_d4.yaml")
+    with pytest.raises(ValueError, match="axes: 'tx' cannot be amplified"):
+        sweep_cases(scenario, axes=("ty", "tx"), target_margin_deg=30.0)

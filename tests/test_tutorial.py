@@ -9,6 +9,7 @@ import os
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -25,6 +26,7 @@ def test_the_tutorial_runs_and_the_machine_checks_clean(tmp_path):
         os.environ,
         EXO_DRAKE_TUTORIAL_DURATION="1.0",
         EXO_DRAKE_TUTORIAL_REL_TOL="0.3",
+        EXO_DRAKE_TUTORIAL_GRID_POINTS="3",
         MPLBACKEND="Agg",
     )
     NotebookClient(notebook, timeout=600, kernel_name="python3").execute(
@@ -42,6 +44,11 @@ def test_the_tutorial_runs_and_the_machine_checks_clean(tmp_path):
     for axis in ("ty", "fx", "fz"):
         found = re.search(rf"{axis} margin (\S+) deg .*applicable: True", text)
         assert found and float(found.group(1)) > 10.0, axis
+    # The coarse grid 0.1, 0.63, 4 rad/s: standing with the payload, every
+    # operator keeps 30 deg at 0.63 (linearize: 1.29 on its 14-point grid).
+    for axis in ("ty", "fx", "fz"):
+        found = re.search(rf"{axis}: recommended (\S+) rad/s", text)
+        np.testing.assert_allclose(float(found.group(1)), 0.632, atol=1e-3)
     limit = float(re.search(r"stable up to ~(\S+) rad/s", text).group(1))
     assert 2.5 < limit < 4.5, limit
     assert not any(

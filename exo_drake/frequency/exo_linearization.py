@@ -167,6 +167,9 @@ class ExoLoopLinearization:
     bandwidth: float
     operating_point: str
     _modal: tuple = field(default=None, repr=False)
+    # C_H responses already computed, by (axis, the frequency grid's bytes):
+    # margins against many operators share one response.
+    _responses: dict = field(default_factory=dict, repr=False)
 
     @property
     def period(self):
@@ -198,6 +201,13 @@ class ExoLoopLinearization:
 
     def compliance_response(self, axis, omega):
         """C_H(e^{j omega T}) on a grid (fast: see _loop_response)."""
+        omega = np.asarray(omega, float)
+        key = (axis, omega.tobytes())
+        if key not in self._responses:
+            self._responses[key] = self._compliance_response(axis, omega)
+        return self._responses[key].copy()
+
+    def _compliance_response(self, axis, omega):
         i = BACKPACK_AXES.index(axis)
         z = np.exp(1j * np.asarray(omega, float) * self.period)
         G = self._loop_response(i, z)

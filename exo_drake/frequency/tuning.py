@@ -161,6 +161,12 @@ def sweep_cases(
     cases = []
     for axis in axes:
         i = BACKPACK_AXES.index(axis)
+        if any(np.isinf(d[i]) for d in inertia.values()):
+            raise ValueError(
+                f"axes: {axis!r} cannot be amplified on this machine: with both "
+                "feet down its legs do not let the hip move along it (the "
+                "task-space inertia is infinite there)"
+            )
         for (knee, payload), diagonal in inertia.items():
             for scale in stiffness_scales:
                 for phi in phase_lags_deg:

@@ -102,10 +102,12 @@ class PayloadDescription:
 
 @dataclass
 class StandingDescription:
-    # The nominal knee bend, rad, and the rule: joint angle = bend[joint] *
-    # knee_bend (joints not named stay at 0); the soles must stay level.
+    # The nominal knee bend, rad, and the rule: joint angle = angles[joint]
+    # + bend[joint] * knee_bend (rad; joints named in neither stay at 0);
+    # the soles must stay level.
     knee_bend: float = 0.2
     bend: dict[str, float] = field(default_factory=dict)
+    angles: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -171,8 +173,9 @@ class ExoskeletonDescription:
         for i, leg in enumerate(self.legs):
             _validate_leg(leg, f"legs[{i}].")
         names = self.joints()
-        if len(set(names)) != len(names):
-            raise ValueError(f"legs[].joints: a joint is named twice in {names}")
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"legs[].joints: {twice} named twice")
         for name, value in self.effort_limits.items():
             require_in_range(f"effort_limits.{name}", value, low=0.0)
         if len(self.payload.offset) != 3:
@@ -184,11 +187,13 @@ class ExoskeletonDescription:
         require_in_range(
             "standing.knee_bend", self.standing.knee_bend, low=0.0, high=1.5
         )
-        for name in self.standing.bend:
-            if name not in names:
-                raise ValueError(
-                    f"standing.bend.{name}: not a leg joint (legs[].joints)"
-                )
+        for key in ("bend", "angles"):
+            for name, value in getattr(self.standing, key).items():
+                if name not in names:
+                    raise ValueError(
+                        f"standing.{key}.{name}: not a leg joint (legs[].joints)"
+                    )
+                require_in_range(f"standing.{key}.{name}", value, low=-3.2, high=3.2)
         return self
 
 

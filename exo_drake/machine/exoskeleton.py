@@ -75,8 +75,8 @@ class ExoPlantConfig:
     # Attach the payload behind the backpack (paper Fig. 7)?
     payload_attached: bool = False
     # Its mass, kg (unset: the description's default; exo_p5's is VI-D.3/4's
-    # 11 kg, 110 N) and position in the description's payload frame, m
-    # (empty: the description's).
+    # 11 kg, 110 N) and position in the description's payload frame (exo_p5:
+    # the hip), m (empty: the description's).
     payload_mass: float | None = None
     payload_offset: list[float] = field(default_factory=list)
 
@@ -116,7 +116,7 @@ class ExoPlantConfig:
             require_in_range(f"{prefix}payload_mass", self.payload_mass, low=0.0)
         if self.payload_offset and len(self.payload_offset) != 3:
             raise ValueError(
-                f"{prefix}payload_offset must be 3 numbers (m, hip frame), "
+                f"{prefix}payload_offset must be 3 numbers (m, the payload frame), "
                 f"got {self.payload_offset!r}"
             )
         try:
@@ -170,7 +170,7 @@ class ExoskeletonPlant:
         knee_bend = machine.knee_bend if knee_bend is None else knee_bend
         return standing_positions(
             self.plant,
-            machine.bend,
+            machine.description.standing,
             knee_bend,
             context or self.plant.CreateDefaultContext(),
             machine.interface_body,
@@ -179,7 +179,7 @@ class ExoskeletonPlant:
 
 
 def AddExoskeletonModel(plant, config):
-    """Parses config.model_url into `plant` (not finalized); returns its
+    """Parses the description's model into `plant` (not finalized); returns its
     model instance. The simulated plant and the controller's own model are
     both made by this, from the same scenario plant section."""
     return ParseModel(plant, config.machine().description)

@@ -99,29 +99,43 @@ def ParseModel(plant, description):
     parser = Parser(plant)
     AddExoDrakeModels(parser.package_map())
     kind, location = description.model_location()
-    if kind == "url":
-        (instance,) = parser.AddModels(url=location)
-    else:
-        (instance,) = parser.AddModels(file_name=location)
-    return instance
+    instances = (
+        parser.AddModels(url=location)
+        if kind == "url"
+        else parser.AddModels(file_name=location)
+    )
+    if len(instances) != 1:
+        raise ValueError(
+            f"model: {location} holds {len(instances)} models; a machine's file "
+            "holds one"
+        )
+    return instances[0]
 
 
 @lru_cache(maxsize=16)
-def _load(path, mtime):
-    del mtime  # part of the key: an edited file is read again
+def _load(path, mtimes):
+    del mtimes  # part of the key: an edited description or model is read again
     return MakeMachine(LoadExoskeletonDescription(path))
+
+
+def _model_mtime(path):
+    kind, location = LoadExoskeletonDescription(path).model_location()
+    if kind == "url":
+        location = resolve_description_path(location)
+    location = Path(location)
+    return location.stat().st_mtime_ns if location.is_file() else 0
 
 
 def LoadMachine(location=DEFAULT_EXOSKELETON):
     """The Machine of the description at `location` (package:// or path),
-    checked; cached per file (and re-read when the file changes).
+    checked; cached per file (read again when it or its model file changes).
 
     Raises ValueError listing the problems, FileNotFoundError if missing."""
     path = resolve_description_path(location)
     if not path.is_file():
         raise FileNotFoundError(f"exoskeleton description not found: {location}")
     path = path.resolve()
-    return _load(str(path), path.stat().st_mtime_ns)
+    return _load(str(path), (path.stat().st_mtime_ns, _model_mtime(path)))
 
 
 def MakeMachine(description):

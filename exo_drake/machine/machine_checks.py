@@ -7,7 +7,7 @@ joint in the model) and what is wrong with it.
 """
 
 import numpy as np
-from pydrake.geometry import Sphere
+from pydrake.geometry import Box, Sphere
 from pydrake.math import RigidTransform
 
 from exo_drake.machine.feet import SOLE_TOLERANCE, Foot, FootSole
@@ -26,8 +26,15 @@ def check_model(description, plant, scene_graph, instance):
     payload = description.payload
     if payload.frame and not plant.HasFrameNamed(payload.frame, instance):
         problems.append(f"payload.frame: no frame {payload.frame!r} in the model")
+    if len(joints) > 12:
+        problems.append(
+            f"legs[].joints: {len(joints)} leg joints; the Shared-Body "
+            "Controller's statics take at most twelve (six per leg)"
+        )
     if not problems:
-        _check_standing(description, plant, feet, interface, problems)
+        _check_chains(description, plant, instance, hip, problems)
+    if not problems:
+        _check_standing(description, plant, feet, interface, hip, problems)
     facts = dict(
         model_name=plant.GetModelInstanceName(instance),
         joints=tuple(joints),
@@ -48,6 +55,26 @@ def check_model(description, plant, scene_graph, instance):
         masses=masses,
     )
     return facts, problems
+
+
+def _check_chains(description, plant, instance, hip, problems):
+    """Each leg's joints are the joints from the hip down to its foot."""
+    for i, leg in enumerate(description.legs):
+        body, chain = plant.GetBodyByName(leg.foot.body, instance), []
+        while body.name() != hip and body.index() != plant.world_body().index():
+            joint = next(
+                plant.get_joint(j)
+                for j in plant.GetJointIndices(instance)
+                if plant.get_joint(j).child_body().index() == body.index()
+            )
+            if joint.num_velocities() == 1:
+                chain.append(joint.name())
+            body = joint.parent_body()
+        if sorted(chain) != sorted(leg.joints):
+            problems.append(
+                f"legs[{i}].joints: {leg.joints} are not the joints from the hip "
+                f"to {leg.foot.body!r} ({chain[::-1]})"
+            )
 
 
 def _frozen(values):
@@ -165,7 +192,15 @@ def _check_feet(description, plant, scene_graph, instance, problems):
             problems.append(f"{key}.body: no body {spec.body!r} in the model")
             continue
         body = plant.GetBodyByName(spec.body, instance)
-        points = foot_contact_points(plant, scene_graph, body)
+        unsupported = []
+        points = foot_contact_points(plant, scene_graph, body, unsupported)
+        if unsupported:
+            problems.append(
+                f"{key}.body: {spec.body!r} has collision shapes the sole is not "
+                f"read from (spheres and boxes are): {', '.join(unsupported)}; "
+                "give the sole contacts as spheres or boxes"
+            )
+            continue
         centre = np.asarray(spec.sole_position, float)
         if len(points) == 0:
             problems.append(f"{key}.body: {spec.body!r} has no collision geometry")
@@ -216,9 +251,18 @@ def _sole(spec, points, centre, key, problems):
         )
         return None
     reach = np.abs(offsets[:, :2]).max(axis=0)
+    if spec.sole.source == "collision" and np.any(reach <= SOLE_TOLERANCE):
+        problems.append(
+            f"{key}.sole: the contact points of {spec.body!r} span no rectangle "
+            f"about the sole centre (half extents {reach.round(4).tolist()} m)"
+        )
+        return None
     if spec.sole.source == "collision":
-        return FootSole(*reach)
-    sole = FootSole(spec.sole.half_length, spec.sole.half_width)
+        # The rectangle about the sole centre that reaches the farthest
+        # contact: checked below against the contacts' span on each side.
+        sole = FootSole(*reach)
+    else:
+        sole = FootSole(spec.sole.half_length, spec.sole.half_width)
     lo, hi = offsets[:, :2].min(axis=0), offsets[:, :2].max(axis=0)
     corners = sole.corners_F()[:, :2]
     if np.any(corners < lo - SOLE_TOLERANCE) or np.any(corners > hi + SOLE_TOLERANCE):
@@ -228,15 +272,25 @@ def _sole(spec, points, centre, key, problems):
             f"points ({lo.round(3).tolist()} to {hi.round(3).tolist()} m about "
             "the sole centre): the controller would count on support the foot "
             "does not have"
+            + (
+                " (from the collision geometry: put sole_position at the "
+                "contacts' centre)"
+                if spec.sole.source == "collision"
+                else ""
+            )
         )
     return sole
 
 
-def standing_positions(plant, machine_like, knee_bend, context, interface, feet):
-    """Positions of the standing rule with both soles on z = 0 (the first
-    foot's sole frame at height 0), the interface body level at x = y = 0."""
-    for joint, per_rad in machine_like.items():
-        plant.GetJointByName(joint).set_angle(context, per_rad * knee_bend)
+def standing_positions(plant, standing, knee_bend, context, interface, feet):
+    """Positions of the standing rule (a StandingDescription: angles + bend
+    x knee_bend) with both soles on z = 0 (the first foot's sole frame at
+    height 0), the interface body level at x = y = 0."""
+    for joint in set(standing.bend) | set(standing.angles):
+        angle = (
+            standing.angles.get(joint, 0.0) + standing.bend.get(joint, 0.0) * knee_bend
+        )
+        plant.GetJointByName(joint).set_angle(context, angle)
     body = plant.GetBodyByName(interface)
     plant.SetFreeBodyPose(context, body, RigidTransform())
     foot = feet[0]
@@ -246,13 +300,25 @@ def standing_positions(plant, machine_like, knee_bend, context, interface, feet)
     return plant.GetPositions(context)
 
 
-def _check_standing(description, plant, feet, interface, problems):
+def _angle_deg(R):
+    """The rotation angle of a rotation matrix, deg."""
+    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))))
+
+
+def _check_standing(description, plant, feet, interface, hip, problems):
     context = plant.CreateDefaultContext()
     standing = description.standing
-    standing_positions(
-        plant, standing.bend, standing.knee_bend, context, interface, feet
-    )
+    standing_positions(plant, standing, standing.knee_bend, context, interface, feet)
     heights = []
+    if hip is not None:
+        R_WH = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(hip))
+        angle = _angle_deg(R_WH.rotation().matrix())
+        if angle > 0.1:
+            problems.append(
+                f"interface.sensor_joint: the hip frame ({hip!r}) is turned "
+                f"{angle:.1f} deg from the world's standing (the backpack axes "
+                "need x forward, z up: rotate the frame in the model)"
+            )
     for foot in feet:
         X_WF = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(foot.body))
         z_axis = X_WF.rotation().matrix()[:, 2]
@@ -261,6 +327,11 @@ def _check_standing(description, plant, feet, interface, problems):
             problems.append(
                 f"standing.bend: the {foot.side} sole is tilted {tilt:.2f} deg "
                 f"from level at knee bend {standing.knee_bend} rad"
+            )
+        elif _angle_deg(X_WF.rotation().matrix()) > 0.1:
+            problems.append(
+                f"legs[].foot.body: {foot.body!r}'s frame does not point x "
+                "forward standing (its sole rectangle is along its x)"
             )
         heights.append(X_WF.multiply(foot.sole_position)[2])
     if abs(heights[0] - heights[1]) > SOLE_TOLERANCE:
@@ -283,16 +354,32 @@ def foot_friction(plant, scene_graph, body):
     return float(min(values)) if values else float("nan")
 
 
-def foot_contact_points(plant, scene_graph, body):
-    """(k, 3) the lowest point of each collision shape of `body` in its
-    frame (a sphere's bottom; another shape's frame origin)."""
+def foot_contact_points(plant, scene_graph, body, unsupported=None):
+    """(k, 3) where each collision shape of `body` touches a plane below it,
+    in the body frame: a sphere's bottom, a box's bottom corners (each box
+    corner, for a rotated box, below its centre). Other shapes' names go to
+    `unsupported` (a list) and add no point."""
     inspector = scene_graph.model_inspector()
     points = []
     for geometry in plant.GetCollisionGeometriesForBody(body):
         X_BG = inspector.GetPoseInFrame(geometry)
         shape = inspector.GetShape(geometry)
-        p = X_BG.translation().copy()
         if isinstance(shape, Sphere):
+            p = X_BG.translation().copy()
             p[2] -= shape.radius()
-        points.append(p)
+            points.append(p)
+        elif isinstance(shape, Box):
+            half = np.array([shape.width(), shape.depth(), shape.height()]) / 2
+            corners = [
+                X_BG.multiply(half * np.array([sx, sy, sz]))
+                for sx in (-1, 1)
+                for sy in (-1, 1)
+                for sz in (-1, 1)
+            ]
+            centre_z = X_BG.translation()[2]
+            points += [c for c in corners if c[2] < centre_z]
+        elif unsupported is not None:
+            unsupported.append(
+                f"{inspector.GetName(geometry)} ({type(shape).__name__})"
+            )
     return np.array(points).reshape(-1, 3)
