@@ -151,8 +151,11 @@ def test_machine_runs_recomputes_its_rows_from_the_saved_logs(tmp_path):
 
     out = tmp_path / "machine"
     argv = ["machine-runs", "--out", str(out), "--duration", "1.0", "--no-analyses"]
-    assert main(argv) == 0
+    status = main(argv)
     saved = json.loads((out / "results.json").read_text())
+    # 1 s runs do not settle: some rows fail, and the exit status says so.
+    failed = [r["quantity"] for r in saved["rows"] if r["passed"] is False]
+    assert status == (1 if failed else 0), failed
     again = machine_runs.machine_results(out, "exo_s8")
     assert [r["quantity"] for r in saved["rows"]] == [r[0] for r in again["rows"]]
     np.testing.assert_allclose(
