@@ -56,9 +56,12 @@ class Machine:
     payload_frame: str
     payload_offset: np.ndarray
     payload_mass: float
-    knee_bend: float  # nominal standing knee bend, rad
-    bend: dict  # joint -> angle per rad of knee bend
     masses: dict  # body name -> kg
+
+    @property
+    def knee_bend(self):
+        """The nominal standing knee bend, rad (the description's)."""
+        return float(self.description.standing.knee_bend)
 
     @property
     def sides(self):
@@ -83,7 +86,8 @@ class Machine:
     def sagittal_joints(self):
         """The joints the standing rule bends (the legs' sagittal chains),
         in the joint order."""
-        return tuple(j for j in self.joints if self.bend.get(j, 0.0))
+        bend = self.description.standing.bend
+        return tuple(j for j in self.joints if bend.get(j, 0.0))
 
     def actuated_indices(self):
         """Positions of the actuated joints (plant order) in self.joints."""
@@ -113,13 +117,19 @@ def ParseModel(plant, description):
 
 
 @lru_cache(maxsize=16)
-def _load(path, mtimes):
-    del mtimes  # part of the key: an edited description or model is read again
-    return MakeMachine(LoadExoskeletonDescription(path))
+def _description(path, mtime):
+    del mtime  # part of the key: an edited description is read again
+    return LoadExoskeletonDescription(path)
 
 
-def _model_mtime(path):
-    kind, location = LoadExoskeletonDescription(path).model_location()
+@lru_cache(maxsize=16)
+def _load(path, mtime, model_mtime):
+    del model_mtime  # part of the key: an edited model file is read again
+    return MakeMachine(_description(path, mtime))
+
+
+def _model_mtime(description):
+    kind, location = description.model_location()
     if kind == "url":
         location = resolve_description_path(location)
     location = Path(location)
@@ -135,7 +145,9 @@ def LoadMachine(location=DEFAULT_EXOSKELETON):
     if not path.is_file():
         raise FileNotFoundError(f"exoskeleton description not found: {location}")
     path = path.resolve()
-    return _load(str(path), (path.stat().st_mtime_ns, _model_mtime(path)))
+    mtime = path.stat().st_mtime_ns
+    model_mtime = _model_mtime(_description(str(path), mtime))
+    return _load(str(path), mtime, model_mtime)
 
 
 def MakeMachine(description):

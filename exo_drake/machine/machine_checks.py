@@ -50,8 +50,6 @@ def check_model(description, plant, scene_graph, instance):
         payload_frame=payload.frame or hip,
         payload_offset=_frozen(payload.offset),
         payload_mass=float(payload.mass),
-        knee_bend=float(description.standing.knee_bend),
-        bend=dict(description.standing.bend),
         masses=masses,
     )
     return facts, problems
