@@ -11,6 +11,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from exo_drake.control.interfoot import InterFootConfig
 from exo_drake.control.sbc import SbcLimits, SbcWeights
+from exo_drake.control.sbc_lexicographic import PRIORITIES
 from exo_drake.control.watchdog import WatchdogConfig
 from exo_drake.frequency.probe import ProbeConfig
 from exo_drake.human.operator import Keyframe
@@ -88,6 +89,13 @@ class ControllerConfig:
     amplified_axes: list[str] = field(default_factory=lambda: ["ty", "fx", "fz"])
     weights: SbcWeights = field(default_factory=SbcWeights)
     limits: SbcLimits = field(default_factory=SbcLimits)
+    # How the weights' priorities are met: "weighted", eq. 40's one LP (the
+    # paper), or "lexicographic", Table V's six levels solved in strict
+    # order (beyond the paper; the weighted LP is its fallback).
+    priorities: str = "weighted"
+    # Weighted only, a diagnostic: solve the lexicographic sequence as well
+    # every tick and log priority-inversion events (sbc_priority_inversion).
+    check_priorities: bool = False
     # The inter-foot force task's weights and schedules (Sec. IV).
     interfoot: InterFootConfig = field(default_factory=InterFootConfig)
     # The vibration watchdog on the amplification bandwidth (on by default;
@@ -187,6 +195,18 @@ class ExoScenario:
             self.plant.machine().sole, "controller.limits."
         )
         self.controller.interfoot.validate("controller.interfoot.")
+        if self.controller.priorities not in PRIORITIES:
+            raise ValueError(
+                f"controller.priorities must be one of {PRIORITIES}, "
+                f"got {self.controller.priorities!r}"
+            )
+        if (
+            self.controller.check_priorities
+            and self.controller.priorities != "weighted"
+        ):
+            raise ValueError(
+                "controller.check_priorities needs controller.priorities: weighted"
+            )
         self.probe.validate("probe")
         self.controller.validate_bandwidth_steps()
         require_in_range(

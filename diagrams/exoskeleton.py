@@ -416,6 +416,8 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
             limits=c.limits,
             period=c.period,
             operator_stiffness=scenario.human.stiffness,
+            priorities=c.priorities,
+            check_priorities=c.check_priorities,
         ),
     )
     builder.Connect(plant.get_state_output_port(), sbc.GetInputPort("plant_state"))
@@ -435,7 +437,13 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     builder.Connect(
         sbc.GetOutputPort("actuator_torque_command"), actuators.get_input_port()
     )
-    for name in ("predicted_reaction_forces", "task_errors", "status"):
+    for name in (
+        "predicted_reaction_forces",
+        "task_errors",
+        "status",
+        "priority_inversion",
+        "lp_solves",
+    ):
         builder.ExportOutput(sbc.GetOutputPort(name), f"sbc_{name}")
     builder.ExportOutput(interfoot.GetOutputPort("status"), "inter_foot_status")
     return dict(sbc=sbc, interfoot=interfoot, operator=operator)

@@ -128,9 +128,10 @@ def test_refuses_what_it_cannot_linearize():
 
 
 @pytest.mark.slow
-def test_only_the_controllers_prediction_group_is_an_observer(standing_linearizer):
+def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     """The SBC's held command feeds the plant: excluding its group is refused;
-    its predictions (logged only) and the monitor are left out."""
+    its predictions and diagnostics (logged only) and the monitor are left
+    out."""
     from exo_drake.frequency.exo_linearization import observer_states
 
     exo = standing_linearizer.exo
@@ -138,6 +139,7 @@ def test_only_the_controllers_prediction_group_is_an_observer(standing_linearize
     assert observer_states(exo.diagram) == [
         "safety_monitor",
         ("shared_body_controller", sbc.prediction_state_group),
+        ("shared_body_controller", sbc.diagnostics_state_group),
     ]
     context = standing_linearizer.context
     with pytest.raises(ValueError, match="feed the kept states"):
@@ -240,7 +242,8 @@ def test_lp_jacobian_on_the_exoskeleton_loop_matches_re_solved_differences(
     ad = sbc.ToAutoDiffXd()
     ad_context = ad.CreateDefaultContext()
     ad.set_held_values(
-        ad_context, InitializeAutoDiff(state, np.zeros((45, len(seeds)))).ravel()
+        ad_context,
+        InitializeAutoDiff(state, np.zeros((state.size, len(seeds)))).ravel(),
     )
     for name, value in inputs.items():
         derivative = np.zeros((value.size, len(seeds)))

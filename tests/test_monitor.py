@@ -137,6 +137,27 @@ def test_contact_excess_is_checked_on_loaded_feet_of_optimal_ticks_one_tick_late
     assert list(figures) == list(MONITOR_FIGURES)
 
 
+def test_a_weighted_fallback_tick_is_held_to_the_contact_limits():
+    """SbcStatus.WEIGHTED_FALLBACK (a lexicographic level failed) commands
+    the weighted LP's optimum, contact rows included: checked as OPTIMAL,
+    counted neither as relaxed nor as held."""
+    monitor, context = _monitor()
+    predicted = np.zeros(18)
+    predicted[6:12] = [0, 0, 0, 80.0, 0, 100.0]  # 20 N over mu fz = 60 N
+    predicted[12:18] = [0, 0, 0, 0, 0, 100.0]
+    args = dict(
+        tau=np.zeros(8),
+        grf=[0, 0, 500.0, 0, 0, 500.0],
+        soles=[LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+        predicted=predicted,
+    )
+    _fix(monitor, context, status=3, loaded=[1.0, 1.0], **args)
+    _tick(monitor, context)
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["contact_violation_N"], 20.0, rtol=1e-12)
+    assert figures["relaxed_ticks"] == 0.0 and figures["hold_ticks"] == 0.0
+
+
 def test_bad_torque_limits_are_refused():
     with pytest.raises(ValueError, match="torque_limits"):
         SafetyMonitor([0.0] * 8, LIMITS, 0.001, sole=SOLE)

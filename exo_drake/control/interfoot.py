@@ -33,6 +33,7 @@ dead_zone_max * 2 min(w1, w2) (zero in single support, widest at even
 weight, linear in between).
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -159,7 +160,13 @@ class FootPose:
         return FootPose(q[:4], q[4:7])
 
     def rotation(self):
-        return rotation_from_quaternion(self.quaternion_wxyz)
+        """R_WF, computed once (the split, the support and frames s, d use
+        it; functools.cached_property takes a lock on every read)."""
+        R = self.__dict__.get("_R_WF")
+        if R is None:
+            R = rotation_from_quaternion(self.quaternion_wxyz)
+            object.__setattr__(self, "_R_WF", R)
+        return R
 
 
 @dataclass(frozen=True)
@@ -181,7 +188,8 @@ def _support_hull(pose1, pose2, sole):
 
 
 def _convex_hull(points):
-    """Counter-clockwise hull vertices of 2-D points (Andrew's monotone chain)."""
+    """Counter-clockwise hull vertices of 2-D points (Andrew's monotone chain),
+    a list of (x, y) tuples of floats."""
     pts = sorted(map(tuple, points))
 
     def half(sequence):
@@ -192,7 +200,7 @@ def _convex_hull(points):
             chain.append(q)
         return chain[:-1]
 
-    return np.array(half(pts) + half(reversed(pts)))
+    return half(pts) + half(reversed(pts))
 
 
 def _cross(o, a, b):
@@ -200,15 +208,21 @@ def _cross(o, a, b):
 
 
 def _distance_outside(hull_points, p):
-    """0 inside the convex hull of the points, else the distance to it, m."""
-    vertices = _convex_hull(hull_points)
-    edges = list(zip(vertices, np.roll(vertices, -1, axis=0), strict=True))
+    """0 inside the convex hull of the points, else the distance to it, m.
+    In Python floats: eight points, where numpy's per-call cost dominates."""
+    vertices = _convex_hull(np.asarray(hull_points, float).tolist())
+    p = tuple(np.asarray(p, float).tolist())
+    edges = list(zip(vertices, vertices[1:] + vertices[:1], strict=True))
     if all(_cross(a, b, p) >= -1e-12 for a, b in edges):
         return 0.0
-    best = np.inf
+    best = math.inf
     for a, b in edges:
-        t = np.clip((p - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
-        best = min(best, float(np.linalg.norm(a + t * (b - a) - p)))
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        t = min(
+            max(((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / (ex * ex + ey * ey), 0.0),
+            1.0,
+        )
+        best = min(best, math.hypot(a[0] + t * ex - p[0], a[1] + t * ey - p[1]))
     return best
 
 
@@ -322,29 +336,34 @@ def MakeInterFootDecomposition(pose1, pose2, w1, w2, config, projection="paper")
         raise ValueError(
             f"w1 + w2 must be 1, got {scalar_value(w1) + scalar_value(w2)}"
         )
+    return decomposition(pose1, pose2, w1, w2, config, projection)
+
+
+def decomposition(pose1, pose2, w1, w2, config, projection):
+    """MakeInterFootDecomposition without its argument checks, for the
+    control tick (whose weights are shares by construction)."""
     q_s = _nlerp(pose1.quaternion_wxyz, pose2.quaternion_wxyz, w2)
     q_d = _nlerp(pose1.quaternion_wxyz, pose2.quaternion_wxyz, w1)
     pose_s = FootPose(q_s, w1 * pose1.position + w2 * pose2.position)
     pose_d = FootPose(q_d, w2 * pose1.position + w1 * pose2.position)
 
-    rotations = {id(p): p.rotation() for p in (pose1, pose2, pose_s, pose_d)}
-
     def transform(to, frm):  # ^to X_frm^*
         return force_transform(
-            *relative_pose(
-                rotations[id(frm)], frm.position, rotations[id(to)], to.position
-            )
+            *relative_pose(frm.rotation(), frm.position, to.rotation(), to.position)
         )
 
+    X1, X2 = transform(pose_s, pose1), transform(pose_s, pose2)
+    X1d, X2d = transform(pose1, pose_d), transform(pose2, pose_d)
     Q1, Q2 = config.foot_costs(w1, w2)
-    zero = np.zeros((6, 6))
-    Q_inv = np.block([[matrix_inverse(Q1), zero], [zero, matrix_inverse(Q2)]])
-    X = np.hstack([transform(pose_s, pose1), transform(pose_s, pose2)])
-    Gamma = matrix_inverse(X @ Q_inv @ X.T)
-    X_bar = Q_inv @ X.T @ Gamma
-    X_tilde_T = np.vstack(
-        [w2 * transform(pose1, pose_d), -w1 * transform(pose2, pose_d)]
-    )
+    # Q = diag(Q1, Q2) and Q_i^-1 = Q0^-1 (w_i + epsilon): one 6 x 6 inverse,
+    # and the products by blocks.
+    Q0_inv, eps = matrix_inverse(config.base_cost_matrix()), config.unloaded_floor
+    Q1_inv, Q2_inv = Q0_inv * (w1 + eps), Q0_inv * (w2 + eps)
+    X = np.hstack([X1, X2])
+    Q_inv_XT = np.vstack([Q1_inv @ X1.T, Q2_inv @ X2.T])
+    Gamma = matrix_inverse(X @ Q_inv_XT)
+    X_bar = Q_inv_XT @ Gamma
+    X_tilde_T = np.vstack([w2 * X1d, -w1 * X2d])
     if projection == "paper":
         P = np.eye(12) - X_bar @ matrix_inverse(X_bar.T @ X_bar) @ X_bar.T
     else:

@@ -11,8 +11,8 @@ from exo_drake.control.interfoot import (
     PROJECTIONS,
     FootPose,
     InterFootConfig,
-    MakeInterFootDecomposition,
     dead_zone_widths,
+    decomposition,
     weight_distribution,
 )
 from exo_drake.machine.exoskeleton import FootSole
@@ -169,9 +169,7 @@ def InterFootTask_(T):
                 loaded = np.array(
                     [float(scalar_value(w) > threshold) for w in (w1, w2)]
                 )
-            task = MakeInterFootDecomposition(
-                pose1, pose2, w1, w2, self._config, self._projection
-            )
+            task = decomposition(pose1, pose2, w1, w2, self._config, self._projection)
             abstract_value.set_value(
                 dict(
                     task=task,

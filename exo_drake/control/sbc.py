@@ -58,11 +58,12 @@ operator can be expected to supply); the machine's, in its joint order
 Weights: Table V (its 1e-6 ... 1e6 span), per component, configurable.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
+from exo_drake.control.sbc_lexicographic import PRIORITIES, LexicographicLP
 from exo_drake.math.validation import require_in_range
 
 __all__ = [
@@ -162,10 +163,14 @@ class SbcLimits:
 class LPSolution:
     success: bool
     tau: np.ndarray  # (n,) every leg joint's torque
-    cost: float
+    cost: float  # the weighted cost (eq. 40a) at the solution
     errors: np.ndarray  # (18,) e(tau)
     forces: np.ndarray  # (18,) f(tau)
     columns: np.ndarray  # (36,) the LP's optimal columns x (NaN on failure)
+    lp_solves: int = 1  # LPs solved for it (lexicographic: up to one per level)
+    # The lexicographic optimum (priorities "lexicographic" and every level
+    # solved); False for the weighted LP's, also when it is the fallback.
+    lexicographic: bool = False
 
 
 def contact_rows(limits, sole):
@@ -234,9 +239,24 @@ class SharedBodyLP:
     both within one discrete update).
     """
 
-    def __init__(self, weights=None, limits=None, *, sole, torque_limits):
+    def __init__(
+        self,
+        weights=None,
+        limits=None,
+        *,
+        sole,
+        torque_limits,
+        priorities="weighted",
+    ):
         """`sole`: the FootSole of both feet; `torque_limits`: |tau| limit per
-        leg joint, N m (actuated: effort limit; passive: operator's share)."""
+        leg joint, N m (actuated: effort limit; passive: operator's share);
+        `priorities`: "weighted" (eq. 40) or "lexicographic" (the levels in
+        strict order, falling back to the weighted LP if a level fails)."""
+        if priorities not in PRIORITIES:
+            raise ValueError(
+                f"priorities must be one of {PRIORITIES}, got {priorities!r}"
+            )
+        self.priorities = priorities
         self.weights = (weights or SbcWeights()).vector()
         self.limits = (limits or SbcLimits()).validate()
         self.torque_limits = np.array(torque_limits, float)
@@ -277,7 +297,16 @@ class SharedBodyLP:
             np.zeros(NUM_COLUMNS), np.full(NUM_COLUMNS, np.inf), self.x
         )
         self.prog = prog
+        self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in self.x])
         self._solver = ClpSolver()
+        self._lexicographic = None
+
+    @property
+    def lexicographic(self):
+        """The LexicographicLP on these rows (built on first use)."""
+        if self._lexicographic is None:
+            self._lexicographic = LexicographicLP(self)
+        return self._lexicographic
 
     def update(
         self,
@@ -316,18 +345,28 @@ class SharedBodyLP:
     def _affine_maps(self, reaction, G_inv, target_a):
         """f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42)."""
         JT = reaction.J.T
-        base, g_e, S = reaction.base, reaction.g_e, reaction.S
+        g_e = reaction.g_e
+        JT_base = JT[reaction.base]
         # Foot forces f_ft from [G^-1 rows of f_d; base equilibrium]:
-        #   G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a.
-        N = np.vstack([G_inv[6:12, :], JT[base, 6:18]])
-        rhs_0 = np.concatenate([np.zeros(6), g_e[base] - JT[base, 0:6] @ target_a])
-        rhs_x = np.vstack([self._D_d, -JT[base, 0:6] @ self._D_a])
-        feet = np.linalg.solve(N, np.column_stack([rhs_0, rhs_x]))
+        #   G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a,
+        # for f_a = target + D_a x and e_d = D_d x: one solve, 1 + 36 columns.
+        N = np.vstack([G_inv[6:12, :], JT_base[:, 6:18]])
+        A = JT_base[:, 0:6]
+        rhs = np.zeros((12, 1 + NUM_COLUMNS))
+        rhs[6:, 0] = g_e[reaction.base] - A @ target_a
+        rhs[:6, 1:] = self._D_d
+        rhs[6:, 1 + _P_A.start : 1 + _P_A.stop] = -A  # -A D_a: D_a = (I, -I, 0)
+        rhs[6:, 1 + _N_A.start : 1 + _N_A.stop] = A
+        feet = np.linalg.solve(N, rhs)
         self._f_0 = np.concatenate([target_a, feet[:, 0]])
         self._f_x = np.vstack([self._D_a, feet[:, 1:]])
-        # Joint rows of eq. 39: tau = S^T (g_e - J^T f).
-        self._tau_0 = S.T @ (g_e - JT @ self._f_0)
-        self._tau_x = -S.T @ JT @ self._f_x
+        # Joint rows of eq. 39: tau = S^T (g_e - J^T f); S selects one
+        # velocity per joint, so S^T is a row selection.
+        joints = reaction.joint_rows
+        if joints is None:
+            joints = np.argmax(reaction.S, axis=0)
+        self._tau_0 = g_e[joints] - JT[joints] @ self._f_0
+        self._tau_x = -(JT[joints] @ self._f_x)
         self._G_d = G_inv[6:12, :]
         self._target = target_a
         self._reaction = reaction
@@ -341,18 +380,16 @@ class SharedBodyLP:
 
     def _update_contact_rows(self, loaded, contacts, operator_foot_wrenches):
         n = CONTACT_ROWS
-        rows = np.zeros((2 * n, NUM_COLUMNS))
-        lower = np.full(2 * n, -np.inf)
-        shared = np.zeros(12)
+        total_0 = self._f_0[6:18].reshape(2, 6)
         if self.limits.count_operator_weight and operator_foot_wrenches is not None:
-            shared = np.asarray(operator_foot_wrenches, float)
-        for i in range(2):
-            if contacts and loaded[i]:
-                foot = slice(6 + 6 * i, 12 + 6 * i)
-                total_0 = self._f_0[foot] + shared[6 * i : 6 * i + 6]
-                rows[n * i : n * i + n], lower[n * i : n * i + n] = scale_rows(
-                    self._C @ self._f_x[foot], self._c - self._C @ total_0
-                )
+            total_0 = total_0 + np.asarray(operator_foot_wrenches, float).reshape(2, 6)
+        # Both feet at once: C f_i >= c for f_i = f_0,i + F_i x.
+        rows = np.matmul(self._C, self._f_x[6:18].reshape(2, 6, NUM_COLUMNS))
+        rows, lower = scale_rows(
+            rows.reshape(2 * n, NUM_COLUMNS), (self._c - total_0 @ self._C.T).ravel()
+        )
+        off = np.repeat(~(np.asarray(loaded, bool) & bool(contacts)), n)
+        rows[off], lower[off] = 0.0, -np.inf
         self._contact.evaluator().UpdateCoefficients(
             rows, lower, np.full(2 * n, np.inf)
         )
@@ -381,6 +418,18 @@ class SharedBodyLP:
         return G, h
 
     def solve(self):
+        """The optimum for the data of the last update(), by `priorities`."""
+        if self.priorities == "lexicographic":
+            lex = self.lexicographic.solve()
+            if lex.success:
+                cost = float(self.weights @ (self.component_costs @ lex.x))
+                return self._solution(lex.x, cost, lex.solves, lexicographic=True)
+            weighted = self.solve_weighted()
+            return replace(weighted, lp_solves=weighted.lp_solves + lex.solves)
+        return self.solve_weighted()
+
+    def solve_weighted(self):
+        """The weighted LP of eq. 40 (one solve)."""
         result = self._solver.Solve(self.prog)
         if not result.is_success():
             nan = np.full(18, np.nan)
@@ -392,9 +441,13 @@ class SharedBodyLP:
                 nan,
                 np.full(NUM_COLUMNS, np.nan),
             )
-        x = result.GetSolution(self.x)
+        # get_x_val: GetSolution(x) costs 20x as much.
+        x = result.get_x_val()[self._x_index]
+        return self._solution(x, result.get_optimal_cost(), 1)
+
+    def _solution(self, x, cost, lp_solves, lexicographic=False):
         tau, forces, errors = self.outputs(x)
-        return LPSolution(True, tau, result.get_optimal_cost(), errors, forces, x)
+        return LPSolution(True, tau, cost, errors, forces, x, lp_solves, lexicographic)
 
     def dead_zone_widths(self):
         """The dead-zone widths (6) of the last update()."""

@@ -9,13 +9,17 @@ is better, the weights have let a lower priority win: a priority-inversion
 event.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.solvers import ClpSolver
 
 __all__ = [
+    "PRIORITIES",
     "priority_levels",
+    "LexicographicLP",
+    "LexicographicResult",
+    "compare_levels",
     "LexicographicSolution",
     "SolveLexicographic",
     "PriorityComparison",
@@ -23,10 +27,100 @@ __all__ = [
 ]
 
 
+#: controller.priorities: Table V's weights in one LP (the paper's eq. 40),
+#: or its levels solved strictly in order (LexicographicLP).
+PRIORITIES = ("weighted", "lexicographic")
+
+
 def priority_levels(weights):
     """Index sets of equal weight, highest weight first."""
     weights = np.asarray(weights, float)
     return [np.flatnonzero(weights == w) for w in sorted(set(weights), reverse=True)]
+
+
+@dataclass(frozen=True)
+class LexicographicResult:
+    success: bool
+    x: np.ndarray  # (36,) the LP's columns at the last level (None on failure)
+    level_costs: np.ndarray  # each level's optimum, those solved so far
+    solves: int  # LPs solved (levels already at their lower bound 0 need none)
+
+
+class LexicographicLP:
+    """Strict priorities in real time: Table V's levels as a sequence of LPs
+    on a SharedBodyLP's rows (beyond the paper, which weights them).
+
+    Built once beside the LP: a clone of its program (the clone shares the
+    rows' evaluators, so SharedBodyLP.update() updates both), with one cost
+    whose coefficients each level sets and one hold row per level but the
+    last, c_k x <= optimum_k (1 + 1e-9) + hold, off (unbounded) until level k is
+    solved. The level costs c_k are constant (the unweighted component
+    costs, U's rows summed per level), so a tick changes only the cost's
+    coefficients and the holds' bounds. A level whose cost is already within
+    the hold of its lower bound 0 at the previous level's optimum is at its
+    optimum there, and is not solved.
+    """
+
+    def __init__(self, lp, *, holds=(1e-7, 1e-6)):
+        self._holds_tried = tuple(map(float, holds))
+        prog = lp.prog.Clone()
+        for cost in list(prog.linear_costs()):
+            prog.RemoveCost(cost)
+        self.levels = [
+            lp.component_costs[level].sum(axis=0)
+            for level in priority_levels(lp.weights)
+        ]
+        self._cost = prog.AddLinearCost(np.zeros(lp.x.size), 0.0, lp.x)
+        # One binding for every hold row (Drake converts each binding anew
+        # for Clp on every solve).
+        held = len(self.levels) - 1
+        self._holds = prog.AddLinearConstraint(
+            np.array(self.levels[:-1]),
+            np.full(held, -np.inf),
+            np.full(held, np.inf),
+            lp.x,
+        )
+        self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in lp.x])
+        self.prog = prog
+        self._solver = ClpSolver()
+
+    def solve(self):
+        """The lexicographic optimum for the LP's current data. Clp can call
+        a held level infeasible at its 1e-7 feasibility tolerance (these
+        problems are degenerate); the sequence is then run again with the
+        next, looser hold."""
+        solves = 0
+        for hold in self._holds_tried:
+            result = self._solve(hold)
+            solves += result.solves
+            if result.success:
+                break
+        return replace(result, solves=solves)
+
+    def _solve(self, hold):
+        bounds = np.full(len(self.levels) - 1, np.inf)
+        self._holds.evaluator().UpdateUpperBound(bounds)
+        x, optima, solves = None, [], 0
+        for k, c in enumerate(self.levels):
+            if x is not None and c @ x <= hold:
+                optimum = max(float(c @ x), 0.0)
+            else:
+                self._cost.evaluator().UpdateCoefficients(c, 0.0)
+                result = self._solver.Solve(self.prog)
+                solves += 1
+                if not result.is_success():
+                    return LexicographicResult(False, None, np.array(optima), solves)
+                x = result.get_x_val()[self._x_index]
+                optimum = result.get_optimal_cost()
+            optima.append(optimum)
+            if k < bounds.size:
+                bounds[k] = optimum + 1e-9 * abs(optimum) + hold
+                self._holds.evaluator().UpdateUpperBound(bounds)
+        return LexicographicResult(True, x, np.array(optima), solves)
+
+    def level_costs(self, x):
+        """Each level's unweighted cost at columns x (a weighted optimum's)."""
+        return np.array([c @ x for c in self.levels])
 
 
 @dataclass(frozen=True)
@@ -151,6 +245,18 @@ class PriorityComparison:
     lexicographic_level_costs: np.ndarray
 
 
+def compare_levels(ours, theirs, *, rtol=1e-4, atol=2e-3):
+    """(agree, inversion) of a solution's level costs `ours` against the
+    lexicographic optima `theirs` (tolerances: CompareWithLexicographic)."""
+    worse = ours > theirs + atol + rtol * np.abs(theirs)
+    better = ours < theirs - atol - rtol * np.abs(theirs)
+    inversion = False
+    if np.any(worse):
+        first = int(np.argmax(worse))
+        inversion = not np.any(better[:first])  # worse first, at a higher level
+    return not np.any(worse), inversion
+
+
 def CompareWithLexicographic(lp, weighted_solution, *, rtol=1e-4, atol=2e-3):
     """Level-by-level comparison of a weighted LP solution with the
     lexicographic optimum of the same data.
@@ -168,11 +274,5 @@ def CompareWithLexicographic(lp, weighted_solution, *, rtol=1e-4, atol=2e-3):
     slack = np.maximum(np.abs(e) - bias, 0.0)
     ours = np.array([slack[level].sum() for level in levels])
     theirs = lex.level_costs
-    worse = ours > theirs + atol + rtol * np.abs(theirs)
-    better = ours < theirs - atol - rtol * np.abs(theirs)
-    agree = not np.any(worse)
-    inversion = False
-    if np.any(worse):
-        first = int(np.argmax(worse))
-        inversion = not np.any(better[:first])  # worse first, at a higher level
+    agree, inversion = compare_levels(ours, theirs, rtol=rtol, atol=atol)
     return PriorityComparison(agree, inversion, ours, theirs)

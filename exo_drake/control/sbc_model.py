@@ -40,6 +40,8 @@ class ReactionMap:
     # (18,) the groundings' compliance (grounding_compliance), for a J with
     # fewer columns than rows; None for a square J.
     compliance: np.ndarray = None
+    # Each joint's velocity index (S's one 1 per column): S^T v = v[joint_rows].
+    joint_rows: np.ndarray = None
 
     @cached_property
     def offset(self):  # (18,)
@@ -96,6 +98,7 @@ class ExoControllerModel:
         for j, name in enumerate(machine.joints):
             self._S[plant.GetJointByName(name).velocity_start(), j] = 1.0
         self._base = np.flatnonzero(~self._S.any(axis=1))
+        self._joint_rows = np.argmax(self._S, axis=0)
         self._compliance = None
         if nv < 18:
             if operator_stiffness is None:
@@ -128,7 +131,9 @@ class ExoControllerModel:
             )
         J = np.vstack(rows)
         g_e = -plant.CalcGravityGeneralizedForces(context)
-        return ReactionMap(J, g_e, self._S, self._base, self._compliance)
+        return ReactionMap(
+            J, g_e, self._S, self._base, self._compliance, self._joint_rows
+        )
 
     def sole_poses(self, q):
         """Both sole frames in world as FootPose (InterFootTask's inputs)."""

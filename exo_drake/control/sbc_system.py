@@ -13,6 +13,7 @@ from exo_drake.control.sbc_jacobian import (
     central_difference_jacobian,
     solution_on_basis,
 )
+from exo_drake.control.sbc_lexicographic import compare_levels
 from exo_drake.control.sbc_model import ExoControllerModel
 from exo_drake.math.spatial_force import values_of
 
@@ -22,17 +23,21 @@ __all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
 class SbcStatus(enum.IntEnum):
     """Which level of the fallback hierarchy produced the command."""
 
-    OPTIMAL = 0  # the LP of eqs. 40-41 solved
+    OPTIMAL = 0  # the LP of eqs. 40-41 solved (lexicographic: every level)
     RELAXED = 1  # infeasible: re-solved without the contact constraints
     HOLD_AND_DECAY = 2  # no solution or non-finite input: the last good
     # command, decaying toward zero with time constant decay_time
+    # priorities "lexicographic": a level failed and the weighted LP's
+    # optimum (contact limits held) is the command.
+    WEIGHTED_FALLBACK = 3
 
 
 # The tick's values as they are computed (held command of the machine's
-# n_a actuated joints, predicted forces, task errors, status; 37 + n_a, 45
-# on the paper's machine); they are held in three discrete-state groups: the
-# command (fed back to the plant), the predictions (logged only, so a
-# linearization leaves them out) and the status.
+# n_a actuated joints, predicted forces, task errors, status, priority
+# diagnostics; 39 + n_a, 47 on the paper's machine); they are held in four
+# discrete-state groups: the command (fed back to the plant), the
+# predictions (logged only, so a linearization leaves them out), the status
+# and the diagnostics (logged only).
 def _layout(na):
     """(the tick's entries, the state groups, the output ports: port, its
     group and its entries within the group) for n_a actuated joints."""
@@ -41,17 +46,22 @@ def _layout(na):
         "forces": slice(na, na + 18),
         "errors": slice(na + 18, na + 36),
         "status": slice(na + 36, na + 37),
+        "priority_inversion": slice(na + 37, na + 38),
+        "lp_solves": slice(na + 38, na + 39),
     }
     groups = (
         ("command", layout["command"]),
         ("prediction", slice(na, na + 36)),
         ("status", layout["status"]),
+        ("diagnostics", slice(na + 37, na + 39)),
     )
     outputs = (
         ("actuator_torque_command", "command", slice(0, na)),
         ("predicted_reaction_forces", "prediction", slice(0, 18)),
         ("task_errors", "prediction", slice(18, 36)),
         ("status", "status", slice(0, 1)),
+        ("priority_inversion", "diagnostics", slice(0, 1)),
+        ("lp_solves", "diagnostics", slice(1, 2)),
     )
     return layout, groups, outputs
 
@@ -64,8 +74,13 @@ class _ControllerCore:
         sole = kw["sole"]
         machine = self.model.machine
         self.lp = SharedBodyLP(
-            weights, limits, sole=sole, torque_limits=machine.torque_limits()
+            weights,
+            limits,
+            sole=sole,
+            torque_limits=machine.torque_limits(),
+            priorities=kw["priorities"],
         )
+        self.check_priorities = kw["check_priorities"]
         # The LP's torques are every leg joint's; the command, the actuated.
         self.active = np.array(machine.actuated_indices())
         self.na = len(self.active)
@@ -88,18 +103,39 @@ class _ControllerCore:
         return reaction, target
 
     def solve(self, x, wrench, g_inv, dead_zone, loaded, operator):
-        """(status, outputs (36 + n_a) or None, the LP's columns or None): the LP,
-        then the relaxed LP. `operator`: the operator's foot wrenches (12)
-        or None."""
+        """(status, outputs (36 + n_a) or None, the LP's columns or None,
+        diagnostics [priority inversion, LPs solved]): the LP, then the
+        relaxed LP. `operator`: the operator's foot wrenches (12) or None."""
+        solves = 0
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
             self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
             solution = self.lp.solve()
+            solves += solution.lp_solves
             if solution.success:
                 out = np.concatenate(
                     [solution.tau[self.active], solution.forces, solution.errors]
                 )
-                return level, out, solution.columns
-        return SbcStatus.HOLD_AND_DECAY, None, None
+                inversion = 0.0
+                if level == SbcStatus.OPTIMAL:
+                    if self.lp.priorities == "lexicographic":
+                        if not solution.lexicographic:
+                            level = SbcStatus.WEIGHTED_FALLBACK
+                    elif self.check_priorities:
+                        inversion = self._inversion(solution)
+                return level, out, solution.columns, [inversion, solves]
+        return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, solves]
+
+    def _inversion(self, solution):
+        """1.0 when the weighted optimum gives up a higher priority level for
+        a lower one against the lexicographic optimum of the same data (a
+        priority-inversion event), else 0.0 (also when the lexicographic
+        sequence fails: no event can be shown)."""
+        lex = self.lp.lexicographic
+        reference = lex.solve()
+        if not reference.success:
+            return 0.0
+        ours = lex.level_costs(solution.columns)
+        return float(compare_levels(ours, reference.level_costs)[1])
 
     def outputs_on_basis(self, theta, basis, loaded, contacts, operator):
         """The 36 + n_a outputs with the LP's basis held fixed (sbc_jacobian)."""
@@ -133,6 +169,8 @@ def SharedBodyController_(T):
             - predicted_reaction_forces
             - task_errors
             - status
+            - priority_inversion
+            - lp_solves
 
         Every `period` s it updates and solves the LP for the measured state
         (q from `plant_state`), the amplification filter's desired task
@@ -143,6 +181,15 @@ def SharedBodyController_(T):
         right sole; 18), the task errors e(tau) (18) and an SbcStatus.
         Torques never exceed the limits (they are LP bounds; the fallback
         only shrinks a command).
+
+        `priorities`: "weighted" solves eq. 40's one LP; "lexicographic"
+        solves Table V's six levels in strict order (LexicographicLP), with
+        the weighted LP as the fallback if a level fails (status
+        WEIGHTED_FALLBACK). `check_priorities` (weighted only, a diagnostic
+        that costs the lexicographic sequence every tick): `priority_inversion`
+        is 1.0 in a tick whose weighted optimum gives up a higher level for
+        a lower one, else 0.0. `lp_solves` is the number of LPs the tick
+        solved (diagnostics not counted).
 
         `operator_stiffness` (6, torque first): the operator's |K_h| per
         backpack axis, which a machine of fewer than twelve leg joints needs
@@ -165,9 +212,17 @@ def SharedBodyController_(T):
             period=0.001,
             decay_time=0.2,
             operator_stiffness=None,
+            priorities="weighted",
+            check_priorities=False,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter)
+            if T is not float and priorities != "weighted":
+                raise ValueError(
+                    f"priorities {priorities!r} has no local linear model here "
+                    "(the AutoDiffXd form holds the weighted LP's basis); "
+                    "linearize with controller.priorities: weighted"
+                )
             self._args = dict(
                 plant_config=plant_config,
                 sole=sole,
@@ -176,6 +231,8 @@ def SharedBodyController_(T):
                 period=period,
                 decay_time=decay_time,
                 operator_stiffness=operator_stiffness,
+                priorities=priorities,
+                check_priorities=check_priorities,
             )
             self._plant = plant
             self._core = _ControllerCore(
@@ -187,6 +244,8 @@ def SharedBodyController_(T):
                 plant_config,
                 sole=sole,
                 operator_stiffness=operator_stiffness,
+                priorities=priorities,
+                check_priorities=check_priorities,
             )
             nx = plant.num_multibody_states()
             self._state_port = self.DeclareVectorInputPort("plant_state", nx)
@@ -234,10 +293,16 @@ def SharedBodyController_(T):
             task errors (36; logged only, nothing feeds back from it)."""
             return self._groups["prediction"]
 
+        @property
+        def diagnostics_state_group(self):
+            """Index of the group of the priority inversion flag and the LPs
+            solved in the last tick (2; logged only)."""
+            return self._groups["diagnostics"]
+
         def held_values(self, discrete_values):
-            """The 37 + n_a held values of a DiscreteValues (a context's, or
+            """The 39 + n_a held values of a DiscreteValues (a context's, or
             an update's): command (n_a), predicted forces (18), task errors
-            (18), status."""
+            (18), status, priority inversion, LPs solved."""
             return np.concatenate(
                 [
                     discrete_values.get_vector(i).CopyToVector()
@@ -271,9 +336,10 @@ def SharedBodyController_(T):
             """(new state values, status, the LP's columns or None) in double."""
             new, layout = held.copy(), self._core.layout
             status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
-            if all(np.all(np.isfinite(v)) for v in inputs):
+            diagnostics = [0.0, 0.0]
+            if np.isfinite(np.concatenate(inputs)).all():
                 x, wrench, g_inv, dead_zone, loaded = inputs
-                status, out, columns = self._core.solve(
+                status, out, columns, diagnostics = self._core.solve(
                     x, wrench, g_inv, dead_zone, loaded > 0.5, operator
                 )
             if out is None:
@@ -281,6 +347,7 @@ def SharedBodyController_(T):
             else:
                 new[: layout["status"].start] = out
             new[layout["status"]] = float(status)
+            new[layout["priority_inversion"].start :] = diagnostics
             return new, status, columns
 
         def _operator_wrenches(self, context):
@@ -328,7 +395,9 @@ def SharedBodyController_(T):
                 jacobian = self._lp_jacobian(
                     theta, values[4] > 0.5, status, columns, operator
                 )
-                gradient[: n - 1] = jacobian @ theta_gradient
+                gradient[: self._core.layout["status"].start] = (
+                    jacobian @ theta_gradient
+                )
             return InitializeAutoDiff(new, gradient).ravel()
 
         def _lp_jacobian(self, theta, loaded, status, columns, operator, step=1e-6):

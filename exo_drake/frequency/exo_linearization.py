@@ -68,9 +68,14 @@ _INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
 def observer_states(diagram):
     """The state that feeds nothing back, for LinearizeByDifferences'
     `exclude`: the safety monitor, and the Shared-Body Controller's held
-    predicted forces and task errors (its prediction group: logged only)."""
+    predicted forces and task errors and its priority diagnostics (its
+    prediction and diagnostics groups: logged only)."""
     sbc = diagram.GetSubsystemByName("shared_body_controller")
-    return ["safety_monitor", ("shared_body_controller", sbc.prediction_state_group)]
+    return [
+        "safety_monitor",
+        ("shared_body_controller", sbc.prediction_state_group),
+        ("shared_body_controller", sbc.diagnostics_state_group),
+    ]
 
 
 #: The amplified axis sets whose bandwidth limits are compared (linearized,

@@ -13,6 +13,8 @@ Every function here accepts float or AutoDiffXd (numpy object) arrays.
 
 import numpy as np
 from pydrake.math import inv as _drake_inv
+from scipy.linalg.lapack import dgetrf as _getrf
+from scipy.linalg.lapack import dgetri as _getri
 
 #: Names of a spatial force's entries in SpatialForce order (torque first):
 #: the backpack wrench, the human spring and the probe axes.
@@ -49,12 +51,19 @@ def matrix_inverse(M):
     M = np.asarray(M)
     if M.dtype == object:
         return _drake_inv(M)
-    return np.linalg.inv(M)
+    # LAPACK's LU directly: np.linalg.inv's checks cost twice the solve on
+    # the 6 x 6 and 12 x 12 matrices of every control tick.
+    lu, pivots, info = _getrf(M)
+    if info == 0:
+        inverse, info = _getri(lu, pivots)
+    if info != 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return inverse
 
 
 def skew(p):
     """[p]x: skew(p) @ v == cross(p, v)."""
-    x, y, z = p
+    x, y, z = p.tolist() if isinstance(p, np.ndarray) and p.dtype != object else p
     zero = 0.0 * x
     return np.array([[zero, -z, y], [z, zero, -x], [-y, x, zero]])
 
@@ -62,7 +71,9 @@ def skew(p):
 def rotation_from_quaternion(q_wxyz):
     """R for a quaternion [w, x, y, z] (normalized here)."""
     q = np.asarray(q_wxyz)
-    w, x, y, z = q / np.sqrt(q @ q)
+    q = q / np.sqrt(q @ q)
+    # Python floats: the same IEEE arithmetic, without numpy's per-scalar cost.
+    w, x, y, z = q.tolist() if q.dtype != object else q
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
