@@ -38,6 +38,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from exo_drake.control.interfoot_kernel import (
+    decomposition_arrays,
+    distance_outside,
+    weight_share,
+)
 from exo_drake.math.spatial_force import (
     force_transform,
     matrix_inverse,
@@ -253,6 +258,17 @@ def weight_distribution(cop_W, pose1, pose2, sole, config, *, strict=True):
     )
     if not np.all(np.isfinite(values)):
         raise ValueError("cop_W and the foot poses must be finite")
+    parts = (cop_W, pose1.quaternion_wxyz, pose1.position)
+    if _is_float(*parts, pose2.quaternion_wxyz, pose2.position):
+        w2, points = weight_share(
+            *(np.ascontiguousarray(a, float) for a in parts),
+            np.ascontiguousarray(pose2.quaternion_wxyz),
+            np.ascontiguousarray(pose2.position),
+            sole.corners_F(),
+            np.array([sole.centre_x, sole.centre_y, 0.0]),
+        )
+        outside = float(distance_outside(points, np.ascontiguousarray(values[:2])))
+        return _distribution(w2, outside, values, config, strict)
     c1, c2 = _sole_centre_W(pose1, sole)[:2], _sole_centre_W(pose2, sole)[:2]
     axis = c2 - c1
     length2 = axis @ axis
@@ -266,6 +282,10 @@ def weight_distribution(cop_W, pose1, pose2, sole, config, *, strict=True):
         elif scalar_value(w2) >= 1.0:
             w2 = 0.0 * w2 + 1.0
     outside = _distance_outside(_support_hull(pose1, pose2, sole), values_of(p))
+    return _distribution(w2, outside, values, config, strict)
+
+
+def _distribution(w2, outside, values, config, strict):
     inside = outside <= config.cop_tolerance
     if strict and not inside:
         raise ValueError(
@@ -326,6 +346,39 @@ class InterFootDecomposition:
         return block @ self.X_bar[rows, :]
 
 
+def _decomposition_float(pose1, pose2, w1, w2, config, projection):
+    q_s, p_s, q_d, p_d, X, Gamma, X_bar, X_tilde_T, G, G_inv = decomposition_arrays(
+        np.ascontiguousarray(pose1.quaternion_wxyz),
+        np.ascontiguousarray(pose1.position),
+        np.ascontiguousarray(pose2.quaternion_wxyz),
+        np.ascontiguousarray(pose2.position),
+        w1,
+        w2,
+        _base_cost_inverse(config),
+        float(config.unloaded_floor),
+        projection == "paper",
+    )
+    Q1, Q2 = config.foot_costs(w1, w2)
+    return InterFootDecomposition(
+        w1,
+        w2,
+        FootPose(q_s, p_s),
+        FootPose(q_d, p_d),
+        Q1,
+        Q2,
+        X,
+        Gamma,
+        X_bar,
+        X_tilde_T.T,
+        G,
+        G_inv,
+    )
+
+
+def _base_cost_inverse(config):
+    return matrix_inverse(config.base_cost_matrix())
+
+
 def MakeInterFootDecomposition(pose1, pose2, w1, w2, config, projection="paper"):
     """Builds frames s and d, Q1, Q2, the split and G for given weights."""
     if projection not in PROJECTIONS:
@@ -339,9 +392,19 @@ def MakeInterFootDecomposition(pose1, pose2, w1, w2, config, projection="paper")
     return decomposition(pose1, pose2, w1, w2, config, projection)
 
 
+def _is_float(*arrays):
+    return all(np.asarray(a).dtype == np.float64 for a in arrays)
+
+
 def decomposition(pose1, pose2, w1, w2, config, projection):
     """MakeInterFootDecomposition without its argument checks, for the
-    control tick (whose weights are shares by construction)."""
+    control tick (whose weights are shares by construction). In double
+    precision the compiled form (interfoot_kernel) computes it."""
+    q1, q2 = pose1.quaternion_wxyz, pose2.quaternion_wxyz
+    if _is_float(q1, pose1.position, q2, pose2.position, w1, w2):
+        return _decomposition_float(
+            pose1, pose2, float(w1), float(w2), config, projection
+        )
     q_s = _nlerp(pose1.quaternion_wxyz, pose2.quaternion_wxyz, w2)
     q_d = _nlerp(pose1.quaternion_wxyz, pose2.quaternion_wxyz, w1)
     pose_s = FootPose(q_s, w1 * pose1.position + w2 * pose2.position)
@@ -357,7 +420,7 @@ def decomposition(pose1, pose2, w1, w2, config, projection):
     Q1, Q2 = config.foot_costs(w1, w2)
     # Q = diag(Q1, Q2) and Q_i^-1 = Q0^-1 (w_i + epsilon): one 6 x 6 inverse,
     # and the products by blocks.
-    Q0_inv, eps = matrix_inverse(config.base_cost_matrix()), config.unloaded_floor
+    Q0_inv, eps = _base_cost_inverse(config), config.unloaded_floor
     Q1_inv, Q2_inv = Q0_inv * (w1 + eps), Q0_inv * (w2 + eps)
     X = np.hstack([X1, X2])
     Q_inv_XT = np.vstack([Q1_inv @ X1.T, Q2_inv @ X2.T])

@@ -15,6 +15,11 @@ from exo_drake.control.interfoot import (
     decomposition,
     weight_distribution,
 )
+from exo_drake.control.interfoot_kernel import (
+    decomposition_arrays,
+    distance_outside,
+    weight_share,
+)
 from exo_drake.machine.exoskeleton import FootSole
 from exo_drake.math.spatial_force import scalar_value, values_of
 
@@ -109,6 +114,16 @@ def InterFootTask_(T):
                     f"projection must be one of {PROJECTIONS}, got {projection!r}"
                 )
             self._projection = projection
+            # Constants of the compiled tick (interfoot_kernel).
+            self._sole_points = (
+                self._sole.corners_F(),
+                np.array([self._sole.centre_x, self._sole.centre_y, 0.0]),
+            )
+            self._base_cost = (
+                np.linalg.inv(self._config.base_cost_matrix()),
+                float(self._config.unloaded_floor),
+                projection == "paper",
+            )
             self._pose1_port = self.DeclareVectorInputPort("pose_WF1", 7)
             self._pose2_port = self.DeclareVectorInputPort("pose_WF2", 7)
             self._cop_port = self.DeclareVectorInputPort("human_cop_W", 3)
@@ -148,14 +163,50 @@ def InterFootTask_(T):
             q2 = self._pose2_port.Eval(context)
             cop = self._cop_port.Eval(context)
             values = values_of(np.concatenate([q1, q2, cop]))
+            finite = np.isfinite(values).all()
+            if T is float and finite:
+                task = self._float_task(q1, q2, cop)
+            else:
+                task = self._generic_task(q1, q2, cop, finite)
+            w1, w2 = task["weights"]
+            if finite:
+                task["widths"] = dead_zone_widths(w1, w2, self._config)
+                threshold = self._config.load_threshold
+                task["loaded"] = np.array(
+                    [float(scalar_value(w) > threshold) for w in (w1, w2)]
+                )
+            abstract_value.set_value(task)
+
+        def _float_task(self, q1, q2, cop):
+            """The tick in double precision: interfoot_kernel's compiled
+            forms of weight_distribution and the decomposition."""
+            w2, corners = weight_share(
+                cop, q1[:4], q1[4:], q2[:4], q2[4:], *self._sole_points
+            )
+            outside = distance_outside(corners, cop[:2].copy())
+            w1 = 1.0 - w2
+            arrays = decomposition_arrays(
+                q1[:4], q1[4:], q2[:4], q2[4:], w1, w2, *self._base_cost
+            )
             status = InterFootStatus.OK
-            if not np.all(np.isfinite(values)):
+            if not outside <= self._config.cop_tolerance:
+                status = InterFootStatus.COP_OUTSIDE_SUPPORT
+            return dict(
+                G_inv=arrays[-1],
+                X_bar=arrays[6],
+                weights=np.array([w1, w2]),
+                status=float(status),
+            )
+
+        def _generic_task(self, q1, q2, cop, finite):
+            """The tick for any scalar type (AutoDiffXd: the linearization),
+            and the nominal stance when an input is not finite."""
+            status = InterFootStatus.OK
+            if not finite:
                 status = InterFootStatus.NON_FINITE_INPUT
                 pose1 = FootPose.from_vector(self._nominal[0])
                 pose2 = FootPose.from_vector(self._nominal[1])
                 w1 = w2 = 0.5
-                widths = np.zeros(6)
-                loaded = np.ones(2)
             else:
                 pose1, pose2 = FootPose.from_vector(q1), FootPose.from_vector(q2)
                 dist = weight_distribution(
@@ -164,30 +215,24 @@ def InterFootTask_(T):
                 if not dist.cop_inside:
                     status = InterFootStatus.COP_OUTSIDE_SUPPORT
                 w1, w2 = dist.w1, dist.w2
-                widths = dead_zone_widths(w1, w2, self._config)
-                threshold = self._config.load_threshold
-                loaded = np.array(
-                    [float(scalar_value(w) > threshold) for w in (w1, w2)]
-                )
             task = decomposition(pose1, pose2, w1, w2, self._config, self._projection)
-            abstract_value.set_value(
-                dict(
-                    task=task,
-                    widths=widths,
-                    weights=np.array([w1, w2]),
-                    loaded=loaded,
-                    status=float(status),
-                )
+            return dict(
+                G_inv=task.G_inv,
+                X_bar=task.X_bar,
+                weights=np.array([w1, w2]),
+                status=float(status),
+                widths=np.zeros(6),
+                loaded=np.ones(2),
             )
 
         def _task(self, context):
             return self._cache.Eval(context)
 
         def _CalcMap(self, context, output):
-            output.SetFromVector(self._task(context)["task"].G_inv.reshape(-1))
+            output.SetFromVector(self._task(context)["G_inv"].reshape(-1))
 
         def _CalcSplit(self, context, output):
-            output.SetFromVector(self._task(context)["task"].X_bar.reshape(-1))
+            output.SetFromVector(self._task(context)["X_bar"].reshape(-1))
 
         def _CalcDeadZone(self, context, output):
             output.SetFromVector(self._task(context)["widths"])

@@ -63,6 +63,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
+from exo_drake.control.sbc_kernel import (
+    affine_maps,
+    contact_rows_both_feet,
+    scaled_rows,
+)
 from exo_drake.control.sbc_lexicographic import PRIORITIES, LexicographicLP
 from exo_drake.math.validation import require_in_range
 
@@ -327,7 +332,7 @@ class SharedBodyLP:
         the contact rows when limits.count_operator_weight."""
         self._affine_maps(reaction, G_inv, np.asarray(target_a, float))
         limit = self.torque_limits
-        rows, lower, upper = scale_rows(
+        rows, lower, upper = scaled_rows(
             self._tau_x, -limit - self._tau_0, limit - self._tau_0
         )
         self._torque.evaluator().UpdateCoefficients(rows, lower, upper)
@@ -343,30 +348,25 @@ class SharedBodyLP:
         self._dead_zone = width
 
     def _affine_maps(self, reaction, G_inv, target_a):
-        """f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42)."""
-        JT = reaction.J.T
-        g_e = reaction.g_e
-        JT_base = JT[reaction.base]
-        # Foot forces f_ft from [G^-1 rows of f_d; base equilibrium]:
-        #   G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a,
-        # for f_a = target + D_a x and e_d = D_d x: one solve, 1 + 36 columns.
-        N = np.vstack([G_inv[6:12, :], JT_base[:, 6:18]])
-        A = JT_base[:, 0:6]
-        rhs = np.zeros((12, 1 + NUM_COLUMNS))
-        rhs[6:, 0] = g_e[reaction.base] - A @ target_a
-        rhs[:6, 1:] = self._D_d
-        rhs[6:, 1 + _P_A.start : 1 + _P_A.stop] = -A  # -A D_a: D_a = (I, -I, 0)
-        rhs[6:, 1 + _N_A.start : 1 + _N_A.stop] = A
-        feet = np.linalg.solve(N, rhs)
-        self._f_0 = np.concatenate([target_a, feet[:, 0]])
-        self._f_x = np.vstack([self._D_a, feet[:, 1:]])
-        # Joint rows of eq. 39: tau = S^T (g_e - J^T f); S selects one
-        # velocity per joint, so S^T is a row selection.
+        """f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42): the foot forces
+        from [G^-1 rows of f_d; base equilibrium],
+            G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a,
+        for f_a = target + D_a x and e_d = D_d x; then the joint rows of eq.
+        39, tau = S^T (g_e - J^T f) (S^T selects each joint's row)."""
         joints = reaction.joint_rows
         if joints is None:
             joints = np.argmax(reaction.S, axis=0)
-        self._tau_0 = g_e[joints] - JT[joints] @ self._f_0
-        self._tau_x = -(JT[joints] @ self._f_x)
+        G_inv = np.ascontiguousarray(G_inv, float)
+        self._f_0, self._f_x, self._tau_0, self._tau_x = affine_maps(
+            np.ascontiguousarray(reaction.J.T),
+            reaction.g_e,
+            reaction.base,
+            joints,
+            G_inv,
+            target_a,
+            self._D_a,
+            self._D_d,
+        )
         self._G_d = G_inv[6:12, :]
         self._target = target_a
         self._reaction = reaction
@@ -379,19 +379,19 @@ class SharedBodyLP:
         self._compatibility_rows = (rows, rhs)
 
     def _update_contact_rows(self, loaded, contacts, operator_foot_wrenches):
-        n = CONTACT_ROWS
-        total_0 = self._f_0[6:18].reshape(2, 6)
+        shared = np.zeros(12)
         if self.limits.count_operator_weight and operator_foot_wrenches is not None:
-            total_0 = total_0 + np.asarray(operator_foot_wrenches, float).reshape(2, 6)
-        # Both feet at once: C f_i >= c for f_i = f_0,i + F_i x.
-        rows = np.matmul(self._C, self._f_x[6:18].reshape(2, 6, NUM_COLUMNS))
-        rows, lower = scale_rows(
-            rows.reshape(2 * n, NUM_COLUMNS), (self._c - total_0 @ self._C.T).ravel()
+            shared = np.asarray(operator_foot_wrenches, float)
+        rows, lower = contact_rows_both_feet(
+            self._C,
+            self._c,
+            self._f_0,
+            self._f_x,
+            shared,
+            np.asarray(loaded, bool) & bool(contacts),
         )
-        off = np.repeat(~(np.asarray(loaded, bool) & bool(contacts)), n)
-        rows[off], lower[off] = 0.0, -np.inf
         self._contact.evaluator().UpdateCoefficients(
-            rows, lower, np.full(2 * n, np.inf)
+            rows, lower, np.full(2 * CONTACT_ROWS, np.inf)
         )
         self._contact_bounds = (rows, lower)
 

@@ -1,0 +1,135 @@
+"""The compiled per-tick forms (numba) against the generic ones they
+replace in double precision, and against closed forms."""
+
+import numpy as np
+import pytest
+from pydrake.autodiffutils import InitializeAutoDiff
+
+from exo_drake.control import interfoot
+from exo_drake.control.interfoot import (
+    FootPose,
+    InterFootConfig,
+    decomposition,
+    weight_distribution,
+)
+from exo_drake.control.interfoot_kernel import distance_outside
+from exo_drake.control.sbc import SharedBodyLP
+from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.machine.exoskeleton import ExoPlantConfig
+from exo_drake.machine.feet import FootSole
+from exo_drake.math.spatial_force import values_of
+
+SOLE = FootSole(0.13, 0.055, 0.02, 0.0)
+RNG = np.random.default_rng(7)
+
+
+def _pose(rng, y):
+    q = np.array([1.0, *rng.uniform(-0.15, 0.15, 3)])
+    q /= np.linalg.norm(q)
+    return FootPose(q, np.array([rng.uniform(-0.2, 0.2), y, rng.uniform(0, 0.05)]))
+
+
+def _autodiff(pose):
+    ad = InitializeAutoDiff(np.concatenate([pose.quaternion_wxyz, pose.position]))
+    return FootPose.from_vector(ad.ravel())
+
+
+def _values(x):
+    return values_of(x) if np.asarray(x).dtype == object else np.asarray(x)
+
+
+@pytest.mark.parametrize("projection", ["paper", "q_weighted"])
+def test_the_compiled_decomposition_is_the_generic_one(projection):
+    """The double-precision tick (interfoot_kernel) against the same
+    equations evaluated in AutoDiffXd (the generic numpy path), on random
+    foot placements and weight splits: equal to rounding."""
+    config = InterFootConfig()
+    for _ in range(20):
+        pose1, pose2 = _pose(RNG, 0.1), _pose(RNG, -0.1)
+        w1 = float(RNG.choice([0.0, 1.0, RNG.uniform()]))
+        ours = decomposition(pose1, pose2, w1, 1.0 - w1, config, projection)
+        theirs = decomposition(
+            _autodiff(pose1), _autodiff(pose2), w1, 1.0 - w1, config, projection
+        )
+        for name in ("X", "Gamma", "X_bar", "X_tilde", "G", "G_inv"):
+            a, b = getattr(ours, name), _values(getattr(theirs, name))
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
+        for frame in ("pose_s", "pose_d"):
+            np.testing.assert_allclose(
+                getattr(ours, frame).position,
+                _values(getattr(theirs, frame).position),
+                atol=1e-14,
+            )
+        np.testing.assert_allclose(ours.G @ ours.G_inv, np.eye(12), atol=1e-9)
+
+
+def test_the_compiled_weight_share_and_support_are_the_generic_ones():
+    config = InterFootConfig()
+    outside = 0
+    for _ in range(40):
+        pose1, pose2 = _pose(RNG, 0.1), _pose(RNG, -0.1)
+        cop = np.array([*RNG.uniform([-0.3, -0.3], [0.3, 0.3]), 0.0])
+        ours = weight_distribution(cop, pose1, pose2, SOLE, config, strict=False)
+        theirs = weight_distribution(
+            InitializeAutoDiff(cop).ravel(),
+            _autodiff(pose1),
+            _autodiff(pose2),
+            SOLE,
+            config,
+            strict=False,
+        )
+        np.testing.assert_allclose(ours.w2, _values(theirs.w2), atol=1e-14)
+        assert ours.cop_inside == theirs.cop_inside
+        np.testing.assert_allclose(
+            ours.distance_outside, theirs.distance_outside, atol=1e-14
+        )
+        outside += not ours.cop_inside
+    assert 5 <= outside <= 35  # both branches were exercised
+
+
+def test_the_compiled_hull_distance_is_the_python_one_and_a_closed_form():
+    # The unit square: inside, on an edge, beyond an edge and a corner.
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5], [1, 0]], float)
+    for p, distance in (
+        ((0.3, 0.6), 0.0),
+        ((1.0, 0.5), 0.0),
+        ((1.5, 0.5), 0.5),
+        ((2.0, 2.0), np.sqrt(2.0)),
+    ):
+        np.testing.assert_allclose(
+            distance_outside(square, np.array(p)), distance, atol=1e-15
+        )
+    for _ in range(200):
+        points = RNG.uniform(-1, 1, (8, 2))
+        p = RNG.uniform(-2, 2, 2)
+        np.testing.assert_allclose(
+            distance_outside(points, p),
+            interfoot._distance_outside(points, p),
+            atol=1e-14,
+        )
+
+
+def test_the_lp_affine_maps_are_the_statics_of_eq_43():
+    """f_0 + F x and tau_0 + T x from the compiled maps satisfy the
+    reaction map's closed form f(tau) = J^-T (g_e - S tau) (eq. 43) for any
+    columns x, and G^-1's f_d rows of the foot forces are e_d = D_d x."""
+    model = ExoControllerModel(ExoPlantConfig())
+    machine = model.machine
+    lp = SharedBodyLP(sole=machine.sole, torque_limits=machine.torque_limits())
+    q = model.plant.GetPositions(model.context).copy()
+    q[0] = 1.0
+    q[7:] = RNG.uniform(-0.3, 0.3, q.size - 7)
+    reaction = model.reaction_map(q)
+    poses = model.sole_poses(q)
+    d = decomposition(*poses, 0.4, 0.6, InterFootConfig(), "paper")
+    target = RNG.uniform(-20, 20, 6)
+    lp.update(reaction, d.G_inv, target, np.full(6, 2.0), [True, True])
+    for _ in range(5):
+        x = RNG.uniform(0, 3, 36)
+        tau, forces, errors = lp.outputs(x)
+        np.testing.assert_allclose(
+            forces, reaction.offset + reaction.gain @ tau, rtol=1e-8, atol=1e-7
+        )
+        e_d = x[12:18] - x[18:24] + x[24:30] - x[30:36]
+        np.testing.assert_allclose(errors[:6], e_d, atol=1e-8)
+        np.testing.assert_allclose(forces[:6], target + x[:6] - x[6:12], atol=1e-12)
