@@ -21,7 +21,7 @@ from exo_drake.control.interfoot_kernel import (
     weight_share,
 )
 from exo_drake.machine.exoskeleton import FootSole
-from exo_drake.math.spatial_force import scalar_value, values_of
+from exo_drake.math.spatial_force import values_of
 
 __all__ = ["InterFootStatus", "InterFootTask", "InterFootTask_"]
 
@@ -168,13 +168,11 @@ def InterFootTask_(T):
                 task = self._float_task(q1, q2, cop)
             else:
                 task = self._generic_task(q1, q2, cop, finite)
-            w1, w2 = task["weights"]
             if finite:
+                w1, w2 = task["weights"]
                 task["widths"] = dead_zone_widths(w1, w2, self._config)
-                threshold = self._config.load_threshold
-                task["loaded"] = np.array(
-                    [float(scalar_value(w) > threshold) for w in (w1, w2)]
-                )
+                shares = values_of(task["weights"])
+                task["loaded"] = (shares > self._config.load_threshold).astype(float)
             abstract_value.set_value(task)
 
         def _float_task(self, q1, q2, cop):

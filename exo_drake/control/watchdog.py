@@ -23,6 +23,7 @@ essentially how we tuned the system manually"), as a discrete supervisor:
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from pydrake.systems.framework import LeafSystem
 
 from exo_drake.math.validation import require_in_range
@@ -132,8 +133,7 @@ class VibrationWatchdog(LeafSystem):
         )
 
     def _ratio(self, x):
-        rms = np.sqrt(np.maximum(x[_MS][self._axes], 0.0))
-        return float(np.max(rms / self._watched_thresholds))
+        return _vibration_ratio(x, self._axes, self._watched_thresholds)
 
     def _CalcState(self, context, output):
         x = context.get_discrete_state_vector().value()
@@ -142,22 +142,48 @@ class VibrationWatchdog(LeafSystem):
     def _Update(self, context, discrete_state):
         x = context.get_discrete_state_vector().CopyToVector()
         u = np.asarray(self._input.Eval(context), float)
-        if not np.all(np.isfinite(u)):
-            u = x[_U]  # a non-finite reading adds no vibration; it holds
-        if not x[_STARTED]:  # start from the first reading, not from zero
-            x[_U], x[_STARTED] = u, 1.0
-        y1 = self._hp * (x[_Y1] + u - x[_U])
-        x[_Y2] = self._hp * (x[_Y2] + y1 - x[_Y1])
-        x[_Y1], x[_U] = y1, u
-        x[_MS] += self._ms * (x[_Y2] ** 2 - x[_MS])
-        x[_SINCE] += self._period
-        config = self._config
-        if (
-            self._ratio(x) > 1.0
-            and x[_SINCE] >= config.hold_time
-            and x[_SCALE] > config.min_scale
-        ):
-            x[_SCALE] = max(config.min_scale, x[_SCALE] * config.reduction)
-            x[_SINCE] = 0.0
-            x[_TRIPS] += 1.0
+        c = self._config
+        _step(
+            x,
+            u,
+            self._hp,
+            self._ms,
+            self._period,
+            self._axes,
+            self._watched_thresholds,
+            (c.hold_time, c.min_scale, c.reduction),
+        )
         discrete_state.set_value(x)
+
+
+@njit(cache=True)
+def _vibration_ratio(x, axes, thresholds):
+    """The largest RMS / threshold over the watched axes."""
+    rms = np.sqrt(np.maximum(x[_MS][axes], 0.0))
+    return np.max(rms / thresholds)
+
+
+@njit(cache=True)
+def _step(x, u, hp, ms, period, axes, thresholds, trip):
+    """One tick on the state x, in place (compiled: a 1 kHz block of ~20
+    six-vector operations, where numpy's per-call cost dominated)."""
+    hold_time, min_scale, reduction = trip
+    if not np.all(np.isfinite(u)):
+        u = x[_U].copy()  # a non-finite reading adds no vibration; it holds
+    if not x[_STARTED]:  # start from the first reading, not from zero
+        x[_U] = u
+        x[_STARTED] = 1.0
+    y1 = hp * (x[_Y1] + u - x[_U])
+    x[_Y2] = hp * (x[_Y2] + y1 - x[_Y1])
+    x[_Y1] = y1
+    x[_U] = u
+    x[_MS] += ms * (x[_Y2] ** 2 - x[_MS])
+    x[_SINCE] += period
+    if (
+        _vibration_ratio(x, axes, thresholds) > 1.0
+        and x[_SINCE] >= hold_time
+        and x[_SCALE] > min_scale
+    ):
+        x[_SCALE] = max(min_scale, x[_SCALE] * reduction)
+        x[_SINCE] = 0.0
+        x[_TRIPS] += 1.0

@@ -127,7 +127,8 @@ class StateSpaceLeafMixin:
             self.DeclareContinuousState(n)
         # Declaring the real dependency lets Drake see that a strictly proper
         # block (D = 0) breaks algebraic loops.
-        if np.any(matrices.D != 0.0):
+        self._feedthrough = bool(np.any(matrices.D != 0.0))
+        if self._feedthrough:
             prerequisites = {self.all_sources_ticket()}
         else:
             prerequisites = {self.all_state_ticket()}
@@ -156,13 +157,16 @@ class StateSpaceLeafMixin:
 
     def _state_space_output(self, context):
         x = self._state_vector(context)
-        if np.any(self._ss.D != 0.0):
+        if self._feedthrough:
             return self._affine(
                 self._ss.C, x, self._ss.D, self._state_space_input(context)
             )
         if self._ss.num_states == 0:
             return np.zeros(self._ss.num_outputs)
-        return self._affine(self._ss.C, x, self._ss.D[:, :0], np.zeros(0))
+        if x.dtype == object:
+            with np.errstate(all="ignore"):  # see _affine
+                return self._ss.C @ x
+        return self._ss.C @ x
 
     def _CalcStateSpaceOutput(self, context, output):
         output.SetFromVector(self._state_space_output(context))
