@@ -4,7 +4,10 @@ Samples standing and weight-shift states (knee bend 0.05-0.6 rad, every
 joint perturbed by up to 0.05 rad, weight share single-support or uniform,
 desired wrenches up to 50 N / 10 N m) and
 prints `name: value` lines: the tick (reaction map + LP update + solve)
-median and 99th percentile in ms, the speed-up over building the program
+median and 99th percentile in ms, the same tick with priorities
+"lexicographic" (Table V's six levels in sequence, LexicographicLP) and
+its ratio to the weighted tick, the LPs it solves per tick and how often
+it fell back to the weighted LP; the speed-up over building the program
 every tick, over the lexicographic reference (one LP per priority level)
 and over scipy's HiGHS (linprog) on the same LPs, and how often the
 weighted LP reaches the lexicographic optimum at every level, with Table
@@ -97,24 +100,41 @@ def _lexicographic(model, lp, state):
     return SolveLexicographic(lp)
 
 
+def _strict_tick(model, lp, state):
+    """The controller's tick with priorities "lexicographic"."""
+    lp.priorities = "lexicographic"
+    try:
+        return _tick(model, lp, state)
+    finally:
+        lp.priorities = "weighted"
+
+
 METHODS = dict(
-    tick=_tick, rebuild=_rebuild, linprog=_highs, lexicographic=_lexicographic
+    tick=_tick,
+    rebuild=_rebuild,
+    linprog=_highs,
+    lexicographic=_lexicographic,
+    strict_tick=_strict_tick,
 )
 
 
 def time_methods(model, states, *, rounds=2):
-    """Seconds per call of each method over every state. Each method runs
-    over all states in turn (as a controller runs ticks back to back), and
-    the passes alternate `rounds` times so drift hits all methods alike."""
+    """(seconds per call of each method over every state, the strict
+    ticks' solutions). Each method runs over all states in turn (as a
+    controller runs ticks back to back), and the passes alternate `rounds`
+    times so drift hits all methods alike."""
     times = {name: [] for name in METHODS}
+    strict = []
     lp = _lp(model)
-    for _ in range(rounds):
+    for k in range(rounds):
         for name, method in METHODS.items():
             for state in states:
                 start = time.perf_counter()
-                method(model, lp, state)
+                solution = method(model, lp, state)
                 times[name].append(time.perf_counter() - start)
-    return {name: np.array(t) for name, t in times.items()}
+                if name == "strict_tick" and k == 0:
+                    strict.append(solution)
+    return {name: np.array(t) for name, t in times.items()}, strict
 
 
 def agreement(model, states, weights=None):
@@ -150,12 +170,21 @@ def separated_weights(ratio, base=None):
 
 def run(*, samples=1000):
     model, states = sample_states(samples)
-    times = time_methods(model, states)
+    times, strict = time_methods(model, states)
     agree, inversions, reference_failures = agreement(model, states)
     ticks = times["tick"]
     results = {
         "lp_tick_median_ms": 1e3 * np.median(ticks),
         "lp_tick_p99_ms": 1e3 * np.percentile(ticks, 99),
+        # priorities "lexicographic" (LexicographicLP), the same tick else.
+        "lexicographic_tick_median_ms": 1e3 * np.median(times["strict_tick"]),
+        "lexicographic_tick_p99_ms": 1e3 * np.percentile(times["strict_tick"], 99),
+        "lexicographic_over_weighted": np.median(times["strict_tick"])
+        / np.median(ticks),
+        "lexicographic_lp_solves_median": np.median([s.lp_solves for s in strict]),
+        "lexicographic_fallbacks": sum(
+            s.success and not s.lexicographic for s in strict
+        ),
         "speedup_vs_rebuild": np.median(times["rebuild"]) / np.median(ticks),
         "speedup_vs_lexicographic": np.median(times["lexicographic"])
         / np.median(ticks),

@@ -81,8 +81,12 @@ class LexicographicLP:
             lp.x,
         )
         self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in lp.x])
-        self.prog = prog
         self._solver = ClpSolver()
+        # The rows come scaled (sbc.scale_rows; the holds' are 0/1): Clp's
+        # own scaling off, which on bench_sbc's states cut the failed
+        # sequences (4 in 300 to 0) and the time (8 %).
+        prog.SetSolverOption(self._solver.solver_id(), "scaling", 0)
+        self.prog = prog
 
     def solve(self):
         """The lexicographic optimum for the LP's current data. Clp can call
