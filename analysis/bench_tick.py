@@ -14,7 +14,10 @@ figures `controller_tick_median_ms` / `_p99_ms` (amplification filter,
 watchdog, inter-foot task, the SBC with its LP, the operator-wrench map:
 from the sensor readings to the torque command), `plant_step_median_ms`
 (everything else: plant, operator, sensors, monitor) and
-`controller_over_plant`, their ratio. Wrapping costs ~1 us per call.
+`controller_over_plant`, their ratio. Then the same window again with
+controller.priorities: lexicographic: its controller tick and its LP tick
+(reaction map + update + solve) and their ratios to the weighted mode's.
+Wrapping costs ~1 us per call.
 """
 
 import time
@@ -117,13 +120,16 @@ def _our_classes(diagram):
     return sorted(classes, key=lambda c: c.__name__)
 
 
-def tick_costs(scenario_file="vi_d4_shared_slow.yaml", start=6.0, duration=1.0):
+def tick_costs(
+    scenario_file="vi_d4_shared_slow.yaml", start=6.0, duration=1.0, data=None
+):
     """{block: per-tick seconds (array)} over `duration` s of the closed
-    loop after `start` s, and 'total' (each simulator step's wall time)."""
+    loop after `start` s, and 'total' (each simulator step's wall time).
+    `data`: YAML merged onto the scenario (LoadScenario's)."""
     from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
     from exo_drake.diagrams.scenario import LoadScenario
 
-    scenario = LoadScenario(scenario_file)
+    scenario = LoadScenario(scenario_file, data=data)
     classes = _our_classes(MakeExoskeletonDiagram(scenario).diagram)
     timer = _Timer()
     with timed_blocks(classes, timer):
@@ -169,9 +175,33 @@ def figures_from_costs(costs):
     return figures, table
 
 
+#: The SBC's LP tick inside the controller's: reaction map, update, solve.
+LP_BLOCKS = ("sbc_reaction_map", "sbc_lp_update", "sbc_lp_solve")
+LEXICOGRAPHIC = "{controller: {priorities: lexicographic}}"
+
+
+def lexicographic_figures(weighted, strict):
+    """The lexicographic mode's ticks against the weighted mode's, from
+    the costs of one run in each (same scenario, same window)."""
+
+    def median(costs, blocks):
+        return float(np.median(sum(costs[b] for b in blocks if b in costs)))
+
+    controller = [median(c, CONTROLLER_BLOCKS) for c in (weighted, strict)]
+    lp = [median(c, LP_BLOCKS) for c in (weighted, strict)]
+    return {
+        "lexicographic_controller_tick_median_ms": 1e3 * controller[1],
+        "lexicographic_controller_over_weighted": controller[1] / controller[0],
+        "lexicographic_lp_tick_median_ms": 1e3 * lp[1],
+        "lexicographic_lp_tick_over_weighted": lp[1] / lp[0],
+    }
+
+
 def run(*, scenario_file="vi_d4_shared_slow.yaml", start=6.0, duration=1.0):
     costs = tick_costs(scenario_file, start, duration)
     figures, table = figures_from_costs(costs)
+    strict = tick_costs(scenario_file, start, duration, data=LEXICOGRAPHIC)
+    figures.update(lexicographic_figures(costs, strict))
     print(f"{'block':<36} {'median us':>10} {'p99 us':>10}")
     for block, (median, p99) in sorted(table.items(), key=lambda kv: -kv[1][0]):
         print(f"{block:<36} {median:10.1f} {p99:10.1f}")

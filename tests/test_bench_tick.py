@@ -44,3 +44,20 @@ def test_timing_wrappers_are_removed_afterwards():
         assert "_CalcDiscreteStateUpdate" in HumanSpring.__dict__
     assert SharedBodyLP.solve is before[0]
     assert HumanSpring.__dict__.get("_CalcDiscreteStateUpdate") is before[1]
+
+
+def test_lexicographic_figures_are_ratios_of_the_two_runs_medians():
+    ones = np.ones(5)
+    weighted = {"InterFootTask": 100e-6 * ones, "sbc_lp_solve": 100e-6 * ones}
+    strict = {"InterFootTask": 100e-6 * ones, "sbc_lp_solve": 400e-6 * ones}
+    strict["sbc_lp_update"] = 50e-6 * ones
+    figures = bench_tick.lexicographic_figures(weighted, strict)
+    np.testing.assert_allclose(
+        figures["lexicographic_controller_tick_median_ms"], 0.55, rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        figures["lexicographic_controller_over_weighted"], 550 / 200, rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        figures["lexicographic_lp_tick_over_weighted"], 450 / 100, rtol=1e-12
+    )
