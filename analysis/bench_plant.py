@@ -3,16 +3,20 @@
 `run` simulates the VI-D.1 scenario (zero torque, standing; SAP contact at
 1 ms, the 6-axis human spring, foot loads, sensors) and prints the
 real-time factor with the standard logging and without any logging (the
-diagram alone). `run_closed_loop` does the same, without logging, for the
-closed loop at the 1 kHz control rate (amplification filter, inter-foot
-task, Shared-Body Controller LP) in the standing (VI-D.2), squat (VI-D.4
-variant, from its squat) and weight-shift scenarios, and prints each and
-`closed_loop_rtf`, the smallest. Each figure is the median of `repeat`
-runs; simulated time excludes building the diagram.
+diagram alone). `run_closed_loop` times, without logging, every installed
+closed-loop scenario (the 1 kHz controller: amplification filter,
+watchdog, inter-foot task, Shared-Body Controller LP) over one second of
+its run, beside its machine's plant with the operator and sensors alone
+(each machine's zero-torque standing scenario) in the same run, and prints
+each `closed_loop_rtf_<scenario>` and `closed_loop_over_plant_<scenario>`
+= closed_loop_rtf / plant_operator_rtf, and the smallest of each. Each
+figure is the median of `repeat` runs; simulated time excludes building
+the diagram.
 """
 
 import statistics
 import time
+from pathlib import Path
 
 from pydrake.systems.analysis import Simulator
 
@@ -31,17 +35,29 @@ def _rtf(fn, duration, repeat):
     return statistics.median(rates)
 
 
-def run(*, duration=5.0, repeat=3):
-    scenario = LoadScenario(
-        "vi_d1.yaml", data=ScenarioOverrides(simulation=dict(duration=float(duration)))
-    )
+#: Each machine's zero-torque standing scenario: the plant with the
+#: operator and sensors, no controller (plant_operator_rtf).
+PLANT_ONLY = {"exo_p5": "vi_d1.yaml", "exo_s8": "exo_s8_d1.yaml"}
 
+
+def _machine(scenario):
+    return Path(scenario.plant.exoskeleton).stem
+
+
+def _bare_rtf(scenario, duration, repeat):
     def bare():
         exo = MakeExoskeletonDiagram(scenario)
         Simulator(exo.diagram, exo.create_context()).AdvanceTo(duration)
 
+    return _rtf(bare, duration, repeat)
+
+
+def run(*, duration=5.0, repeat=3):
+    scenario = LoadScenario(
+        "vi_d1.yaml", data=ScenarioOverrides(simulation=dict(duration=float(duration)))
+    )
     results = {
-        "plant_operator_rtf": _rtf(bare, duration, repeat),
+        "plant_operator_rtf": _bare_rtf(scenario, duration, repeat),
         "plant_operator_logged_rtf": _rtf(
             lambda: SimulateScenario(scenario), duration, repeat
         ),
@@ -51,16 +67,28 @@ def run(*, duration=5.0, repeat=3):
     return results
 
 
-#: Closed-loop scenario -> the start time of its benchmarked interval, s.
-CLOSED_LOOP = {
-    "vi_d2.yaml": 0.0,
-    "vi_d4_shared_slow.yaml": 6.0,
-    "weight_shift_fast.yaml": 2.5,
-}
+#: Where a closed-loop scenario's benchmarked interval starts, s (others:
+#: DEFAULT_START): inside its amplified or moving phase.
+STARTS = {"vi_d4_shared_slow.yaml": 6.0, "weight_shift_fast.yaml": 2.5}
+DEFAULT_START = 0.5
 
 
-def _advance_rtf(scenario_file, start, duration, repeat):
-    scenario = LoadScenario(scenario_file)
+def closed_loop_scenarios():
+    """{file name: ExoScenario} of every installed scenario that runs the
+    Shared-Body Controller (the testbed's files are another schema)."""
+    import exo_drake.diagrams as diagrams
+
+    found = {}
+    for path in sorted(Path(diagrams.__file__).parent.glob("*.yaml")):
+        if path.name.startswith("testbed"):
+            continue
+        scenario = LoadScenario(path.name)
+        if scenario.controller.enabled:
+            found[path.name] = scenario
+    return found
+
+
+def _advance_rtf(scenario, start, duration, repeat):
     exo = MakeExoskeletonDiagram(scenario)
     rates = []
     for _ in range(repeat):
@@ -72,14 +100,30 @@ def _advance_rtf(scenario_file, start, duration, repeat):
     return statistics.median(rates)
 
 
-def run_closed_loop(*, duration=2.0, repeat=3):
-    results = {}
-    for scenario_file, start in CLOSED_LOOP.items():
-        name = scenario_file.removeprefix("exo_").removesuffix(".yaml")
-        results[f"closed_loop_rtf_{name}"] = _advance_rtf(
-            scenario_file, start, duration, repeat
+def run_closed_loop(*, duration=1.0, repeat=3):
+    """closed_loop_rtf per closed-loop scenario and, beside it, its
+    machine's plant_operator_rtf (the same run: ratios hold across
+    machines); closed_loop_over_plant per scenario; the smallest of each."""
+    plant = {
+        machine: _bare_rtf(
+            LoadScenario(name, data=ScenarioOverrides(simulation=dict(duration=2.0))),
+            2.0,
+            repeat,
         )
-    results = {"closed_loop_rtf": min(results.values())} | results
+        for machine, name in PLANT_ONLY.items()
+    }
+    results = {f"plant_operator_rtf_{m}": rtf for m, rtf in plant.items()}
+    rtf, over = {}, {}
+    for name, scenario in closed_loop_scenarios().items():
+        key = name.removesuffix(".yaml")
+        start = STARTS.get(name, DEFAULT_START)
+        rtf[key] = _advance_rtf(scenario, start, duration, repeat)
+        over[key] = rtf[key] / plant[_machine(scenario)]
+    results["closed_loop_rtf"] = min(rtf.values())
+    results["closed_loop_over_plant"] = min(over.values())
+    for key in rtf:
+        results[f"closed_loop_rtf_{key}"] = rtf[key]
+        results[f"closed_loop_over_plant_{key}"] = over[key]
     results["closed_loop_simulated_seconds"] = duration
     print_figures(results)
     return results
