@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from exo_drake.analysis._common import program_main
+from exo_drake.analysis._common import parallel_executor, program_main
 from exo_drake.analysis.reproduce_results import (
     _load,
     _summary,
@@ -165,18 +165,15 @@ def run(
 ):
     """Simulates the runs, then linearize and tune on PREFIX_d4 (unless not
     `analyses`); returns the results (dict)."""
-    from exo_drake.analysis import linearize, simulate, tune
+    from exo_drake.analysis import linearize, tune
+    from exo_drake.analysis.simulate import simulate_job
 
     out, start = Path(out_dir), time.perf_counter()
-    for k, run_name in enumerate(RUNS):
-        name = f"{prefix}_{run_name}"
-        print(f"[{k + 1}/{len(RUNS)}] {name}", flush=True)
-        simulate.run(
-            scenario_file=f"{name}.yaml",
-            out_dir=out / name,
-            duration=duration,
-            replay=replay,
-        )
+    names = [f"{prefix}_{run_name}" for run_name in RUNS]
+    jobs = [(str(out / n), f"{n}.yaml", None, duration, replay) for n in names]
+    with parallel_executor() as executor:
+        for k, line in enumerate(executor.map(simulate_job, jobs)):
+            print(f"[{k + 1}/{len(jobs)}] {line}", flush=True)
     print(f"all runs: {time.perf_counter() - start:.0f} s")
     results = machine_results(out, prefix)
     if analyses:

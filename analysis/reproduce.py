@@ -20,7 +20,20 @@ import json
 import time
 from pathlib import Path
 
-from exo_drake.analysis._common import add_testbed_scenario_argument, program_main
+from exo_drake.analysis._common import (
+    add_testbed_scenario_argument,
+    parallel_executor,
+    program_main,
+)
+from exo_drake.analysis.priorities import (
+    CHECK_PRIORITIES,
+    LEXICOGRAPHIC,
+    LEXICOGRAPHIC_SUFFIX,
+    PRIORITY_RUNS,
+    lexicographic_run,
+    priority_results,
+    report_lines,
+)
 from exo_drake.analysis.reproduce_results import (  # noqa: F401 (re-exported)
     EXPERIMENTS,
     RUNS,
@@ -34,6 +47,7 @@ from exo_drake.analysis.reproduce_results import (  # noqa: F401 (re-exported)
     squat_windows,
     standing_window,
 )
+from exo_drake.analysis.simulate import simulate_job
 
 
 def write_report(results, out_dir):
@@ -74,6 +88,7 @@ def write_report(results, out_dir):
             f"{f['tilt_deg']:.2f} | {f['fallback_ticks']:.0f} | {rtf:.2f} | "
             f"{'pass' if f['passed'] else 'FAIL'} |"
         )
+    lines += report_lines(results.get("priorities", {}))
     (out / "report.md").write_text("\n".join(lines) + "\n")
     return out / "report.md"
 
@@ -137,6 +152,32 @@ def plot_watchdog(out_dir):
     return save_figure(fig, out_dir, "watchdog.png")
 
 
+def simulation_jobs(out_dir, duration, replay):
+    """(run directory, scenario file, merged text, duration, replay) of
+    every simulation, longest first (the pool's workers finish together):
+    RUNS (check_priorities on the ones also run lexicographic: a
+    diagnostic, the same command) and the lexicographic PRIORITY_RUNS."""
+    from exo_drake.diagrams.scenario import LoadScenario
+
+    jobs = [
+        (run, CHECK_PRIORITIES if run in PRIORITY_RUNS else None) for run in RUNS
+    ] + [(lexicographic_run(run), LEXICOGRAPHIC) for run in PRIORITY_RUNS]
+    jobs = [
+        (
+            str(Path(out_dir) / name),
+            f"{name.removesuffix(LEXICOGRAPHIC_SUFFIX)}.yaml",
+            text,
+        )
+        for name, text in jobs
+    ]
+    length = {
+        job: LoadScenario(job[1]).simulation.duration * (3 if job[2] else 1)
+        for job in jobs
+    }
+    jobs.sort(key=lambda job: -length[job])
+    return [(*job, duration, replay) for job in jobs]
+
+
 def run(
     *,
     out_dir="out/reproduce",
@@ -145,20 +186,14 @@ def run(
     linearize_points=("standing", "squat", "single_support"),
     linearize_grid_points=None,
 ):
-    from exo_drake.analysis import simulate
-
     start = time.perf_counter()
-    for k, run_name in enumerate(RUNS):
-        scenario_file = f"{run_name}.yaml"
-        print(f"[{k + 1}/{len(RUNS)}] {run_name}", flush=True)
-        simulate.run(
-            scenario_file=scenario_file,
-            out_dir=Path(out_dir) / run_name,
-            duration=duration,
-            replay=replay,
-        )
+    jobs = simulation_jobs(out_dir, duration, replay)
+    with parallel_executor() as executor:
+        for k, line in enumerate(executor.map(simulate_job, jobs)):
+            print(f"[{k + 1}/{len(jobs)}] {line}", flush=True)
     print(f"all runs: {time.perf_counter() - start:.0f} s")
     results = results_from_logs(out_dir)
+    results["priorities"] = priority_results(out_dir)
     report = write_report(results, out_dir)
     plot_fig8(out_dir)
     plot_weight_shifts(out_dir)

@@ -30,6 +30,21 @@ def summarize(log, duration):
     } | {f"true_{n}": log.mean(f"backpack_true_{n}", since) for n in ("fz", "ty")}
 
 
+def simulate_job(job):
+    """`run` for a pool's worker: job = (out_dir, scenario_file,
+    scenario_text, duration, replay); returns a one-line summary."""
+    out, scenario_file, text, duration, replay = job
+    _, summary = run(
+        scenario_file=scenario_file,
+        out_dir=out,
+        duration=duration,
+        replay=replay,
+        progress=False,
+        scenario_text=text,
+    )
+    return f"{Path(out).name}: {summary['wall_time_s']:.0f} s"
+
+
 def run(
     *,
     scenario_file,

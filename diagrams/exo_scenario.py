@@ -94,7 +94,7 @@ class ControllerConfig:
     # order (beyond the paper; the weighted LP is its fallback).
     priorities: str = "weighted"
     # Weighted only, a diagnostic: solve the lexicographic sequence as well
-    # every tick and log priority-inversion events (sbc_priority_inversion).
+    # every tick and count priority-inversion events (sbc_priority_inversions).
     check_priorities: bool = False
     # The inter-foot force task's weights and schedules (Sec. IV).
     interfoot: InterFootConfig = field(default_factory=InterFootConfig)

@@ -441,7 +441,8 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
         "predicted_reaction_forces",
         "task_errors",
         "status",
-        "priority_inversion",
+        "priority_inversions",
+        "lexicographic_fallbacks",
         "lp_solves",
     ):
         builder.ExportOutput(sbc.GetOutputPort(name), f"sbc_{name}")

@@ -63,7 +63,8 @@ def logged_signals(machine):
 #: Logged as well when the scenario runs the Shared-Body Controller.
 CONTROLLER_SIGNALS = {
     "sbc_status": ["sbc_status"],
-    "sbc_priority_inversion": ["sbc_priority_inversion"],
+    "sbc_priority_inversions": ["sbc_priority_inversions"],
+    "sbc_lexicographic_fallbacks": ["sbc_lexicographic_fallbacks"],
     "sbc_lp_solves": ["sbc_lp_solves"],
     "sbc_predicted_reaction_forces": [
         f"sbc_f_{where}_{a}" for where in ("backpack", *SIDES) for a in BACKPACK_AXES

@@ -166,13 +166,20 @@ def test_closed_loop_in_both_modes_logs_status_solves_and_inversions():
     on some ticks: bench_sbc's lexicographic_agreement is below 1)."""
     strict = _run("lexicographic")
     ticks = slice(1, None)  # the first sample is the initial state, no tick yet
-    assert set(np.unique(strict["sbc_status"][ticks])) <= {0.0, 3.0}
+    status = strict["sbc_status"][ticks]
+    assert set(np.unique(status)) <= {0.0, 3.0}
     solves = strict["sbc_lp_solves"][ticks]
     assert solves.min() >= 1 and solves.max() <= 13
-    assert np.all(strict["sbc_priority_inversion"] == 0.0)
+    assert np.all(strict["sbc_priority_inversions"] == 0.0)
+    # A running count: never decreasing, at least the fallbacks logged.
+    fallbacks = strict["sbc_lexicographic_fallbacks"]
+    assert np.all(np.diff(fallbacks) >= 0)
+    assert fallbacks[-1] >= np.count_nonzero(status == 3.0)
     weighted = _run("weighted", check=True)
     np.testing.assert_array_equal(weighted["sbc_lp_solves"][ticks], 1.0)
-    assert set(np.unique(weighted["sbc_priority_inversion"])) <= {0.0, 1.0}
+    inversions = weighted["sbc_priority_inversions"]
+    assert np.all(np.diff(inversions) >= 0) and inversions[-1] <= 400
+    np.testing.assert_array_equal(weighted["sbc_lexicographic_fallbacks"], 0.0)
 
 
 def test_the_autodiff_form_refuses_the_lexicographic_mode():

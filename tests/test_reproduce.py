@@ -69,6 +69,25 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
     ):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     assert set(saved["per_tick"]) == set(reproduce.RUNS)
+    # Both priority modes of each PRIORITY_RUNS run, compared from the logs.
+    from exo_drake.analysis.priorities import PRIORITY_RUNS, priority_results
+
+    assert saved["priorities"] == priority_results(out)
+    assert set(saved["priorities"]) == set(PRIORITY_RUNS)
+    for run, figures in saved["priorities"].items():
+        weighted = np.load(out / run / "log.npz")
+        strict = np.load(out / f"{run}_lexicographic" / "log.npz")
+        assert figures["priority_inversions"] == weighted["sbc_priority_inversions"][-1]
+        assert np.all(weighted["sbc_lp_solves"][1:] == 1.0)  # the weighted LP
+        assert 1.0 <= figures["lexicographic_lp_solves_mean"] <= 13.0
+        np.testing.assert_allclose(
+            figures["backpack_fz_max_difference"],
+            np.max(np.abs(strict["backpack_fz"] - weighted["backpack_fz"])),
+            rtol=1e-12,
+        )
+    assert report.count("_lexicographic") == 0  # rows name the run
+    section = report.split("## Strict priorities")[1]
+    assert all(f"| {run} |" in section for run in PRIORITY_RUNS)
     # The linearized points are taken at the scenario's own bandwidth
     # (vi_d4_shared_slow: 0.8 rad/s), where the loop is stable.
     linearized = json.loads((out / "linearize" / "linearize.json").read_text())

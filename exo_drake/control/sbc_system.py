@@ -34,7 +34,7 @@ class SbcStatus(enum.IntEnum):
 
 # The tick's values as they are computed (held command of the machine's
 # n_a actuated joints, predicted forces, task errors, status, priority
-# diagnostics; 39 + n_a, 47 on the paper's machine); they are held in four
+# diagnostics; 40 + n_a, 48 on the paper's machine); they are held in four
 # discrete-state groups: the command (fed back to the plant), the
 # predictions (logged only, so a linearization leaves them out), the status
 # and the diagnostics (logged only).
@@ -46,22 +46,24 @@ def _layout(na):
         "forces": slice(na, na + 18),
         "errors": slice(na + 18, na + 36),
         "status": slice(na + 36, na + 37),
-        "priority_inversion": slice(na + 37, na + 38),
-        "lp_solves": slice(na + 38, na + 39),
+        "priority_inversions": slice(na + 37, na + 38),
+        "lexicographic_fallbacks": slice(na + 38, na + 39),
+        "lp_solves": slice(na + 39, na + 40),
     }
     groups = (
         ("command", layout["command"]),
         ("prediction", slice(na, na + 36)),
         ("status", layout["status"]),
-        ("diagnostics", slice(na + 37, na + 39)),
+        ("diagnostics", slice(na + 37, na + 40)),
     )
     outputs = (
         ("actuator_torque_command", "command", slice(0, na)),
         ("predicted_reaction_forces", "prediction", slice(0, 18)),
         ("task_errors", "prediction", slice(18, 36)),
         ("status", "status", slice(0, 1)),
-        ("priority_inversion", "diagnostics", slice(0, 1)),
-        ("lp_solves", "diagnostics", slice(1, 2)),
+        ("priority_inversions", "diagnostics", slice(0, 1)),
+        ("lexicographic_fallbacks", "diagnostics", slice(1, 2)),
+        ("lp_solves", "diagnostics", slice(2, 3)),
     )
     return layout, groups, outputs
 
@@ -104,8 +106,9 @@ class _ControllerCore:
 
     def solve(self, x, wrench, g_inv, dead_zone, loaded, operator):
         """(status, outputs (36 + n_a) or None, the LP's columns or None,
-        diagnostics [priority inversion, LPs solved]): the LP, then the
-        relaxed LP. `operator`: the operator's foot wrenches (12) or None."""
+        this tick's diagnostics [priority inversion 0/1, lexicographic
+        fallback 0/1, LPs solved]): the LP, then the relaxed LP.
+        `operator`: the operator's foot wrenches (12) or None."""
         solves = 0
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
             self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
@@ -115,15 +118,15 @@ class _ControllerCore:
                 out = np.concatenate(
                     [solution.tau[self.active], solution.forces, solution.errors]
                 )
-                inversion = 0.0
-                if level == SbcStatus.OPTIMAL:
-                    if self.lp.priorities == "lexicographic":
-                        if not solution.lexicographic:
-                            level = SbcStatus.WEIGHTED_FALLBACK
-                    elif self.check_priorities:
-                        inversion = self._inversion(solution)
-                return level, out, solution.columns, [inversion, solves]
-        return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, solves]
+                inversion = fallback = 0.0
+                if self.lp.priorities == "lexicographic":
+                    fallback = float(not solution.lexicographic)
+                    if level == SbcStatus.OPTIMAL and fallback:
+                        level = SbcStatus.WEIGHTED_FALLBACK
+                elif self.check_priorities and level == SbcStatus.OPTIMAL:
+                    inversion = self._inversion(solution)
+                return level, out, solution.columns, [inversion, fallback, solves]
+        return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, 0.0, solves]
 
     def _inversion(self, solution):
         """1.0 when the weighted optimum gives up a higher priority level for
@@ -169,7 +172,8 @@ def SharedBodyController_(T):
             - predicted_reaction_forces
             - task_errors
             - status
-            - priority_inversion
+            - priority_inversions
+            - lexicographic_fallbacks
             - lp_solves
 
         Every `period` s it updates and solves the LP for the measured state
@@ -186,10 +190,12 @@ def SharedBodyController_(T):
         solves Table V's six levels in strict order (LexicographicLP), with
         the weighted LP as the fallback if a level fails (status
         WEIGHTED_FALLBACK). `check_priorities` (weighted only, a diagnostic
-        that costs the lexicographic sequence every tick): `priority_inversion`
-        is 1.0 in a tick whose weighted optimum gives up a higher level for
-        a lower one, else 0.0. `lp_solves` is the number of LPs the tick
-        solved (diagnostics not counted).
+        that costs the lexicographic sequence every tick):
+        `priority_inversions` counts the ticks so far whose weighted optimum
+        gave up a higher level for a lower one. `lexicographic_fallbacks`
+        counts the lexicographic ticks so far that fell back to the weighted
+        LP (also on relaxed ticks). `lp_solves` is the number of LPs the
+        last tick solved (diagnostics not counted).
 
         `operator_stiffness` (6, torque first): the operator's |K_h| per
         backpack axis, which a machine of fewer than twelve leg joints needs
@@ -295,14 +301,14 @@ def SharedBodyController_(T):
 
         @property
         def diagnostics_state_group(self):
-            """Index of the group of the priority inversion flag and the LPs
-            solved in the last tick (2; logged only)."""
+            """Index of the group of the inversion and fallback counts and
+            the LPs solved in the last tick (3; logged only)."""
             return self._groups["diagnostics"]
 
         def held_values(self, discrete_values):
-            """The 39 + n_a held values of a DiscreteValues (a context's, or
+            """The 40 + n_a held values of a DiscreteValues (a context's, or
             an update's): command (n_a), predicted forces (18), task errors
-            (18), status, priority inversion, LPs solved."""
+            (18), status, inversions, fallbacks, LPs solved."""
             return np.concatenate(
                 [
                     discrete_values.get_vector(i).CopyToVector()
@@ -336,7 +342,7 @@ def SharedBodyController_(T):
             """(new state values, status, the LP's columns or None) in double."""
             new, layout = held.copy(), self._core.layout
             status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
-            diagnostics = [0.0, 0.0]
+            diagnostics = [0.0, 0.0, 0.0]
             if np.isfinite(np.concatenate(inputs)).all():
                 x, wrench, g_inv, dead_zone, loaded = inputs
                 status, out, columns, diagnostics = self._core.solve(
@@ -347,7 +353,10 @@ def SharedBodyController_(T):
             else:
                 new[: layout["status"].start] = out
             new[layout["status"]] = float(status)
-            new[layout["priority_inversion"].start :] = diagnostics
+            # Counts over the run (inversions, fallbacks), then this tick's LPs.
+            counts = layout["priority_inversions"].start
+            new[counts : counts + 2] = held[counts : counts + 2] + diagnostics[:2]
+            new[layout["lp_solves"]] = diagnostics[2]
             return new, status, columns
 
         def _operator_wrenches(self, context):
