@@ -12,7 +12,6 @@ Controller systems connect to the exported `actuator_torque_command` input
 fixed at zero the diagram is experiment VI-D.1 (exoskeleton on, zero torque).
 """
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -122,16 +121,13 @@ def _sole_centre(plant, context, foot):
     return X_WF.multiply(foot.sole_position)
 
 
-def MakeExoskeletonDiagram(
-    scenario, *, meshcat=None, operator_wrench_input=False, monitor=True
-):
+def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=False):
     """Builds the worn-exoskeleton diagram of `scenario`; returns ExoDiagram.
 
     With `operator_wrench_input`, the diagram has an input
     `operator_wrench_perturbation_H` (hip frame, [N m x3; N x3]) added to
     the operator's spring force: where exo_drake.frequency.exo_linearization opens
-    the human loop. Without `monitor`, no SafetyMonitor (an observer: a
-    linearization leaves its state out, and need not step it)."""
+    the human loop."""
     scenario.validate()
     builder = DiagramBuilder()
     exo = AddExoskeleton(builder, scenario.plant)
@@ -253,10 +249,9 @@ def MakeExoskeletonDiagram(
         grf.GetOutputPort("foot_contact_forces_W"), "foot_contact_forces_W"
     )
     builder.ExportOutput(grf.GetOutputPort("foot_cops_W"), "foot_cops_W")
-    if monitor:
-        _add_monitor(
-            builder, exo, scenario, (saturation, effort_limits), grf, soles, controller
-        )
+    _add_monitor(
+        builder, exo, scenario, (saturation, effort_limits), grf, soles, controller
+    )
     builder.ExportOutput(
         schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
     )
@@ -511,8 +506,5 @@ def MakeExoLoopLinearizer(
     needed = ScenarioOverrides(**linearization_overrides(point, ceiling))
     scenario = LoadScenario(scenario_file, data=[*texts, needed])
     return ExoLoopLinearizer(
-        scenario,
-        point,
-        make_diagram=functools.partial(MakeExoskeletonDiagram, monitor=False),
-        **options,
+        scenario, point, make_diagram=MakeExoskeletonDiagram, **options
     )

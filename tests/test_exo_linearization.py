@@ -131,20 +131,16 @@ def test_refuses_what_it_cannot_linearize():
 def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     """The SBC's held command feeds the plant: excluding its group is refused;
     its predictions and diagnostics (logged only) and the monitor are left
-    out (the linearizer's diagram is built without the monitor)."""
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    out."""
     from exo_drake.frequency.exo_linearization import observer_states
 
     exo = standing_linearizer.exo
     sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
-    logged = [
+    assert observer_states(exo.diagram) == [
+        "safety_monitor",
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
     ]
-    assert not exo.diagram.HasSubsystemNamed("safety_monitor")
-    assert observer_states(exo.diagram) == logged
-    simulated = MakeExoskeletonDiagram(standing_linearizer.scenario).diagram
-    assert observer_states(simulated) == ["safety_monitor", *logged]
     context = standing_linearizer.context
     with pytest.raises(ValueError, match="feed the kept states"):
         LinearizeByDifferences(

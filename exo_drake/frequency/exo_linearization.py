@@ -71,8 +71,8 @@ def observer_states(diagram):
     predicted forces and task errors and its priority diagnostics (its
     prediction and diagnostics groups: logged only)."""
     sbc = diagram.GetSubsystemByName("shared_body_controller")
-    monitor = ["safety_monitor"] if diagram.HasSubsystemNamed("safety_monitor") else []
-    return monitor + [
+    return [
+        "safety_monitor",
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
     ]
