@@ -14,9 +14,10 @@ figures `controller_tick_median_ms` / `_p99_ms` (amplification filter,
 watchdog, inter-foot task, the SBC with its LP, the operator-wrench map:
 from the sensor readings to the torque command), `plant_step_median_ms`
 (everything else: plant, operator, sensors, monitor) and
-`controller_over_plant`, their ratio. Then the same window again with
-controller.priorities: lexicographic: its controller tick and its LP tick
-(reaction map + update + solve) and their ratios to the weighted mode's.
+`controller_over_plant`, their ratio. Then PRIORITIES_WINDOW (a weight
+shift) in both modes, weighted and controller.priorities: lexicographic:
+the lexicographic controller tick and LP tick (reaction map + update +
+solve) and their ratios to the weighted mode's.
 Wrapping costs ~1 us per call.
 """
 
@@ -197,11 +198,20 @@ def lexicographic_figures(weighted, strict):
     }
 
 
+#: Where the two priority modes are timed side by side: the slow weight
+#: shift from 1.0 s (the transfer to the left foot and its single support),
+#: where Table V's levels are not all met at once (standing, every task is
+#: met and one LP of the sequence suffices).
+PRIORITIES_WINDOW = ("weight_shift_slow.yaml", 1.0, 2.0)
+
+
 def run(*, scenario_file="vi_d4_shared_slow.yaml", start=6.0, duration=1.0):
     costs = tick_costs(scenario_file, start, duration)
     figures, table = figures_from_costs(costs)
-    strict = tick_costs(scenario_file, start, duration, data=LEXICOGRAPHIC)
-    figures.update(lexicographic_figures(costs, strict))
+    shift, shift_start, shift_duration = PRIORITIES_WINDOW
+    weighted = tick_costs(shift, shift_start, shift_duration)
+    strict = tick_costs(shift, shift_start, shift_duration, data=LEXICOGRAPHIC)
+    figures.update(lexicographic_figures(weighted, strict))
     print(f"{'block':<36} {'median us':>10} {'p99 us':>10}")
     for block, (median, p99) in sorted(table.items(), key=lambda kv: -kv[1][0]):
         print(f"{block:<36} {median:10.1f} {p99:10.1f}")
