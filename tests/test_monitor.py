@@ -102,12 +102,11 @@ def test_torque_ratio_slip_and_tilt_are_running_maxima():
     np.testing.assert_allclose(figures["slip_left_m"], 5e-4, rtol=1e-9)
 
 
-def test_contact_excess_is_checked_on_loaded_feet_of_optimal_ticks_one_tick_late():
-    monitor, context = _monitor()
-    # Left sole: fz = 100 N, fx = 70 N > mu fz = 60 N: the friction row
-    # (mu fz - fx >= 0) scaled by its largest coefficient (1) gives 10 N.
+def _standing_with_left_friction(fx):
+    """(predicted reactions, _fix arguments): both soles level and loaded
+    (fz = 100 N predicted), the left one with a friction force fx, N."""
     predicted = np.zeros(18)
-    predicted[6:12] = [0, 0, 0, 70.0, 0, 100.0]
+    predicted[6:12] = [0, 0, 0, fx, 0, 100.0]
     predicted[12:18] = [0, 0, 0, 0, 0, 100.0]
     args = dict(
         tau=np.zeros(8),
@@ -115,6 +114,14 @@ def test_contact_excess_is_checked_on_loaded_feet_of_optimal_ticks_one_tick_late
         soles=[LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
         predicted=predicted,
     )
+    return predicted, args
+
+
+def test_contact_excess_is_checked_on_loaded_feet_of_optimal_ticks_one_tick_late():
+    monitor, context = _monitor()
+    # Left sole: fz = 100 N, fx = 70 N > mu fz = 60 N: the friction row
+    # (mu fz - fx >= 0) scaled by its largest coefficient (1) gives 10 N.
+    predicted, args = _standing_with_left_friction(70.0)
     # The predictions answer the previous tick's loaded set: first tick,
     # none was loaded, so nothing is checked yet.
     _fix(monitor, context, status=0, loaded=[1.0, 1.0], **args)
@@ -142,15 +149,7 @@ def test_a_weighted_fallback_tick_is_held_to_the_contact_limits():
     the weighted LP's optimum, contact rows included: checked as OPTIMAL,
     counted neither as relaxed nor as held."""
     monitor, context = _monitor()
-    predicted = np.zeros(18)
-    predicted[6:12] = [0, 0, 0, 80.0, 0, 100.0]  # 20 N over mu fz = 60 N
-    predicted[12:18] = [0, 0, 0, 0, 0, 100.0]
-    args = dict(
-        tau=np.zeros(8),
-        grf=[0, 0, 500.0, 0, 0, 500.0],
-        soles=[LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
-        predicted=predicted,
-    )
+    _, args = _standing_with_left_friction(80.0)  # 20 N over mu fz = 60 N
     _fix(monitor, context, status=3, loaded=[1.0, 1.0], **args)
     _tick(monitor, context)
     figures = _tick(monitor, context)
