@@ -178,7 +178,14 @@ class ExoScenario:
             low_inclusive=False,
         )
         self.backpack_springs()
-        require_in_range("operator.mass", self.operator.mass, low=0.0)
+        require_in_range(
+            "operator.mass", self.operator.mass, low=0.0, low_inclusive=False
+        )
+        times = [k.time for k in self.operator.keyframes]
+        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+            raise ValueError(
+                f"operator.keyframes times must increase strictly, got {times}"
+            )
         require_in_range(
             "operator.strap_stiffness", self.operator.strap_stiffness, low=0.0
         )
@@ -195,6 +202,7 @@ class ExoScenario:
             self.plant.machine().sole, "controller.limits."
         )
         self.controller.interfoot.validate("controller.interfoot.")
+        self._validate_controller_timing_and_axes()
         if self.controller.priorities not in PRIORITIES:
             raise ValueError(
                 f"controller.priorities must be one of {PRIORITIES}, "
@@ -221,11 +229,35 @@ class ExoScenario:
             low=0.0,
             low_inclusive=False,
         )
+        if self.simulation.log_period >= self.simulation.duration:
+            raise ValueError(
+                f"simulation.log_period ({self.simulation.log_period} s) must be "
+                f"shorter than simulation.duration ({self.simulation.duration} s)"
+            )
         if self.simulation.knee_bend is not None:
             require_in_range(
                 "simulation.knee_bend", self.simulation.knee_bend, low=0.0, high=1.5
             )
         return self
+
+    def _validate_controller_timing_and_axes(self):
+        c = self.controller
+        axes = list(c.amplified_axes)
+        for axis in axes:
+            if axis not in BACKPACK_AXES:
+                raise ValueError(
+                    f"controller.amplified_axes: {axis!r} is not one of "
+                    f"{list(BACKPACK_AXES)}"
+                )
+        if len(set(axes)) != len(axes):
+            raise ValueError(f"controller.amplified_axes repeats an axis: {axes}")
+        require_in_range("controller.period", c.period, low=0.0, low_inclusive=False)
+        step = self.plant.time_step
+        if step > 0 and abs(c.period / step - round(c.period / step)) > 1e-9:
+            raise ValueError(
+                f"controller.period ({c.period} s) must be a whole multiple of "
+                f"plant.multibody.time_step ({step} s)"
+            )
 
     def knee_bend(self):
         """The standing knee bend, rad: the scenario's, else the machine's."""

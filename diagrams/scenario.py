@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_dump, yaml_load_typed
 
 from exo_drake.diagrams import resolve_scenario_path
 from exo_drake.diagrams.exo_scenario import ExoScenario
+from exo_drake.diagrams.scenario_types import check_scenario_text
 
 __all__ = ["LoadScenario", "ScenarioOverrides"]
 
@@ -64,9 +65,11 @@ def LoadScenario(filename=None, *, data=None, scenario_name=None, schema=ExoScen
 
 def _load(source, where, schema, defaults):
     try:
+        check_scenario_text(schema, **where)
         return yaml_load_typed(schema=schema, defaults=defaults, **where)
-    except RuntimeError as e:
-        raise ValueError(f"{source}: {e}") from None
+    except (RuntimeError, ValueError, OSError) as e:
+        message = " ".join(str(e).split())  # one line
+        raise ValueError(f"{source}: {message}") from None
 
 
 def ScenarioOverrides(**sections):

@@ -149,6 +149,21 @@ def test_bad_scenario_is_a_clear_error(tmp_path, capsys):
     assert "zeta" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    "content", [b"controller: {alpha0: [\n", b"\x00binary", b"controller: {x: 1}\n"]
+)
+def test_a_malformed_or_unknown_scenario_is_one_line_and_exit_2(
+    tmp_path, capsys, content
+):
+    path = tmp_path / "bad.yaml"
+    path.write_bytes(content)
+    argv = ["simulate", str(path), "--out", str(tmp_path / "out"), "--no-replay"]
+    assert main(argv) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("exo-drake: error:") and str(path) in line
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     """`pip install .` (a wheel, not editable) into a fresh target folder."""

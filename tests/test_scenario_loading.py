@@ -65,6 +65,29 @@ def test_one_scenario_of_a_file_of_several_by_name(tmp_path):
         ),
         ("{plant: {multibody: {time_step: 0}}}", "plant.multibody.time_step"),
         ("{controler: {enabled: true}}", "controler"),
+        # Types, named by key path (Drake's own message names no key).
+        ('{controller: {alpha0: "three"}}', "controller.alpha0 must be a number"),
+        ('{controller: {alpha0: "3.0"}}', "controller.alpha0 must be a number"),
+        ("{controller: {enabled: 1}}", "controller.enabled must be true or false"),
+        ("{controller: {amplified_axes: fz}}", "controller.amplified_axes must be"),
+        (
+            "{human: {stiffness: [1, 2, x, 4, 5, 6]}}",
+            r"human\.stiffness\[2\] must be a number",
+        ),
+        # Meaning, checked at load.
+        ("{controller: {amplified_axes: [qq]}}", "'qq' is not one of"),
+        ("{controller: {amplified_axes: [fz, fz]}}", "repeats an axis"),
+        ("{operator: {mass: 0}}", r"operator\.mass must be in \(0\.0"),
+        (
+            "{operator: {keyframes: [{time: 1.0}, {time: 0.5}]}}",
+            "keyframes times must increase strictly",
+        ),
+        (
+            "{operator: {keyframes: [{time: 0.0}, {time: 0.0}]}}",
+            "keyframes times must increase strictly",
+        ),
+        ("{controller: {period: 0.0015}}", "whole multiple of plant.multibody"),
+        ("{simulation: {log_period: 6.0}}", "log_period .* must be shorter"),
     ],
 )
 def test_bad_values_are_refused_at_load_naming_the_key_path(text, message):
@@ -79,3 +102,24 @@ def test_a_missing_path_is_never_an_installed_namesake(tmp_path):
         LoadScenario("nope.yaml")
     # A bare name is an installed scenario.
     assert LoadScenario("vi_d3.yaml").plant.payload_attached
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (b"controller: {alpha0: [\n", "malformed YAML at line 2, column 1"),
+        (b"\x00\x01binary", "malformed YAML"),
+        (b"- 1\n- 2\n", "a scenario must be a mapping"),
+    ],
+)
+def test_malformed_files_are_one_line_errors(tmp_path, content, message):
+    path = tmp_path / "bad.yaml"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=message) as error:
+        LoadScenario(path)
+    assert "\n" not in str(error.value) and str(path) in str(error.value)
+
+
+def test_numbers_without_a_dot_are_numbers():
+    scenario = LoadScenario("vi_d2.yaml", data="{simulation: {log_period: 1e-2}}")
+    assert scenario.simulation.log_period == 0.01
