@@ -37,6 +37,9 @@ class InterFootStatus(enum.IntEnum):
     #: nominal stance at even weight with both feet loaded and no dead zone
     #: (finite, conservative). Consumers must treat this as a sensor fault.
     NON_FINITE_INPUT = 2
+    #: A foot quaternion far from unit norm (outside [0.5, 2], e.g. zero)
+    #: or a singular decomposition: the nominal stance, as NON_FINITE_INPUT.
+    DEGENERATE_INPUT = 3
 
 
 @TemplateSystem.define("InterFootTask_")
@@ -163,11 +166,24 @@ def InterFootTask_(T):
             q2 = self._pose2_port.Eval(context)
             cop = self._cop_port.Eval(context)
             values = values_of(np.concatenate([q1, q2, cop]))
-            finite = np.isfinite(values).all()
-            if T is float and finite:
-                task = self._float_task(q1, q2, cop)
+            fault = None
+            if not np.isfinite(values).all():
+                fault = InterFootStatus.NON_FINITE_INPUT
             else:
-                task = self._generic_task(q1, q2, cop, finite)
+                norms = np.linalg.norm(
+                    values[[0, 1, 2, 3, 7, 8, 9, 10]].reshape(2, 4), axis=1
+                )
+                if np.any((norms < 0.5) | (norms > 2.0)):
+                    fault = InterFootStatus.DEGENERATE_INPUT
+            task = None
+            if T is float and fault is None:
+                try:
+                    task = self._float_task(q1, q2, cop)
+                except (np.linalg.LinAlgError, ZeroDivisionError):
+                    fault = InterFootStatus.DEGENERATE_INPUT
+            if task is None:
+                task = self._generic_task(q1, q2, cop, fault)
+            finite = fault is None
             if finite:
                 w1, w2 = task["weights"]
                 task["widths"] = dead_zone_widths(w1, w2, self._config)
@@ -196,12 +212,12 @@ def InterFootTask_(T):
                 status=float(status),
             )
 
-        def _generic_task(self, q1, q2, cop, finite):
+        def _generic_task(self, q1, q2, cop, fault):
             """The tick for any scalar type (AutoDiffXd: the linearization),
-            and the nominal stance when an input is not finite."""
+            and the nominal stance with status `fault` when there is one."""
             status = InterFootStatus.OK
-            if not finite:
-                status = InterFootStatus.NON_FINITE_INPUT
+            if fault is not None:
+                status = fault
                 pose1 = FootPose.from_vector(self._nominal[0])
                 pose2 = FootPose.from_vector(self._nominal[1])
                 w1 = w2 = 0.5

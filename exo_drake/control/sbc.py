@@ -305,6 +305,7 @@ class SharedBodyLP:
         self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in self.x])
         self._solver = ClpSolver()
         self._lexicographic = None
+        self._finite = False  # update() sets it: the data of a tick are finite
 
     @property
     def lexicographic(self):
@@ -329,8 +330,18 @@ class SharedBodyLP:
         the dead-zone widths (6) and which feet are loaded (2).
         `operator_foot_wrenches` (12: the ground's extra reaction for the
         operator's weight on each plate, sole frame, [N m x3; N x3]) enters
-        the contact rows when limits.count_operator_weight."""
-        self._affine_maps(reaction, G_inv, np.asarray(target_a, float))
+        the contact rows when limits.count_operator_weight. Data that are
+        not finite, or a singular map, leave the LP unsolvable: solve()
+        then fails (the controller's fallback), it never raises."""
+        target_a = np.asarray(target_a, float)
+        self._finite = False
+        data = (reaction.J, reaction.g_e, G_inv, target_a, dead_zone)
+        if not all(np.isfinite(np.asarray(d, float)).all() for d in data):
+            return
+        try:
+            self._affine_maps(reaction, G_inv, target_a)
+        except np.linalg.LinAlgError:
+            return
         limit = self.torque_limits
         rows, lower, upper = scaled_rows(
             self._tau_x, -limit - self._tau_0, limit - self._tau_0
@@ -341,6 +352,12 @@ class SharedBodyLP:
             self._update_compatibility(reaction)
         self._update_contact_rows(loaded, contacts, operator_foot_wrenches)
         width = np.asarray(dead_zone, float)
+        self._finite = bool(
+            np.isfinite(self._f_0).all()
+            and np.isfinite(self._f_x).all()
+            and np.isfinite(self._tau_0).all()
+            and np.isfinite(width).all()
+        )
         upper = np.full(NUM_COLUMNS, np.inf)
         upper[_P1] = upper[_N1] = width
         self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), upper)
@@ -419,6 +436,8 @@ class SharedBodyLP:
 
     def solve(self):
         """The optimum for the data of the last update(), by `priorities`."""
+        if not self._finite:  # non-finite data: Clp would "solve" it
+            return self._failure()
         if self.priorities == "lexicographic":
             lex = self.lexicographic.solve()
             if lex.success:
@@ -431,19 +450,22 @@ class SharedBodyLP:
     def solve_weighted(self):
         """The weighted LP of eq. 40 (one solve)."""
         result = self._solver.Solve(self.prog)
-        if not result.is_success():
-            nan = np.full(18, np.nan)
-            return LPSolution(
-                False,
-                np.zeros(self.num_joints),
-                np.inf,
-                nan,
-                nan,
-                np.full(NUM_COLUMNS, np.nan),
-            )
+        if not (self._finite and result.is_success()):
+            return self._failure()
         # get_x_val: GetSolution(x) costs 20x as much.
         x = result.get_x_val()[self._x_index]
         return self._solution(x, result.get_optimal_cost(), 1)
+
+    def _failure(self):
+        nan = np.full(18, np.nan)
+        return LPSolution(
+            False,
+            np.zeros(self.num_joints),
+            np.inf,
+            nan,
+            nan,
+            np.full(NUM_COLUMNS, np.nan),
+        )
 
     def _solution(self, x, cost, lp_solves, lexicographic=False):
         tau, forces, errors = self.outputs(x)

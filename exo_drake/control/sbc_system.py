@@ -16,6 +16,7 @@ from exo_drake.control.sbc_jacobian import (
 from exo_drake.control.sbc_lexicographic import compare_levels
 from exo_drake.control.sbc_model import ExoControllerModel
 from exo_drake.math.spatial_force import values_of
+from exo_drake.math.validation import require_in_range
 
 __all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
 
@@ -88,6 +89,11 @@ class _ControllerCore:
         self.na = len(self.active)
         self.layout, self.groups, self.outputs = _layout(self.na)
         self.nq = nq
+        # The hold fallback shrinks the command every tick (never grows it).
+        period = require_in_range("period", period, low=0.0, low_inclusive=False)
+        decay_time = require_in_range(
+            "decay_time", decay_time, low=0.0, low_inclusive=False
+        )
         self.decay = float(np.exp(-period / decay_time))
 
     def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts, operator):
@@ -345,9 +351,12 @@ def SharedBodyController_(T):
             diagnostics = [0.0, 0.0, 0.0]
             if np.isfinite(np.concatenate(inputs)).all():
                 x, wrench, g_inv, dead_zone, loaded = inputs
-                status, out, columns, diagnostics = self._core.solve(
-                    x, wrench, g_inv, dead_zone, loaded > 0.5, operator
-                )
+                try:
+                    status, out, columns, diagnostics = self._core.solve(
+                        x, wrench, g_inv, dead_zone, loaded > 0.5, operator
+                    )
+                except (np.linalg.LinAlgError, ZeroDivisionError):
+                    pass  # a singular map (finite, degenerate): hold and decay
             if out is None:
                 new[layout["command"]] = self._core.decay * held[layout["command"]]
             else:
