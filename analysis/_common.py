@@ -2,6 +2,9 @@
 command-line options."""
 
 import argparse
+import math
+import os
+import shutil
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
@@ -24,6 +27,83 @@ def parallel_executor(scheduler=None):
 
     with Client(scheduler) as client:
         yield client.get_executor()
+
+
+@contextmanager
+def output_folder(out_dir):
+    """The folder a run writes, complete or absent. The body writes into a
+    fresh sibling `.NAME.partial-PID`, moved into place when the body
+    returns (replacing a previous DIR then); an exception or Ctrl-C removes
+    it and leaves a previous DIR untouched. While a run writes DIR, the
+    lock file `.NAME.lock` (its pid) makes a second run into DIR refuse."""
+    if not str(out_dir).strip():
+        raise ValueError("--out must name a folder, got ''")
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    lock = _take_lock(out)
+    partial = out.parent / f".{out.name}.partial-{os.getpid()}"
+    try:
+        shutil.rmtree(partial, ignore_errors=True)
+        partial.mkdir()
+        yield partial
+        old = out.parent / f".{out.name}.old-{os.getpid()}"
+        if out.exists():
+            out.rename(old)
+        partial.rename(out)
+        shutil.rmtree(old, ignore_errors=True)
+    finally:
+        shutil.rmtree(partial, ignore_errors=True)
+        lock.unlink(missing_ok=True)
+
+
+def _take_lock(out):
+    lock = out.parent / f".{out.name}.lock"
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            pid = lock.read_text().strip() or "?"
+            if pid.isdigit() and not _alive(int(pid)):
+                lock.unlink(missing_ok=True)  # its writer is gone
+                continue
+            raise ValueError(
+                f"{out} is being written by another run (pid {pid}; lock {lock})"
+            ) from None
+        os.write(fd, str(os.getpid()).encode())
+        os.close(fd)
+        return lock
+    raise ValueError(f"could not take the lock {lock}")
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def finite_json(value, path="", non_finite=None):
+    """(value with every non-finite float replaced by None, the paths of
+    those floats): JSON has no NaN or inf."""
+    non_finite = [] if non_finite is None else non_finite
+    if isinstance(value, dict):
+        value = {
+            k: finite_json(v, f"{path}.{k}" if path else k, non_finite)[0]
+            for k, v in value.items()
+        }
+    elif isinstance(value, list | tuple):
+        value = [
+            finite_json(v, f"{path}[{i}]", non_finite)[0] for i, v in enumerate(value)
+        ]
+    elif isinstance(value, float) and not math.isfinite(value):
+        non_finite.append(path)
+        value = None
+    return value, non_finite
 
 
 def save_figure(fig, out_dir, filename, dpi=110):

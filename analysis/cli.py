@@ -211,6 +211,10 @@ def main(argv=None):
         # A user's mistake (a bad value, a missing scenario file): one line.
         print(f"exo-drake: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        # Ctrl-C: output folders being written are removed (output_folder).
+        print("exo-drake: interrupted", file=sys.stderr)
+        return 130
     # A program whose verdict is its exit status (check-model) returns it.
     return status if type(status) is int else 0
 

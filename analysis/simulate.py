@@ -14,6 +14,8 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from exo_drake.analysis._common import (
     add_scenario_text_argument,
+    finite_json,
+    output_folder,
     program_main,
     run_options,
 )
@@ -65,25 +67,36 @@ def run(
         from pydrake.geometry import Meshcat, MeshcatParams
 
         meshcat = Meshcat(MeshcatParams(host="localhost"))
+    with output_folder(out_dir) as out:  # complete or absent
+        (out / "scenario.yaml").write_text(yaml_dump_typed(scenario))  # as run
+        start = time.perf_counter()
+        log, _ = SimulateScenario(
+            scenario, out_dir=out, progress=progress, meshcat=meshcat
+        )
+        wall = time.perf_counter() - start  # incl. building and saving the logs
+        save_fig8_rows(
+            log,
+            out / "fig8_rows.png",
+            joints=scenario.plant.machine().sagittal_joints(),
+            title=scenario.name,
+        )
+        summary = {
+            "scenario": scenario.name,
+            "duration_s": scenario.simulation.duration,
+            "wall_time_s": wall,
+        }
+        means = summarize(log, scenario.simulation.duration)
+        summary["backpack_mean_last_half"] = means
+        text, non_finite = finite_json(summary)
+        text["non_finite"] = non_finite
+        (out / "summary.json").write_text(json.dumps(text, indent=2))
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "scenario.yaml").write_text(yaml_dump_typed(scenario))  # as run
-    start = time.perf_counter()
-    log, _ = SimulateScenario(scenario, out_dir=out, progress=progress, meshcat=meshcat)
-    wall = time.perf_counter() - start  # incl. building and saving the logs
-    save_fig8_rows(
-        log,
-        out / "fig8_rows.png",
-        joints=scenario.plant.machine().sagittal_joints(),
-        title=scenario.name,
-    )
-    summary = {
-        "scenario": scenario.name,
-        "duration_s": scenario.simulation.duration,
-        "wall_time_s": wall,
-    }
-    summary["backpack_mean_last_half"] = summarize(log, scenario.simulation.duration)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    if non_finite:
+        names = ", ".join(non_finite)
+        raise ValueError(
+            f"{scenario.name}: the run's figures are not finite ({names}); "
+            f"its logs are in {out}"
+        )
     b = summary["backpack_mean_last_half"]
     print(
         f"{scenario.name}: backpack Fz {b['fz']:.2f} N, Ty {b['ty']:.2f} N m -> {out}"
