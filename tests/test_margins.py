@@ -171,3 +171,48 @@ def test_target_margin_bandwidth():
         max_stable_bandwidth(f, HUMAN, target_margin_deg=25.0)  # > -phi
     with pytest.raises(ValueError, match="target_margin_deg"):
         max_stable_bandwidth(f, HUMAN, target_margin_deg=float("nan"))
+
+
+class _Spring:
+    """A pure spring human, H = 1/k: its closed loop is rational."""
+
+    def __init__(self, stiffness):
+        self.stiffness = stiffness
+
+    def compliance(self, omega):
+        return np.full(np.shape(omega), 1.0 / self.stiffness, complex)
+
+
+def _closed_loop_stable(compliance, stiffness):
+    """The loop closed by a pure spring human, f = -k x: 1 + k C_H = 0."""
+    num, den = (np.atleast_1d(np.squeeze(c)) for c in control.tfdata(compliance))
+    characteristic = np.polyadd(den, stiffness * num)
+    return bool(np.all(np.roots(characteristic).real < 0))
+
+
+@pytest.mark.parametrize(
+    ("compliance", "stiffness"),
+    [
+        # Open-loop stable compliances: the margin decides (checked against
+        # the closed loop's poles).
+        (control.tf([1.0], [10.0, 2.0, 0.0]), 1000.0),  # mass + damper
+        (control.tf([1.0, 5.0], [1.0, 3.0, 10.0, 1.0]), 50.0),
+        (control.tf([-1.0, 5.0], [1.0, 3.0, 10.0, 1.0]), 50.0),  # right zero
+        # Unstable compliances, without a crossing (the mass on a negative
+        # spring: margin inf before) and with one.
+        (control.tf([1.0], [10.0, 0.0, -2000.0]), 1000.0),
+        (control.tf([1.0], [1.0, 1.0, -4.0]), 10.0),
+        (control.tf([1.0], [1.0, -0.5, 4.0]), 2.0),
+    ],
+)
+def test_the_margin_never_calls_an_unstable_loop_stable(compliance, stiffness):
+    margin = human_phase_margin(compliance, _Spring(stiffness))
+    unstable_open_loop = bool(np.any(compliance.poles().real > 0))
+    assert margin.applicable == (not unstable_open_loop)
+    if margin.applicable:
+        assert margin.stable == _closed_loop_stable(compliance, stiffness)
+    else:
+        assert not margin.stable and math.isnan(margin.margin_deg)
+        assert "unstable pole" in margin.reason
+    if margin.stable:
+        assert _closed_loop_stable(compliance, stiffness)

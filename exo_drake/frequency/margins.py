@@ -52,17 +52,30 @@ class HumanPhaseMargin:
     """Definition 2 evaluated at every crossover; the worst one first.
 
     margin_deg is +inf and crossover_rad_s NaN when the magnitudes never
-    cross on the frequency grid.
+    cross on the frequency grid. Definition 2 presumes C_H itself stable:
+    when it has open-loop unstable poles (`open_loop_unstable_poles` > 0)
+    the margin does not decide stability (the Nyquist count needs the
+    encirclements, which a margin does not give): margin_deg and
+    crossover_rad_s are NaN, `applicable` False with the `reason`, and
+    `stable` False (never certified). The crossovers found are kept.
     """
 
     margin_deg: float
     crossover_rad_s: float
     crossovers: tuple
+    open_loop_unstable_poles: int = 0
+    reason: str = ""
+
+    @property
+    def applicable(self):
+        """Whether the margin decides stability (C_H open-loop stable)."""
+        return self.open_loop_unstable_poles == 0
 
     @property
     def stable(self):
-        """The margin's verdict: True when the worst margin is positive."""
-        return self.margin_deg > 0.0
+        """The margin's verdict: True when applicable and the worst margin
+        is positive."""
+        return self.applicable and self.margin_deg > 0.0
 
 
 def frequency_grid(system, points_per_decade=_POINTS_PER_DECADE):
@@ -131,7 +144,9 @@ def human_phase_margin(compliance, human, omega=None):
             interpolation (FRD).
 
     Returns:
-        HumanPhaseMargin.
+        HumanPhaseMargin (not applicable, margin NaN, when an LTI C_H has
+        open-loop unstable poles; an FRD's poles are unknown here, so the
+        caller must know it stable).
 
     Example:
         >>> import control
@@ -182,10 +197,35 @@ def human_phase_margin(compliance, human, omega=None):
         crossovers.append(Crossover(w, pc, ph, pc - ph + 180.0))
         if gap[i + 1] == 0:
             break
+    unstable = _unstable_poles(compliance)
+    if unstable.size:
+        fastest = float(np.max(unstable.real))
+        reason = (
+            f"C_H has {unstable.size} open-loop unstable pole(s) (largest growth "
+            f"rate {fastest:.3g} /s): Definition 2's margin does not decide "
+            "stability; count the encirclements (Nyquist) or use closed-loop poles"
+        )
+        return HumanPhaseMargin(
+            math.nan, math.nan, tuple(crossovers), unstable.size, reason
+        )
     if not crossovers:
         return HumanPhaseMargin(math.inf, math.nan, ())
     worst = min(crossovers, key=lambda c: c.margin_deg)
     return HumanPhaseMargin(worst.margin_deg, worst.frequency_rad_s, tuple(crossovers))
+
+
+def _unstable_poles(system, tolerance=1e-9):
+    """Poles of an LTI C_H with growth (s-plane equivalents, 1/s): real
+    part > 0 (continuous) or |z| > 1 (discrete), beyond a relative
+    tolerance; none for FRD (no poles known: the caller vouches)."""
+    if isinstance(system, control.FrequencyResponseData):
+        return np.zeros(0, complex)
+    poles = np.atleast_1d(system.poles()).astype(complex)
+    if system.isdtime(strict=True):
+        outside = poles[np.abs(poles) > 1.0 + tolerance]
+        return np.log(outside) / system.dt
+    scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
+    return poles[poles.real > tolerance * scale]
 
 
 def _same_branch(principal_deg, near_deg):
