@@ -76,10 +76,10 @@ DEFAULT_START = 0.5
 def closed_loop_scenarios():
     """{file name: ExoScenario} of every installed scenario that runs the
     Shared-Body Controller (the testbed's files are another schema)."""
-    import exo_drake.diagrams as diagrams
+    from exo_drake.diagrams import installed_scenarios
 
     found = {}
-    for path in sorted(Path(diagrams.__file__).parent.glob("*.yaml")):
+    for path in installed_scenarios():
         if path.name.startswith("testbed"):
             continue
         scenario = LoadScenario(path.name)

@@ -29,6 +29,7 @@ from exo_drake.analysis import (
     machine_runs,
     margin_report,
     reproduce,
+    scenarios,
     simulate,
     tune,
 )
@@ -144,6 +145,7 @@ COMMANDS = {
     "bench": (BENCH, "benchmarks: margins, plant real-time factor, SBC tick"),
     "interfoot": (interfoot_report, "inter-foot task acceptance figures"),
     "simulate": (simulate, "simulate an exoskeleton scenario file"),
+    "scenarios": (scenarios, "list the installed scenarios"),
     "tune": (tune, "robust bandwidth per axis over operators, poses, payloads"),
     "linearize": (linearize, "the simulated loop linearized: C_H, margins, limits"),
     "reproduce": (

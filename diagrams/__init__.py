@@ -18,3 +18,8 @@ def resolve_scenario_path(filename):
         return path
     installed = SCENARIOS_DIR / path.name
     return installed if installed.exists() else path
+
+
+def installed_scenarios():
+    """The installed scenario files (diagrams/*.yaml), sorted by name."""
+    return sorted(SCENARIOS_DIR.glob("*.yaml"))

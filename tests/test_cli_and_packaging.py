@@ -245,3 +245,11 @@ def test_interfoot_command_reports_the_acceptance_figures(tmp_path):
     assert report["samples"] == 60
     assert 1.0 <= report["worst_condition_paper"] < 1e3
     assert report["worst_unloaded_share"] < 0.01
+
+
+def test_scenarios_lists_every_installed_file(capsys):
+    from exo_drake.diagrams import SCENARIOS_DIR
+
+    assert main(["scenarios"]) == 0
+    listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert listed == sorted(p.name for p in SCENARIOS_DIR.glob("*.yaml"))
