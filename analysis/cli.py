@@ -24,6 +24,7 @@ from exo_drake.analysis import (
     fig2_shaping,
     fig3_tuning,
     frequency_response,
+    fuzz,
     interfoot_report,
     linearize,
     machine_runs,
@@ -146,6 +147,7 @@ COMMANDS = {
     "interfoot": (interfoot_report, "inter-foot task acceptance figures"),
     "simulate": (simulate, "simulate an exoskeleton scenario file"),
     "scenarios": (scenarios, "list the installed scenarios"),
+    "fuzz": (fuzz, "random and degenerate inputs into the per-tick systems"),
     "tune": (tune, "robust bandwidth per axis over operators, poses, payloads"),
     "linearize": (linearize, "the simulated loop linearized: C_H, margins, limits"),
     "reproduce": (

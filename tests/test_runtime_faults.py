@@ -122,3 +122,20 @@ def test_a_degenerate_foot_pose_is_a_status_not_an_exception(quaternion, status)
     assert task.GetOutputPort("status").Eval(context)[0] == status
     for name in ("foot_force_to_task_map", "dead_zone_widths", "loaded_feet"):
         assert np.all(np.isfinite(task.GetOutputPort(name).Eval(context)))
+
+
+def test_a_small_fuzz_sample_raises_nothing_and_commands_stay_in_limits():
+    """exo-drake fuzz's sample (its default is 10^4 inputs per system)."""
+    from exo_drake.analysis.fuzz import run
+
+    results = run(samples=200, seed=3)
+    assert results["interfoot_inputs"] == results["controller_inputs"] == 200
+    for key in (
+        "interfoot_exceptions",
+        "interfoot_non_finite",
+        "controller_exceptions",
+        "controller_non_finite",
+        "controller_above_limits",
+    ):
+        assert results[key] == 0, key
+    assert results["controller_max_excess_Nm"] <= 1e-6

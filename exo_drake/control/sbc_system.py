@@ -121,8 +121,13 @@ class _ControllerCore:
             solution = self.lp.solve()
             solves += solution.lp_solves
             if solution.success:
+                # The limits are LP bounds, met to Clp's tolerance on the
+                # scaled rows (~1e-4 N m): clipped, so the command never
+                # exceeds them.
+                limit = self.lp.torque_limits
+                tau = np.clip(solution.tau, -limit, limit)
                 out = np.concatenate(
-                    [solution.tau[self.active], solution.forces, solution.errors]
+                    [tau[self.active], solution.forces, solution.errors]
                 )
                 inversion = fallback = 0.0
                 if self.lp.priorities == "lexicographic":
@@ -355,8 +360,10 @@ def SharedBodyController_(T):
                     status, out, columns, diagnostics = self._core.solve(
                         x, wrench, g_inv, dead_zone, loaded > 0.5, operator
                     )
-                except (np.linalg.LinAlgError, ZeroDivisionError):
-                    pass  # a singular map (finite, degenerate): hold and decay
+                except (np.linalg.LinAlgError, ZeroDivisionError, RuntimeError):
+                    # A singular map or a degenerate state (Drake refuses a
+                    # zero quaternion): finite but unusable, hold and decay.
+                    pass
             if out is None:
                 new[layout["command"]] = self._core.decay * held[layout["command"]]
             else:
