@@ -21,6 +21,7 @@ from exo_drake.analysis import (
     bench_sbc,
     bench_tick,
     check_model,
+    faults,
     fig2_shaping,
     fig3_tuning,
     frequency_response,
@@ -148,6 +149,7 @@ COMMANDS = {
     "simulate": (simulate, "simulate an exoskeleton scenario file"),
     "scenarios": (scenarios, "list the installed scenarios"),
     "fuzz": (fuzz, "random and degenerate inputs into the per-tick systems"),
+    "faults": (faults, "the closed-loop fault campaign (sensor, actuator, LP)"),
     "tune": (tune, "robust bandwidth per axis over operators, poses, payloads"),
     "linearize": (linearize, "the simulated loop linearized: C_H, margins, limits"),
     "reproduce": (

@@ -18,6 +18,7 @@ from exo_drake.human.operator import Keyframe
 from exo_drake.human.stiffness import HumanConfig
 from exo_drake.machine.actuator import ActuatorConfig
 from exo_drake.machine.exoskeleton import ExoPlantConfig
+from exo_drake.machine.faults import FaultConfig
 from exo_drake.machine.sensors import SensorChannelConfig
 from exo_drake.math.spatial_force import BACKPACK_AXES
 from exo_drake.math.validation import require_in_range
@@ -166,10 +167,14 @@ class ExoScenario:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     # A multisine force probe on one backpack axis (frequency response).
     probe: ProbeConfig = field(default_factory=ProbeConfig)
+    # Faults injected in the sensing and actuation paths (exo-drake faults).
+    faults: list[FaultConfig] = field(default_factory=list)
 
     def validate(self):
         """Raises ValueError naming the first bad field."""
         self.plant.validate()
+        for i, fault in enumerate(self.faults):
+            fault.validate(f"faults[{i}]")
         self.human.validate("human.", axes=len(BACKPACK_AXES))
         require_in_range(
             "human.realization_centre",

@@ -64,6 +64,7 @@ from exo_drake.machine.exoskeleton import (
     FootSolePoses,
     gravity_acceleration,
 )
+from exo_drake.machine.faults import FaultInjector
 from exo_drake.machine.sensors import (
     AddSensorChannel,
     BackpackForceSensor,
@@ -229,6 +230,15 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
 
     actuators, saturation, effort_limits = _add_actuators(builder, exo, scenario)
     sensors = _add_sensors(builder, exo, scenario, schedule)
+    # Faults after the readings the controller takes (the insoles' are
+    # faulted inside _add_sensors, before the COP estimate).
+    read = dict(
+        backpack=sensors["backpack"],
+        cop=sensors["cop"],
+        state=plant.get_state_output_port(),  # what the controller reads
+    )
+    _add_faults(builder, scenario, read)
+    sensors.update(read)
     # The true sole poses: the InterFootTask's input, and logged (slip, tip).
     soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant, machine))
     builder.Connect(plant.get_body_poses_output_port(), soles.get_input_port())
@@ -292,8 +302,10 @@ def _add_actuators(builder, exo, scenario):
     limits = np.array(machine.effort_limits)
     saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
     builder.Connect(actuators.get_output_port(), saturation.get_input_port())
-    builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
-    builder.ExportOutput(saturation.get_output_port(), "actuator_torque_applied")
+    applied = {"actuator": saturation.get_output_port()}
+    _add_faults(builder, scenario, applied)  # a fault between them and the plant
+    builder.Connect(applied["actuator"], plant.get_actuation_input_port())
+    builder.ExportOutput(applied["actuator"], "actuator_torque_applied")
     reading = AddSensorChannel(
         builder,
         "actuator_torque_sensor",
@@ -331,6 +343,9 @@ def _add_sensors(builder, exo, scenario, schedule):
     fsr_reading = AddSensorChannel(
         builder, "fsr_sensor", fsr.get_output_port(), sensors.fsr
     )
+    faulted = dict(fsr=fsr_reading)
+    _add_faults(builder, scenario, faulted)
+    fsr_reading = faulted["fsr"]
     cop = builder.AddNamedSystem("cop_estimator", CopEstimator(plant, machine))
     builder.Connect(fsr_reading, cop.GetInputPort("fsr_forces"))
     builder.Connect(plant.get_body_poses_output_port(), cop.GetInputPort("body_poses"))
@@ -353,6 +368,22 @@ def _add_sensors(builder, exo, scenario, schedule):
     builder.Connect(plant.get_state_output_port(), base_pose.get_input_port())
     builder.ExportOutput(base_pose.get_output_port(), "base_pose_W")
     return dict(backpack=backpack_reading, cop=cop.get_output_port(), fsr=fsr_reading)
+
+
+def _add_faults(builder, scenario, signals):
+    """Puts a FaultInjector after each signal (a port of `signals`, by the
+    name of FAULT_SIGNALS) a scenario fault names; `signals` then holds the
+    faulted ports."""
+    for i, fault in enumerate(scenario.faults):
+        if fault.signal not in signals:
+            continue
+        port = signals[fault.signal]
+        injector = builder.AddNamedSystem(
+            f"fault_{i}_{fault.signal}_{fault.kind}",
+            FaultInjector(port.size(), fault, scenario.plant.time_step),
+        )
+        builder.Connect(port, injector.get_input_port())
+        signals[fault.signal] = injector.get_output_port()
 
 
 def _add_controller(builder, exo, scenario, actuators, sensors, soles):
@@ -420,7 +451,7 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
             check_priorities=c.check_priorities,
         ),
     )
-    builder.Connect(plant.get_state_output_port(), sbc.GetInputPort("plant_state"))
+    builder.Connect(sensors["state"], sbc.GetInputPort("plant_state"))
     builder.Connect(
         amplification.get_desired_task_wrench_output_port(),
         sbc.GetInputPort("desired_task_wrench"),

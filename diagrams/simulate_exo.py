@@ -63,6 +63,7 @@ def logged_signals(machine):
 #: Logged as well when the scenario runs the Shared-Body Controller.
 CONTROLLER_SIGNALS = {
     "sbc_status": ["sbc_status"],
+    "inter_foot_status": ["inter_foot_status"],
     "sbc_priority_inversions": ["sbc_priority_inversions"],
     "sbc_lexicographic_fallbacks": ["sbc_lexicographic_fallbacks"],
     "sbc_lp_solves": ["sbc_lp_solves"],

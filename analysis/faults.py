@@ -1,0 +1,225 @@
+"""The closed-loop fault campaign: faults injected at FAULT_TIME in the
+VI-D.4 variant standing and in a weight shift (single support on the left
+foot), each run beside the same scenario without the fault.
+
+Per fault and scenario: the ticks from injection to the first non-OK
+status (the SBC's or the inter-foot task's; none for a fault the
+controller cannot observe), the fallback taken (the worst SbcStatus after
+the fault), the peak change of the true backpack force and torque against
+the fault-free run, the lowest stance-foot normal force, slip, tilt, a
+fall, the torque-limit excess (SafetyMonitor) and non-finite commands.
+Writes DIR/faults.json and DIR/report.md; the exit status is 1 when a
+target is missed (an observable fault flagged after more than 5 ticks, a
+fall, a limit excess, a non-finite command).
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from exo_drake.analysis._common import (
+    finite_json,
+    output_folder,
+    parallel_executor,
+    program_main,
+)
+from exo_drake.analysis.reproduce_results import (
+    FALL_DROP_M,
+    FALL_TILT_DEG,
+    _load,
+    per_tick_figures,
+)
+from exo_drake.control.monitor import tilt_deg
+
+FAULT_TIME = 2.0  # s: standing amplified in VI-D.4's variant; left single support
+AFTER = 1.5  # s simulated after it
+SCENARIOS = ("vi_d4_shared_slow", "weight_shift_slow")
+FT = list(range(6))
+LEFT_INSOLE = list(range(12))  # FsrInsoles: the left foot's 12 first
+#: name -> (fault (FaultConfig fields), whether the controller can see it).
+FAULTS = {
+    "ft_nan": (dict(signal="backpack", kind="nan", entries=FT), True),
+    "ft_stuck": (dict(signal="backpack", kind="stuck", entries=FT), False),
+    "ft_dropout": (dict(signal="backpack", kind="zero", entries=FT), False),
+    "ft_spike_10x": (
+        dict(signal="backpack", kind="spike", entries=FT, value=10.0),
+        False,
+    ),
+    "ft_saturated": (
+        dict(signal="backpack", kind="saturate", entries=FT, value=20.0),
+        False,
+    ),
+    "fsr_left_dead": (dict(signal="fsr", kind="zero", entries=LEFT_INSOLE), False),
+    "fsr_left_nan": (dict(signal="fsr", kind="nan", entries=LEFT_INSOLE), True),
+    "encoder_nan": (dict(signal="state", kind="nan", entries=[9]), True),
+    "actuator_lost": (dict(signal="actuator", kind="zero", entries=[1]), False),
+    "actuator_stuck": (dict(signal="actuator", kind="stuck", entries=[1]), False),
+    "cop_outside": (dict(signal="cop", kind="offset", entries=[0], value=1.0), True),
+}
+#: Not a signal fault: limits no stance can meet (a 5 kN normal force per
+#: foot) from the start, so every tick's LP is infeasible.
+INFEASIBLE = "{controller: {limits: {min_normal_force: 5000.0}}}"
+DETECT_TICKS = 5
+
+
+def _text(name):
+    base = f"{{simulation: {{duration: {FAULT_TIME + AFTER}, log_period: 0.001}}}}"
+    if name == "none":
+        return [base]
+    if name == "lp_infeasible":
+        return [base, INFEASIBLE]
+    fault = dict(FAULTS[name][0], time=FAULT_TIME)
+    return [base, json.dumps({"faults": [fault]})]
+
+
+def jobs(out):
+    names = ["none", *FAULTS, "lp_infeasible"]
+    return [
+        (str(out / f"{scenario}__{name}"), f"{scenario}.yaml", _text(name))
+        for scenario in SCENARIOS
+        for name in names
+    ]
+
+
+def _simulate(job):
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.simulate_exo import SimulateScenario
+
+    out, scenario_file, texts = job
+    scenario = LoadScenario(scenario_file, data=texts)
+    with output_folder(out) as partial:
+        (partial / "scenario.yaml").write_text(yaml_dump_typed(scenario))
+        SimulateScenario(scenario, out_dir=partial)
+    return Path(out).name
+
+
+def fault_figures(log, baseline, start, period):
+    """The campaign's figures of one faulted run against its baseline."""
+    after = log.time >= start - 1e-9
+    status = np.maximum(log["sbc_status"], 0.0)
+    flagged = after & ((status != 0) | (log["inter_foot_status"] != 0))
+    first = np.flatnonzero(flagged)
+    ticks = round((log.time[first[0]] - start) / period) if first.size else None
+    n = min(len(log.time), len(baseline.time))
+    change = {}
+    for a in ("fz", "ty"):
+        name = f"backpack_true_{a}"
+        delta = np.abs(log[name][:n] - baseline[name][:n])[after[:n]]
+        change[a] = float(np.max(delta))
+    stance = [
+        log[f"grf_{side}_z"][after & (log[f"share_{side}"] > 0.02)]
+        for side in ("left", "right")
+    ]
+    lowest = min((float(s.min()) for s in stance if s.size), default=np.nan)
+    drop = float(log["hip_z"][0] - np.min(log["hip_z"]))
+    hip_tilt = float(np.max(tilt_deg(log["hip_qx"], log["hip_qy"])))
+    torques = np.column_stack([log[c] for c in log.columns if c.startswith("tau_")])
+    limits = per_tick_figures(log)  # the SafetyMonitor's worst cases
+    return {
+        "ticks_to_status": ticks,
+        "fallback_status": float(np.max(status[after])),
+        "backpack_fz_change_N": change["fz"],
+        "backpack_ty_change_Nm": change["ty"],
+        "lowest_stance_normal_force_N": lowest,
+        "slip_mm": limits["slip_mm"],
+        "tilt_deg": limits["tilt_deg"],
+        "per_tick_limits": limits["passed"],  # torque, contact, slip, tilt
+        "fell": bool(drop > FALL_DROP_M or hip_tilt > FALL_TILT_DEG),
+        "torque_limit_excess": bool(limits["max_torque_over_limit"] > 1.0 + 1e-9),
+        "non_finite_commands": int(np.count_nonzero(~np.isfinite(torques))),
+    }
+
+
+def campaign_results(out):
+    results = {}
+    for scenario in SCENARIOS:
+        baseline, spec = _load(out, f"{scenario}__none")
+        period = spec.controller.period
+        for name in [*FAULTS, "lp_infeasible"]:
+            log, _ = _load(out, f"{scenario}__{name}")
+            start = 0.0 if name == "lp_infeasible" else FAULT_TIME
+            figures = fault_figures(log, baseline, start, period)
+            observable = name == "lp_infeasible" or (
+                FAULTS[name][1]
+                # At alpha0 = 1 no backpack reading enters the command.
+                and (
+                    FAULTS[name][0]["signal"] != "backpack"
+                    or spec.controller.alpha0 != 1.0
+                )
+            )
+            figures["observable"] = observable
+            late = (
+                figures["ticks_to_status"] is None
+                or figures["ticks_to_status"] > DETECT_TICKS
+            )
+            figures["passed"] = not (
+                (observable and late)
+                or figures["fell"]
+                or not figures["per_tick_limits"]
+                or figures["torque_limit_excess"]
+                or figures["non_finite_commands"]
+            )
+            results[f"{scenario}/{name}"] = figures
+    return results
+
+
+def write_report(results, out):
+    lines = [
+        "# Fault campaign",
+        "",
+        f"Faults injected at {FAULT_TIME:g} s (the infeasible LP from the start), "
+        f"{AFTER:g} s after; target: every observable fault flagged within "
+        f"{DETECT_TICKS} ticks, no fall, no limit excess, no non-finite command.",
+        "",
+        "| run | observable | ticks to status | fallback | dFz (N) | dTy (N m) "
+        "| lowest stance fz (N) | slip (mm) | tilt (deg) | fall | limit excess "
+        "| non-finite | result |",
+        "|" + " --- |" * 13,
+    ]
+    for run, f in results.items():
+        ticks = "-" if f["ticks_to_status"] is None else f"{f['ticks_to_status']}"
+        lines.append(
+            f"| {run} | {'yes' if f['observable'] else 'no'} | {ticks} | "
+            f"{f['fallback_status']:.0f} | {f['backpack_fz_change_N']:.3g} | "
+            f"{f['backpack_ty_change_Nm']:.3g} | "
+            f"{f['lowest_stance_normal_force_N']:.3g} | "
+            f"{f['slip_mm']:.2f} | {f['tilt_deg']:.2f} | {f['fell']} | "
+            f"{f['torque_limit_excess']} | {f['non_finite_commands']} | "
+            f"{'pass' if f['passed'] else 'FAIL'} |"
+        )
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+
+
+def run(*, out_dir="out/faults"):
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    with parallel_executor() as executor:
+        for name in executor.map(_simulate, jobs(out)):
+            print(name, flush=True)
+    results = campaign_results(out)
+    text, _ = finite_json(results)
+    (out / "faults.json").write_text(json.dumps(text, indent=2))
+    write_report(results, out)
+    print((out / "report.md").read_text())
+    return results
+
+
+def add_arguments(parser):
+    parser.add_argument("--out", default="out/faults", help="output directory")
+    return parser
+
+
+def run_from_args(args):
+    results = run(out_dir=args.out)
+    return 0 if all(f["passed"] for f in results.values()) else 1
+
+
+def main(argv=None):
+    return program_main(__doc__, add_arguments, run_from_args, argv)
+
+
+if __name__ == "__main__":
+    main()
