@@ -13,7 +13,10 @@ linearized_stability_map.png; linearize.json), and DIR/results.json and
 DIR/report.md: each of the paper's numbers beside ours, with the scenario
 that produced it and whether the acceptance criterion holds. Every number
 is computed from the saved logs and scenarios by `results_from_logs`, so
-the report can be recomputed from DIR alone.
+the report can be recomputed from DIR alone. The weight shifts, stepping
+in place and the VI-D.4 variant also run with strict priorities
+(DIR/<run>_lexicographic, compared in the report), and DIR/faults/ holds
+the fault campaign (exo-drake faults; --no-faults skips it).
 """
 
 import json
@@ -185,6 +188,7 @@ def run(
     replay=True,
     linearize_points=("standing", "squat", "single_support"),
     linearize_grid_points=None,
+    faults=True,
 ):
     start = time.perf_counter()
     jobs = simulation_jobs(out_dir, duration, replay)
@@ -209,6 +213,10 @@ def run(
         onset_points=("standing",) if "standing" in linearize_points else (),
         grid_points=linearize_grid_points or linearize.GRID_POINTS,
     )
+    if faults:  # the closed-loop fault campaign (exo-drake faults)
+        from exo_drake.analysis import faults as campaign
+
+        campaign.run(out_dir=Path(out_dir) / "faults")
     print(report.read_text())
     return results
 
@@ -227,6 +235,12 @@ def add_arguments(parser):
         default=["standing", "squat", "single_support"],
         help="operating points linearized (linearize/); 'standing' adds the "
         "bandwidth limits",
+    )
+    parser.add_argument(
+        "--no-faults",
+        dest="faults",
+        action="store_false",
+        help="skip the fault campaign (faults/)",
     )
     parser.add_argument(
         "--linearize-grid-points",
@@ -248,6 +262,7 @@ def run_from_args(args):
         replay=not args.no_replay,
         linearize_points=args.linearize_points,
         linearize_grid_points=args.linearize_grid_points,
+        faults=args.faults,
     )
 
 

@@ -79,3 +79,52 @@ def test_a_faulted_encoder_is_flagged_on_the_next_tick_and_the_command_stays_fin
     for column in log.columns:
         if column.startswith("tau_"):
             assert np.all(np.isfinite(log[column])), column
+
+
+def _log(n, **columns):
+    from exo_drake.control.monitor import MONITOR_FIGURES
+    from exo_drake.diagrams.simulate_exo import SimulationLog
+
+    base = dict(
+        sbc_status=np.zeros(n),
+        inter_foot_status=np.zeros(n),
+        backpack_true_fz=np.zeros(n),
+        backpack_true_ty=np.zeros(n),
+        grf_left_z=np.full(n, 300.0),
+        grf_right_z=np.full(n, 200.0),
+        share_left=np.full(n, 0.5),
+        share_right=np.full(n, 0.5),
+        hip_z=np.full(n, 0.9),
+        hip_qx=np.zeros(n),
+        hip_qy=np.zeros(n),
+        tau_knee=np.zeros(n),
+    )
+    base |= {f"monitor_{m}": np.zeros(n) for m in MONITOR_FIGURES}
+    return SimulationLog(np.arange(n) * STEP, base | columns)
+
+
+def test_the_campaign_figures_of_a_synthetic_run():
+    """Closed forms on a made-up log: flagged 3 ticks after the fault, the
+    backpack 50 N off the fault-free run, the right foot down to 120 N,
+    one non-finite torque sample."""
+    from exo_drake.analysis.faults import fault_figures
+
+    n, start = 20, 10 * STEP
+    status = np.zeros(n)
+    status[13:] = 2.0
+    fz = np.zeros(n)
+    fz[12:] = 50.0
+    right = np.full(n, 200.0)
+    right[15] = 120.0
+    tau = np.zeros(n)
+    tau[18] = math.nan
+    log = _log(
+        n, sbc_status=status, backpack_true_fz=fz, grf_right_z=right, tau_knee=tau
+    )
+    figures = fault_figures(log, _log(n), start, STEP)
+    assert figures["ticks_to_status"] == 3 and figures["fallback_status"] == 2.0
+    np.testing.assert_allclose(figures["backpack_fz_change_N"], 50.0, rtol=1e-12)
+    np.testing.assert_allclose(figures["lowest_stance_normal_force_N"], 120.0)
+    assert figures["non_finite_commands"] == 1 and not figures["fell"]
+    unflagged = fault_figures(_log(n), _log(n), start, STEP)
+    assert unflagged["ticks_to_status"] is None

@@ -31,6 +31,8 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
                 # linearize's own runs).
                 "--linearize-grid-points",
                 "3",
+                # The fault campaign runs its own 3.5 s windows (test_faults.py).
+                "--no-faults",
             ]
         )
         == 0
