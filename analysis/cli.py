@@ -34,6 +34,7 @@ from exo_drake.analysis import (
     scenarios,
     simulate,
     tune,
+    warmup,
 )
 from exo_drake.analysis._common import (
     add_figure_arguments,
@@ -150,6 +151,7 @@ COMMANDS = {
     "scenarios": (scenarios, "list the installed scenarios"),
     "fuzz": (fuzz, "random and degenerate inputs into the per-tick systems"),
     "faults": (faults, "the closed-loop fault campaign (sensor, actuator, LP)"),
+    "warmup": (warmup, "compile the control tick's numba kernels (make setup)"),
     "tune": (tune, "robust bandwidth per axis over operators, poses, payloads"),
     "linearize": (linearize, "the simulated loop linearized: C_H, margins, limits"),
     "reproduce": (
