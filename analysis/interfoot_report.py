@@ -89,6 +89,8 @@ def add_arguments(parser):
 
 
 def run_from_args(args):
+    if args.samples < 1:
+        raise ValueError(f"--samples must be >= 1, got {args.samples}")
     return run(samples=args.samples, json_out=args.json)
 
 

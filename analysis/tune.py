@@ -177,6 +177,14 @@ def add_arguments(parser):
 
 
 def run_from_args(args):
+    # Checked before anything runs (the sweep's own check came after the
+    # one-DOF figures were written).
+    for lag in args.phase_lags_deg or ():
+        if not -90.0 < lag < 0.0:
+            raise ValueError(f"--phase-lags must be in (-90, 0) degrees, got {lag}")
+    for scale in args.stiffness_scales or ():
+        if not scale > 0.0:
+            raise ValueError(f"--stiffness-scales must be > 0, got {scale}")
     return run(**run_options(args))
 
 

@@ -195,6 +195,11 @@ class ExoScenario:
             "operator.strap_stiffness", self.operator.strap_stiffness, low=0.0
         )
         require_in_range("operator.strap_damping", self.operator.strap_damping, low=0.0)
+        require_in_range("sensors.seed", self.sensors.seed, low=0, high=2**32 - 1)
+        if int(self.sensors.seed) != self.sensors.seed:
+            raise ValueError(
+                f"sensors.seed must be an integer, got {self.sensors.seed}"
+            )
         for name in ("backpack", "fsr", "encoders", "actuator_torque"):
             getattr(self.sensors, name).validate(f"sensors.{name}")
         if len(self.sensors.force_leak) != 6:

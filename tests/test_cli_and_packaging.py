@@ -253,3 +253,34 @@ def test_scenarios_lists_every_installed_file(capsys):
     assert main(["scenarios"]) == 0
     listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
     assert listed == sorted(p.name for p in SCENARIOS_DIR.glob("*.yaml"))
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["interfoot", "--samples", "0"], "--samples must be >= 1"),
+        (["tune", "--phase-lags", "20"], "--phase-lags must be in (-90, 0)"),
+        (["tune", "--stiffness-scales", "0"], "--stiffness-scales must be > 0"),
+        (["fuzz", "--seed", "-1"], "--seed must be >= 0"),
+    ],
+)
+def test_bad_options_are_refused_before_anything_is_written(
+    tmp_path, capsys, argv, message
+):
+    out = tmp_path / "out"
+    if argv[0] == "tune":
+        argv = [*argv, "--out", str(out)]
+    assert main(argv) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("exo-drake: error:") and message in line
+    assert not out.exists()
+
+
+def test_a_push_on_an_unknown_body_names_the_key_and_the_bodies(tmp_path, capsys):
+    out = tmp_path / "out"
+    text = "{push: {body: nobody, force_W: [1, 0, 0], stop: 1.0}}"
+    argv = ["simulate", "vi_d1.yaml", "--out", str(out), "--duration", "0.05"]
+    assert main([*argv, "--no-replay", "--scenario-text", text]) == 2
+    line = capsys.readouterr().err.splitlines()[-1]
+    assert "push.body 'nobody' is not a body" in line and "left_foot" in line
+    assert not out.exists() and not list(tmp_path.glob(".out*"))

@@ -88,6 +88,7 @@ def test_one_scenario_of_a_file_of_several_by_name(tmp_path):
         ),
         ("{controller: {period: 0.0015}}", "whole multiple of plant.multibody"),
         ("{simulation: {log_period: 6.0}}", "log_period .* must be shorter"),
+        ("{sensors: {seed: -1}}", r"sensors\.seed must be in \[0, 4294967295\]"),
     ],
 )
 def test_bad_values_are_refused_at_load_naming_the_key_path(text, message):

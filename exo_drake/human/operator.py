@@ -376,6 +376,11 @@ class ExternalPush(LeafSystem):
 
     def __init__(self, plant, body, force_W, point_B, start, stop):
         super().__init__()
+        if not plant.HasBodyNamed(body):
+            raise ValueError(
+                f"push.body {body!r} is not a body of the model (one of: "
+                f"{', '.join(_body_names(plant))})"
+            )
         self._body = plant.GetBodyByName(body).index()
         self._force = np.asarray(force_W, float)
         self._point = np.asarray(point_B, float)
@@ -396,3 +401,10 @@ class ExternalPush(LeafSystem):
         active = start <= context.get_time() < stop
         push.F_Bq_W = SpatialForce(np.zeros(3), self._force if active else np.zeros(3))
         output.set_value([push])
+
+
+def _body_names(plant):
+    return sorted(
+        plant.get_body(i).name()
+        for i in map(type(plant.world_body().index()), range(plant.num_bodies()))
+    )
