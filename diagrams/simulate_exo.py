@@ -144,14 +144,16 @@ class SimulationLog:
         )
 
 
-def _progress(fraction):
-    """A bar redrawn in place on a terminal; a line per quarter otherwise."""
+def _progress(k, steps):
+    """A bar redrawn in place on a terminal; a line per tenth otherwise
+    (step k of `steps`, a multiple of 10)."""
+    fraction = k / steps
     if sys.stderr.isatty():
         bar = "#" * int(40 * fraction)
         sys.stderr.write(f"\r[{bar:<40}] {100 * fraction:5.1f}%")
-        if fraction >= 1.0:
+        if k == steps:
             sys.stderr.write("\n")
-    elif round(100 * fraction) % 25 == 0:
+    elif k % (steps // 10) == 0:
         sys.stderr.write(f"simulated {100 * fraction:.0f}%\n")
     sys.stderr.flush()
 
@@ -204,7 +206,7 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
     for k in range(1, steps + 1):
         simulator.AdvanceTo(duration * k / steps)
         if progress:
-            _progress(k / steps)
+            _progress(k, steps)
 
     columns, time = {}, None
     for name, sink in sinks.items():

@@ -88,3 +88,13 @@ def test_a_run_with_non_finite_figures_exits_2_and_says_so(tmp_path, capsys):
     assert summary["non_finite"] and summary["backpack_mean_last_half"]["fz"] is None
     assert not any(p.name.startswith(".") for p in tmp_path.iterdir())
     assert os.listdir(out)
+
+
+def test_progress_without_a_terminal_is_a_line_per_tenth(capsys):
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.simulate_exo import SimulateScenario
+
+    scenario = LoadScenario("vi_d1.yaml", data="{simulation: {duration: 0.05}}")
+    SimulateScenario(scenario, progress=True)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == [f"simulated {p}%" for p in range(10, 101, 10)]
