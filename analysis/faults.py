@@ -194,8 +194,11 @@ def write_report(results, out):
 
 
 def run(*, out_dir="out/faults"):
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    with output_folder(out_dir) as partial:  # complete or absent
+        return _run(partial)
+
+
+def _run(out):
     with parallel_executor() as executor:
         for name in executor.map(_simulate, jobs(out)):
             print(name, flush=True)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from exo_drake.analysis._common import parallel_executor, program_main
+from exo_drake.analysis._common import output_folder, parallel_executor, program_main
 from exo_drake.analysis.reproduce_results import (
     _load,
     _summary,
@@ -164,11 +164,24 @@ def run(
     linearize_grid_points=None,
 ):
     """Simulates the runs, then linearize and tune on PREFIX_d4 (unless not
-    `analyses`); returns the results (dict)."""
+    `analyses`); returns the results (dict). DIR is complete or absent."""
+    with output_folder(out_dir) as partial:
+        return _run(
+            partial,
+            prefix,
+            duration,
+            replay,
+            linearize_points,
+            analyses,
+            linearize_grid_points,
+        )
+
+
+def _run(out, prefix, duration, replay, linearize_points, analyses, grid_points):
     from exo_drake.analysis import linearize, tune
     from exo_drake.analysis.simulate import simulate_job
 
-    out, start = Path(out_dir), time.perf_counter()
+    start = time.perf_counter()
     names = [f"{prefix}_{run_name}" for run_name in RUNS]
     jobs = [(str(out / n), f"{n}.yaml", None, duration, replay) for n in names]
     with parallel_executor() as executor:
@@ -182,7 +195,7 @@ def run(
             out_dir=out / "linearize",
             points=tuple(linearize_points),
             onset_points=(),
-            grid_points=linearize_grid_points or linearize.GRID_POINTS,
+            grid_points=grid_points or linearize.GRID_POINTS,
         )
         recommended, _ = tune.run(
             scenario_file=f"{prefix}_d4.yaml", out_dir=out / "tune"

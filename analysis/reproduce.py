@@ -19,12 +19,14 @@ in place and the VI-D.4 variant also run with strict priorities
 the fault campaign (exo-drake faults; --no-faults skips it).
 """
 
+import argparse
 import json
 import time
 from pathlib import Path
 
 from exo_drake.analysis._common import (
     add_testbed_scenario_argument,
+    output_folder,
     parallel_executor,
     program_main,
 )
@@ -181,9 +183,25 @@ def simulation_jobs(out_dir, duration, replay):
     return [(*job, duration, replay) for job in jobs]
 
 
-def run(
+def run(*, out_dir="out/reproduce", testbed_figures=None, **options):
+    """Everything into DIR, complete or absent (output_folder): with
+    `testbed_figures` (the parsed options of fig2_shaping and fig3_tuning)
+    their figures first; then `_run`'s runs, report, tuning, linearization
+    and fault campaign. `options`: _run's."""
+    with output_folder(out_dir) as partial:
+        if testbed_figures is not None:
+            from exo_drake.analysis import fig2_shaping, fig3_tuning
+
+            figure_args = argparse.Namespace(**vars(testbed_figures))
+            figure_args.out = str(partial)
+            for module in (fig2_shaping, fig3_tuning):
+                module.run_from_args(figure_args)
+        return _run(partial, **options)
+
+
+def _run(
+    out_dir,
     *,
-    out_dir="out/reproduce",
     duration=None,
     replay=True,
     linearize_points=("standing", "squat", "single_support"),
@@ -252,12 +270,9 @@ def add_arguments(parser):
 
 def run_from_args(args):
     """Figs. 2-3 of the testbed (--scenario) into DIR, then `run`."""
-    from exo_drake.analysis import fig2_shaping, fig3_tuning
-
-    for module in (fig2_shaping, fig3_tuning):  # their options are among ours
-        module.run_from_args(args)
     return run(
         out_dir=args.out,
+        testbed_figures=args,  # their options are among ours
         duration=args.duration,
         replay=not args.no_replay,
         linearize_points=args.linearize_points,

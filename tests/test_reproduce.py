@@ -37,6 +37,8 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
         )
         == 0
     )
+    # Written whole into place: no partial folder or lock left beside it.
+    assert not list(out.parent.glob(".reproduce*"))
     saved = json.loads((out / "results.json").read_text())
     recomputed = reproduce.results_from_logs(out)
     assert [r["quantity"] for r in saved["rows"]] == [
