@@ -12,7 +12,21 @@ these against.
 import numpy as np
 from numba import njit
 
-__all__ = ["decomposition_arrays", "weight_share", "distance_outside"]
+__all__ = ["decomposition_arrays", "weight_share", "distance_outside", "input_fault"]
+
+
+@njit(cache=True)
+def input_fault(values):
+    """0 for usable inputs [q1 (4), p1, q2 (4), p2, cop]; 1 when one is not
+    finite; 2 when a foot quaternion's norm is outside [0.5, 2]."""
+    for v in values:
+        if not np.isfinite(v):
+            return 1
+    for start in (0, 7):
+        n = np.sqrt(values[start : start + 4] @ values[start : start + 4])
+        if n < 0.5 or n > 2.0:
+            return 2
+    return 0
 
 
 @njit(cache=True)

@@ -18,6 +18,7 @@ from exo_drake.control.interfoot import (
 from exo_drake.control.interfoot_kernel import (
     decomposition_arrays,
     distance_outside,
+    input_fault,
     weight_share,
 )
 from exo_drake.machine.exoskeleton import FootSole
@@ -117,6 +118,7 @@ def InterFootTask_(T):
                     f"projection must be one of {PROJECTIONS}, got {projection!r}"
                 )
             self._projection = projection
+            self._DEGENERATE = InterFootStatus.DEGENERATE_INPUT
             # Constants of the compiled tick (interfoot_kernel).
             self._sole_points = (
                 self._sole.corners_F(),
@@ -166,15 +168,9 @@ def InterFootTask_(T):
             q2 = self._pose2_port.Eval(context)
             cop = self._cop_port.Eval(context)
             values = values_of(np.concatenate([q1, q2, cop]))
-            fault = None
-            if not np.isfinite(values).all():
-                fault = InterFootStatus.NON_FINITE_INPUT
-            else:
-                norms = np.linalg.norm(
-                    values[[0, 1, 2, 3, 7, 8, 9, 10]].reshape(2, 4), axis=1
-                )
-                if np.any((norms < 0.5) | (norms > 2.0)):
-                    fault = InterFootStatus.DEGENERATE_INPUT
+            fault = (None, InterFootStatus.NON_FINITE_INPUT, self._DEGENERATE)[
+                input_fault(values)
+            ]
             task = None
             if T is float and fault is None:
                 try:

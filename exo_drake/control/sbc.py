@@ -335,10 +335,10 @@ class SharedBodyLP:
         then fails (the controller's fallback), it never raises."""
         target_a = np.asarray(target_a, float)
         self._finite = False
-        data = (reaction.J, reaction.g_e, G_inv, target_a, dead_zone)
-        if not all(np.isfinite(np.asarray(d, float)).all() for d in data):
+        dead_zone = np.asarray(dead_zone, float)
+        if not np.isfinite(dead_zone).all():
             return
-        try:
+        try:  # the compiled solve refuses non-finite maps and targets
             self._affine_maps(reaction, G_inv, target_a)
         except np.linalg.LinAlgError:
             return
@@ -352,12 +352,7 @@ class SharedBodyLP:
             self._update_compatibility(reaction)
         self._update_contact_rows(loaded, contacts, operator_foot_wrenches)
         width = np.asarray(dead_zone, float)
-        self._finite = bool(
-            np.isfinite(self._f_0).all()
-            and np.isfinite(self._f_x).all()
-            and np.isfinite(self._tau_0).all()
-            and np.isfinite(width).all()
-        )
+        self._finite = self._maps_finite  # every map and bound finite
         upper = np.full(NUM_COLUMNS, np.inf)
         upper[_P1] = upper[_N1] = width
         self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), upper)
@@ -374,7 +369,7 @@ class SharedBodyLP:
         if joints is None:
             joints = np.argmax(reaction.S, axis=0)
         G_inv = np.ascontiguousarray(G_inv, float)
-        self._f_0, self._f_x, self._tau_0, self._tau_x = affine_maps(
+        self._f_0, self._f_x, self._tau_0, self._tau_x, finite = affine_maps(
             np.ascontiguousarray(reaction.J.T),
             reaction.g_e,
             reaction.base,
@@ -384,6 +379,7 @@ class SharedBodyLP:
             self._D_a,
             self._D_d,
         )
+        self._maps_finite = bool(finite)
         self._G_d = G_inv[6:12, :]
         self._target = target_a
         self._reaction = reaction

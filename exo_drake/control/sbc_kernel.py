@@ -17,9 +17,9 @@ __all__ = ["affine_maps", "scaled_rows", "contact_rows_both_feet"]
 
 @njit(cache=True)
 def affine_maps(JT, g_e, base, joints, G_inv, target, D_a, D_d):
-    """(f_0, F, tau_0, T) of SharedBodyLP._affine_maps: the foot forces
-    from [G^-1's f_d rows; the floating base's equilibrium], one solve for
-    the offset and the 36 columns."""
+    """(f_0, F, tau_0, T, all finite) of SharedBodyLP._affine_maps: the
+    foot forces from [G^-1's f_d rows; the floating base's equilibrium],
+    one solve for the offset and the 36 columns."""
     n_cols = D_a.shape[1]
     JT_base = np.empty((base.size, JT.shape[1]))
     for i in range(base.size):
@@ -42,7 +42,13 @@ def affine_maps(JT, g_e, base, joints, G_inv, target, D_a, D_d):
         JT_joints[i] = JT[joints[i]]
     tau_0 = g_e[joints] - JT_joints @ f_0
     tau_x = -(JT_joints @ f_x)
-    return f_0, f_x, tau_0, tau_x
+    finite = (
+        np.isfinite(f_0).all()
+        and np.isfinite(f_x).all()
+        and np.isfinite(tau_0).all()
+        and np.isfinite(tau_x).all()
+    )
+    return f_0, f_x, tau_0, tau_x, finite
 
 
 @njit(cache=True)
