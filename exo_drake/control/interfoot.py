@@ -145,6 +145,10 @@ class InterFootConfig:
         Q0 = np.asarray(self.base_cost, float)
         return np.diag(Q0) if Q0.shape == (6,) else Q0
 
+    def base_cost_inverse(self):
+        """Q0^-1 (float)."""
+        return np.linalg.inv(self.base_cost_matrix())
+
     def foot_costs(self, w1, w2):
         """(Q1, Q2): the foot the weight leaves costs more (Sec. VI-F)."""
         Q0, eps = self.base_cost_matrix(), self.unloaded_floor
@@ -354,7 +358,7 @@ def _decomposition_float(pose1, pose2, w1, w2, config, projection):
         np.ascontiguousarray(pose2.position),
         w1,
         w2,
-        _base_cost_inverse(config),
+        config.base_cost_inverse(),
         float(config.unloaded_floor),
         projection == "paper",
     )
@@ -373,10 +377,6 @@ def _decomposition_float(pose1, pose2, w1, w2, config, projection):
         G,
         G_inv,
     )
-
-
-def _base_cost_inverse(config):
-    return matrix_inverse(config.base_cost_matrix())
 
 
 def MakeInterFootDecomposition(pose1, pose2, w1, w2, config, projection="paper"):
@@ -420,7 +420,7 @@ def decomposition(pose1, pose2, w1, w2, config, projection):
     Q1, Q2 = config.foot_costs(w1, w2)
     # Q = diag(Q1, Q2) and Q_i^-1 = Q0^-1 (w_i + epsilon): one 6 x 6 inverse,
     # and the products by blocks.
-    Q0_inv, eps = _base_cost_inverse(config), config.unloaded_floor
+    Q0_inv, eps = config.base_cost_inverse(), config.unloaded_floor
     Q1_inv, Q2_inv = Q0_inv * (w1 + eps), Q0_inv * (w2 + eps)
     X = np.hstack([X1, X2])
     Q_inv_XT = np.vstack([Q1_inv @ X1.T, Q2_inv @ X2.T])

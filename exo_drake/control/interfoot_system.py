@@ -43,6 +43,14 @@ class InterFootStatus(enum.IntEnum):
     DEGENERATE_INPUT = 3
 
 
+#: InterFootStatus of interfoot_kernel.input_fault's codes (0: no fault).
+_INPUT_FAULTS = (
+    None,
+    InterFootStatus.NON_FINITE_INPUT,
+    InterFootStatus.DEGENERATE_INPUT,
+)
+
+
 @TemplateSystem.define("InterFootTask_")
 def InterFootTask_(T):
     class Impl(LeafSystem_[T]):
@@ -118,14 +126,13 @@ def InterFootTask_(T):
                     f"projection must be one of {PROJECTIONS}, got {projection!r}"
                 )
             self._projection = projection
-            self._DEGENERATE = InterFootStatus.DEGENERATE_INPUT
             # Constants of the compiled tick (interfoot_kernel).
             self._sole_points = (
                 self._sole.corners_F(),
                 np.array([self._sole.centre_x, self._sole.centre_y, 0.0]),
             )
             self._base_cost = (
-                np.linalg.inv(self._config.base_cost_matrix()),
+                self._config.base_cost_inverse(),
                 float(self._config.unloaded_floor),
                 projection == "paper",
             )
@@ -168,9 +175,7 @@ def InterFootTask_(T):
             q2 = self._pose2_port.Eval(context)
             cop = self._cop_port.Eval(context)
             values = values_of(np.concatenate([q1, q2, cop]))
-            fault = (None, InterFootStatus.NON_FINITE_INPUT, self._DEGENERATE)[
-                input_fault(values)
-            ]
+            fault = _INPUT_FAULTS[input_fault(values)]
             task = None
             if T is float and fault is None:
                 try:

@@ -339,7 +339,7 @@ class SharedBodyLP:
         if not np.isfinite(dead_zone).all():
             return
         try:  # the compiled solve refuses non-finite maps and targets
-            self._affine_maps(reaction, G_inv, target_a)
+            maps_finite = self._affine_maps(reaction, G_inv, target_a)
         except np.linalg.LinAlgError:
             return
         limit = self.torque_limits
@@ -351,20 +351,20 @@ class SharedBodyLP:
         if self._compatibility is not None:
             self._update_compatibility(reaction)
         self._update_contact_rows(loaded, contacts, operator_foot_wrenches)
-        width = np.asarray(dead_zone, float)
-        self._finite = self._maps_finite  # every map and bound finite
+        self._finite = maps_finite  # every map and bound finite
         upper = np.full(NUM_COLUMNS, np.inf)
-        upper[_P1] = upper[_N1] = width
+        upper[_P1] = upper[_N1] = dead_zone
         self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), upper)
         self._upper = upper
-        self._dead_zone = width
+        self._dead_zone = dead_zone
 
     def _affine_maps(self, reaction, G_inv, target_a):
         """f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42): the foot forces
         from [G^-1 rows of f_d; base equilibrium],
             G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a,
         for f_a = target + D_a x and e_d = D_d x; then the joint rows of eq.
-        39, tau = S^T (g_e - J^T f) (S^T selects each joint's row)."""
+        39, tau = S^T (g_e - J^T f) (S^T selects each joint's row). Returns
+        whether they are all finite."""
         joints = reaction.joint_rows
         if joints is None:
             joints = np.argmax(reaction.S, axis=0)
@@ -379,10 +379,10 @@ class SharedBodyLP:
             self._D_a,
             self._D_d,
         )
-        self._maps_finite = bool(finite)
         self._G_d = G_inv[6:12, :]
         self._target = target_a
         self._reaction = reaction
+        return bool(finite)
 
     def _update_compatibility(self, reaction):
         """Z^T C (f_0 + F x) = 0 (see the module docstring)."""
@@ -431,10 +431,9 @@ class SharedBodyLP:
         return G, h
 
     def solve(self):
-        """The optimum for the data of the last update(), by `priorities`."""
-        if not self._finite:  # non-finite data: Clp would "solve" it
-            return self._failure()
-        if self.priorities == "lexicographic":
+        """The optimum for the data of the last update(), by `priorities`
+        (unusable data: solve_weighted's failure)."""
+        if self.priorities == "lexicographic" and self._finite:
             lex = self.lexicographic.solve()
             if lex.success:
                 cost = float(self.weights @ (self.component_costs @ lex.x))
@@ -445,8 +444,10 @@ class SharedBodyLP:
 
     def solve_weighted(self):
         """The weighted LP of eq. 40 (one solve)."""
+        if not self._finite:  # non-finite data: Clp would "solve" it
+            return self._failure()
         result = self._solver.Solve(self.prog)
-        if not (self._finite and result.is_success()):
+        if not result.is_success():
             return self._failure()
         # get_x_val: GetSolution(x) costs 20x as much.
         x = result.get_x_val()[self._x_index]

@@ -113,6 +113,7 @@ class VibrationWatchdog(LeafSystem):
         self._ms = min(1.0, self._period / config.envelope_time)
         self._thresholds = np.asarray(config.thresholds, float)
         self._watched_thresholds = self._thresholds[self._axes]  # per tick
+        self._trip = (config.hold_time, config.min_scale, config.reduction)
         self._input = self.DeclareVectorInputPort("desired_task_wrench", 6)
         initial = np.zeros(_NUM_STATES)
         initial[_SCALE] = 1.0
@@ -142,7 +143,6 @@ class VibrationWatchdog(LeafSystem):
     def _Update(self, context, discrete_state):
         x = context.get_discrete_state_vector().CopyToVector()
         u = np.asarray(self._input.Eval(context), float)
-        c = self._config
         _step(
             x,
             u,
@@ -151,7 +151,7 @@ class VibrationWatchdog(LeafSystem):
             self._period,
             self._axes,
             self._watched_thresholds,
-            (c.hold_time, c.min_scale, c.reduction),
+            self._trip,
         )
         discrete_state.set_value(x)
 

@@ -13,8 +13,6 @@ Every function here accepts float or AutoDiffXd (numpy object) arrays.
 
 import numpy as np
 from pydrake.math import inv as _drake_inv
-from scipy.linalg.lapack import dgetrf as _getrf
-from scipy.linalg.lapack import dgetri as _getri
 
 #: Names of a spatial force's entries in SpatialForce order (torque first):
 #: the backpack wrench, the human spring and the probe axes.
@@ -51,19 +49,12 @@ def matrix_inverse(M):
     M = np.asarray(M)
     if M.dtype == object:
         return _drake_inv(M)
-    # LAPACK's LU directly: np.linalg.inv's checks cost twice the solve on
-    # the 6 x 6 and 12 x 12 matrices of every control tick.
-    lu, pivots, info = _getrf(M)
-    if info == 0:
-        inverse, info = _getri(lu, pivots)
-    if info != 0:
-        raise np.linalg.LinAlgError("Singular matrix")
-    return inverse
+    return np.linalg.inv(M)
 
 
 def skew(p):
     """[p]x: skew(p) @ v == cross(p, v)."""
-    x, y, z = p.tolist() if isinstance(p, np.ndarray) and p.dtype != object else p
+    x, y, z = p
     zero = 0.0 * x
     return np.array([[zero, -z, y], [z, zero, -x], [-y, x, zero]])
 
