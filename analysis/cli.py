@@ -9,6 +9,7 @@ a command's options.
 
 import argparse
 import sys
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,6 +41,7 @@ from exo_drake.analysis._common import (
     add_figure_arguments,
     add_testbed_scenario_argument,
 )
+from exo_drake.diagrams.linearized_limits import BandwidthWarning
 
 
 @dataclass(frozen=True)
@@ -207,6 +209,10 @@ def build_parser():
     return parser
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"exo-drake: warning: {message}", file=sys.stderr)
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     command, _ = COMMANDS[args.command]
@@ -214,11 +220,21 @@ def main(argv=None):
         import matplotlib
 
         matplotlib.use("Agg")
-        status = command.run_from_args(args)
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", BandwidthWarning)
+            warnings.showwarning = _one_line_warning
+            status = command.run_from_args(args)
     except (ValueError, FileNotFoundError) as e:
         # A user's mistake (a bad value, a missing scenario file): one line.
         print(f"exo-drake: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:
+        # The machine's refusal (a full disk, no permission, a read-only
+        # folder): one line naming the file; output_folder has removed what
+        # the run had written.
+        where = f": {e.filename}" if e.filename else ""
+        print(f"exo-drake: error: {e.strerror or e}{where}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         # Ctrl-C: output folders being written are removed (output_folder).
         print("exo-drake: interrupted", file=sys.stderr)

@@ -57,24 +57,48 @@ FAULTS = {
     "actuator_stuck": (dict(signal="actuator", kind="stuck", entries=[1]), False),
     "cop_outside": (dict(signal="cop", kind="offset", entries=[0], value=1.0), True),
 }
-#: Not a signal fault: limits no stance can meet (a 5 kN normal force per
-#: foot) from the start, so every tick's LP is infeasible.
-INFEASIBLE = "{controller: {limits: {min_normal_force: 5000.0}}}"
+#: Not a signal fault: the machine with its actuators unpowered (1 mN m,
+#: models/exo_p5_unpowered.yaml), the conservative contact model and a
+#: minimum normal force of 100 N per foot: no torque within those limits
+#: meets the contact limits, so every tick's LP is infeasible from the
+#: start. (Within the real limits the LP
+#: cannot turn infeasible during a run: the backpack force is free and
+#: zero actuator torque meets the default contact rows, so no fault at a
+#: set time reaches this path.)
+INFEASIBLE = (
+    "{plant: {exoskeleton: package://exo_drake_models/exo_p5_unpowered.yaml}, "
+    "controller: {limits: {min_normal_force: 100.0, count_operator_weight: false}}}"
+)
+#: The faults that end in a fallback, run again with the other one
+#: (controller.fallback) for the README's choice of the default.
+COMPARED_FALLBACK = "decay_to_zero"
+FALLBACK_FAULTS = ("ft_nan", "encoder_nan")
 DETECT_TICKS = 5
 
 
 def _text(name):
     base = f"{{simulation: {{duration: {FAULT_TIME + AFTER}, log_period: 0.001}}}}"
-    if name == "none":
-        return [base]
+    name, _, fallback = name.partition("@")
+    texts = [base]
+    if fallback:
+        texts.append(f"{{controller: {{fallback: {fallback}}}}}")
     if name == "lp_infeasible":
-        return [base, INFEASIBLE]
-    fault = dict(FAULTS[name][0], time=FAULT_TIME)
-    return [base, json.dumps({"faults": [fault]})]
+        texts.append(INFEASIBLE)
+    elif name != "none":
+        fault = dict(FAULTS[name][0], time=FAULT_TIME)
+        texts.append(json.dumps({"faults": [fault]}))
+    return texts
+
+
+def fault_names():
+    """The runs of one scenario beside its fault-free one: every fault with
+    the default fallback, then FALLBACK_FAULTS with COMPARED_FALLBACK."""
+    compared = [f"{name}@{COMPARED_FALLBACK}" for name in FALLBACK_FAULTS]
+    return [*FAULTS, "lp_infeasible", *compared]
 
 
 def jobs(out):
-    names = ["none", *FAULTS, "lp_infeasible"]
+    names = ["none", *fault_names()]
     return [
         (str(out / f"{scenario}__{name}"), f"{scenario}.yaml", _text(name))
         for scenario in SCENARIOS
@@ -138,8 +162,9 @@ def campaign_results(out):
     for scenario in SCENARIOS:
         baseline, spec = _load(out, f"{scenario}__none")
         period = spec.controller.period
-        for name in [*FAULTS, "lp_infeasible"]:
-            log, _ = _load(out, f"{scenario}__{name}")
+        for run in fault_names():
+            log, _ = _load(out, f"{scenario}__{run}")
+            name = run.partition("@")[0]
             start = 0.0 if name == "lp_infeasible" else FAULT_TIME
             figures = fault_figures(log, baseline, start, period)
             observable = name == "lp_infeasible" or (
@@ -162,7 +187,7 @@ def campaign_results(out):
                 or figures["torque_limit_excess"]
                 or figures["non_finite_commands"]
             )
-            results[f"{scenario}/{name}"] = figures
+            results[f"{scenario}/{run}"] = figures
     return results
 
 
@@ -170,7 +195,8 @@ def write_report(results, out):
     lines = [
         "# Fault campaign",
         "",
-        f"Faults injected at {FAULT_TIME:g} s (the infeasible LP from the start), "
+        f"Faults injected at {FAULT_TIME:g} s (the infeasible LP from the start, "
+        "on exo_p5_unpowered), "
         f"{AFTER:g} s after; target: every observable fault flagged within "
         f"{DETECT_TICKS} ticks, no fall, no limit excess, no non-finite command.",
         "",

@@ -102,8 +102,9 @@ def fuzz_controller(n, rng):
             dead_zone_widths=_sprinkle(rng, rng.uniform(0, 40, 6), rate),
             loaded_feet=rng.integers(0, 2, 2).astype(float),
         )
-        held = np.zeros(na + 40)
+        held = controller.held_values(context.get_discrete_state())
         held[:na] = rng.uniform(-1, 1, na) * limits
+        held[-na:] = rng.uniform(-1, 1, na) * limits  # a fallback target
         controller.set_held_values(context, held)
         for name, value in inputs.items():
             controller.GetInputPort(name).FixValue(context, value)

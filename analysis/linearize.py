@@ -33,7 +33,10 @@ Linearizes the exoskeleton diagram that is simulated
    operator stiffness (standing, the scenario's payload).
 
 Jobs (one per settled operating point) run on a local process pool, or a
-Dask cluster with --scheduler. Writes DIR/linearize.json.
+Dask cluster with --scheduler. Writes DIR/linearize.json and
+DIR/limits.yaml (the bandwidth limits as records for
+diagrams/records/linearized_limits.yaml, which warns at load of a scenario
+beyond them).
 """
 
 import json
@@ -51,6 +54,10 @@ from exo_drake.analysis._common import (
     write_json,
 )
 from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+from exo_drake.diagrams.linearized_limits import (
+    linearized_limit_record,
+    write_records,
+)
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.frequency.exo_linearization import AXIS_SETS
 from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions
@@ -342,9 +349,28 @@ def run(
         {"figures": figures, "points": rows, "bandwidth_grid": grid.tolist()},
         out / "linearize.json",
     )
+    write_records(_limit_records(scenario_file, text, limits), out / "limits.yaml")
     plot_compliances(rows, omega, out)
     plot_stability_maps(rows, grid, out)
     return figures, rows
+
+
+def _limit_records(scenario_file, text, limits):
+    """The bandwidth limits as records for diagrams/records (one per point)."""
+    scenario = LoadScenario(scenario_file, data=text)
+    command = f"exo-drake linearize --scenario {scenario_file}"
+    if text:
+        command += f" --scenario-text {text!r}"
+    return [
+        linearized_limit_record(
+            scenario_file,
+            scenario,
+            point,
+            {axes: v for axes, p, v, *_ in limits if p == point},
+            command,
+        )
+        for point in dict.fromkeys(p for _, p, *_ in limits)
+    ]
 
 
 def add_arguments(parser):

@@ -7,11 +7,13 @@ rejects unknown keys and bad values, naming them.
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.multibody.tree import UniformGravityFieldElement
 from pydrake.systems.analysis import SimulatorConfig
 
 from exo_drake.control.interfoot import InterFootConfig
 from exo_drake.control.sbc import SbcLimits, SbcWeights
 from exo_drake.control.sbc_lexicographic import PRIORITIES
+from exo_drake.control.sbc_system import FALLBACKS
 from exo_drake.control.watchdog import WatchdogConfig
 from exo_drake.frequency.probe import ProbeConfig
 from exo_drake.human.operator import Keyframe
@@ -97,6 +99,11 @@ class ControllerConfig:
     # Weighted only, a diagnostic: solve the lexicographic sequence as well
     # every tick and count priority-inversion events (sbc_priority_inversions).
     check_priorities: bool = False
+    # What a tick whose data cannot be used falls back to (FALLBACKS in
+    # exo_drake.control.sbc_system): "gravity_compensation" or
+    # "decay_to_zero"; a hold decays toward it with this time constant, s.
+    fallback: str = "gravity_compensation"
+    decay_time: float = 0.2
     # The inter-foot force task's weights and schedules (Sec. IV).
     interfoot: InterFootConfig = field(default_factory=InterFootConfig)
     # The vibration watchdog on the amplification bandwidth (on by default;
@@ -225,6 +232,18 @@ class ExoScenario:
             raise ValueError(
                 "controller.check_priorities needs controller.priorities: weighted"
             )
+        if self.controller.fallback not in FALLBACKS:
+            raise ValueError(
+                f"controller.fallback must be one of {FALLBACKS}, "
+                f"got {self.controller.fallback!r}"
+            )
+        require_in_range(
+            "controller.decay_time",
+            self.controller.decay_time,
+            low=0.0,
+            low_inclusive=False,
+        )
+        self._validate_min_normal_force()
         self.probe.validate("probe")
         self.controller.validate_bandwidth_steps()
         require_in_range(
@@ -249,6 +268,23 @@ class ExoScenario:
                 "simulation.knee_bend", self.simulation.knee_bend, low=0.0, high=1.5
             )
         return self
+
+    def _validate_min_normal_force(self):
+        """Both feet loaded, each must carry at least min_normal_force of
+        the weight the contact model counts (the machine's; with
+        count_operator_weight the operator's too): more than half of it
+        can only be met by pushing the operator up (the LP would plan it)."""
+        limits = self.controller.limits
+        mass = self.plant.machine().total_mass()
+        if limits.count_operator_weight:
+            mass += self.operator.mass
+        half_weight = 0.5 * mass * UniformGravityFieldElement.kDefaultStrength
+        if limits.min_normal_force >= half_weight:
+            raise ValueError(
+                "controller.limits.min_normal_force must be in [0, "
+                f"{half_weight:.0f}) N (half the weight the contact model "
+                f"counts), got {limits.min_normal_force}"
+            )
 
     def _validate_controller_timing_and_axes(self):
         c = self.controller

@@ -449,6 +449,8 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
             operator_stiffness=scenario.human.stiffness,
             priorities=c.priorities,
             check_priorities=c.check_priorities,
+            fallback=c.fallback,
+            decay_time=c.decay_time,
         ),
     )
     builder.Connect(sensors["state"], sbc.GetInputPort("plant_state"))

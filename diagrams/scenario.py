@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_dump, yaml_load_typed
 
 from exo_drake.diagrams import resolve_scenario_path
 from exo_drake.diagrams.exo_scenario import ExoScenario
+from exo_drake.diagrams.linearized_limits import warn_if_beyond_linearized_limit
 from exo_drake.diagrams.scenario_types import check_scenario_text
 
 __all__ = ["LoadScenario", "ScenarioOverrides"]
@@ -34,6 +35,10 @@ def LoadScenario(filename=None, *, data=None, scenario_name=None, schema=ExoScen
         scenario_name: in a file holding several scenarios as top-level
             keys, the one to load.
         schema: the scenario dataclass.
+
+    Warns:
+        BandwidthWarning when the bandwidth exceeds the linearized limit on
+        record for the scenario's loop (exo_drake.diagrams.linearized_limits).
 
     Raises:
         ValueError naming the file (or the text), the key path, the value
@@ -58,9 +63,12 @@ def LoadScenario(filename=None, *, data=None, scenario_name=None, schema=ExoScen
     if identifier is not None and scenario.name == schema().name:
         scenario.name = identifier  # a file that names itself keeps its name
     try:
-        return scenario.validate()
+        scenario.validate()
     except ValueError as e:
         raise ValueError(f"{source}: {e}") from None
+    if schema is ExoScenario:
+        warn_if_beyond_linearized_limit(scenario)
+    return scenario
 
 
 def _load(source, where, schema, defaults):

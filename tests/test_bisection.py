@@ -80,8 +80,25 @@ def test_invalid_arguments_name_the_parameter(kwargs, message):
         bisect_log(lambda x: True, **kwargs)
 
 
-def test_max_stable_bandwidth_checks_its_tolerance():
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (dict(rtol=0.0), "rtol must be"),
+        (dict(rtol=-0.1), "rtol must be"),
+        (dict(rtol=math.nan), "rtol must be"),
+        (dict(bandwidth_range=(0.0, 10.0)), "bandwidth_range must satisfy"),
+        (dict(bandwidth_range=(10.0, 1.0)), "bandwidth_range must satisfy"),
+        (dict(bandwidth_range=(1.0, math.inf)), "bandwidth_range must satisfy"),
+        (dict(bandwidth_range=(math.nan, 1.0)), "bandwidth_range must satisfy"),
+    ],
+)
+def test_max_stable_bandwidth_checks_its_tolerance_and_range(kwargs, message):
+    """Refused before any margin is computed (the compliance is never
+    called), never a search that does not end or a wrong end point."""
     from exo_drake.frequency.margins import max_stable_bandwidth
 
-    with pytest.raises(ValueError, match="rtol must be"):
-        max_stable_bandwidth(lambda lam: None, None, rtol=0.0)
+    def never(lam):
+        raise AssertionError("called")
+
+    with pytest.raises(ValueError, match=message):
+        max_stable_bandwidth(never, None, **kwargs)

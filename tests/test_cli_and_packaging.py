@@ -284,3 +284,41 @@ def test_a_push_on_an_unknown_body_names_the_key_and_the_bodies(tmp_path, capsys
     line = capsys.readouterr().err.splitlines()[-1]
     assert "push.body 'nobody' is not a body" in line and "left_foot" in line
     assert not out.exists() and not list(tmp_path.glob(".out*"))
+
+
+@pytest.mark.parametrize(
+    ("scenario", "text", "message"),
+    [
+        ("no_such_dir/vi_d1.yaml", None, "scenario file not found: no_such_dir"),
+        ("DIR", None, "scenario file not found"),  # a directory
+        (
+            "vi_d1.yaml",
+            "{plant: {exoskeleton: package://exo_drake_models/nope.yaml}}",
+            "plant.exoskeleton",
+        ),
+        ("vi_d1.yaml", "{sensors: {seed: -3}}", "sensors.seed must be in"),
+    ],
+)
+def test_ordinary_mistakes_are_one_line_and_exit_2(
+    tmp_path, capsys, scenario, text, message
+):
+    out = tmp_path / "out"
+    argv = ["simulate", str(tmp_path) if scenario == "DIR" else scenario]
+    argv += ["--out", str(out), "--no-replay"]
+    if text:
+        argv += ["--scenario-text", text]
+    assert main(argv) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("exo-drake: error:") and message in line
+    assert not out.exists()
+
+
+def test_ctrl_c_is_one_line_and_exit_130(tmp_path, capsys, monkeypatch):
+    from exo_drake.analysis import simulate
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(simulate, "run_from_args", interrupted)
+    assert main(["simulate", "vi_d1.yaml", "--out", str(tmp_path / "x")]) == 130
+    assert capsys.readouterr().err.splitlines() == ["exo-drake: interrupted"]

@@ -140,6 +140,7 @@ def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
         "safety_monitor",
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
+        ("shared_body_controller", sbc.fallback_state_group),
     ]
     context = standing_linearizer.context
     with pytest.raises(ValueError, match="feed the kept states"):

@@ -98,3 +98,25 @@ def test_progress_without_a_terminal_is_a_line_per_tenth(capsys):
     SimulateScenario(scenario, progress=True)
     lines = capsys.readouterr().err.splitlines()
     assert lines == [f"simulated {p}%" for p in range(10, 101, 10)]
+
+
+def test_a_full_disk_is_one_line_and_leaves_no_folder(tmp_path, capsys, monkeypatch):
+    import errno
+    import pathlib
+
+    write_text = pathlib.Path.write_text
+
+    def full(self, *args, **kwargs):  # the disk fills as the summary is written
+        if self.name == "summary.json":
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self))
+        return write_text(self, *args, **kwargs)
+
+    monkeypatch.setattr(pathlib.Path, "write_text", full)
+    out = tmp_path / "full"
+    argv = ["simulate", "vi_d1.yaml", "--out", str(out), "--duration", "0.02"]
+    assert main([*argv, "--no-replay"]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1].startswith("exo-drake: error: No space left on device: ")
+    assert err[-1].endswith("summary.json")
+    assert not any("Traceback" in line for line in err)
+    assert list(tmp_path.iterdir()) == []  # no folder, no partial, no lock

@@ -79,30 +79,91 @@ def test_a_singular_task_map_holds_instead_of_raising():
     _fix(controller, context, g_inv=np.zeros((12, 12)))  # finite, singular
     held = _tick(controller, context)
     assert held[NA + 36] == SbcStatus.HOLD_AND_DECAY
+    target = good[NA + 40 :]  # the last good tick's gravity compensation
     np.testing.assert_allclose(
-        held[:NA], math.exp(-0.001 / 0.2) * good[:NA], rtol=1e-12
+        held[:NA], target + math.exp(-0.001 / 0.2) * (good[:NA] - target), rtol=1e-12
     )
 
 
-@settings(max_examples=25, deadline=None)
+def test_a_lost_task_wrench_alone_runs_gravity_compensation():
+    """fallback "gravity_compensation": the LP of the amplification target 0
+    (status GRAVITY_COMPENSATION), the same command as a tick given a zero
+    task wrench; "decay_to_zero" holds instead."""
+    reference = _controller()
+    context = reference.CreateDefaultContext()
+    _fix(reference, context)
+    zero_target = _tick(reference, context)
+    for fallback, status in (
+        ("gravity_compensation", SbcStatus.GRAVITY_COMPENSATION),
+        ("decay_to_zero", SbcStatus.HOLD_AND_DECAY),
+    ):
+        controller = _controller(fallback=fallback)
+        context = controller.CreateDefaultContext()
+        _fix(controller, context, wrench=np.full(6, math.nan))
+        new = _tick(controller, context)
+        assert new[NA + 36] == status
+        if status == SbcStatus.GRAVITY_COMPENSATION:
+            np.testing.assert_array_equal(new[:NA], zero_target[:NA])
+        else:
+            np.testing.assert_array_equal(new[:NA], 0.0)  # held zero, decayed
+
+
+def test_gravity_compensation_torques_zero_the_backpack_force():
+    """Through eq. 43 (SharedBodyLP.evaluate, the reaction map, not the LP's
+    maps): the fallback target's torques give f_a = 0 and keep the
+    solution's inter-foot errors."""
+    lp = SharedBodyLP(sole=MACHINE.sole, torque_limits=MACHINE.torque_limits())
+    target = np.array([0.0, 15.0, 0.0, 25.0, 0.0, 60.0])
+    lp.update(
+        MODEL.reaction_map(EXO.initial_positions),
+        TASK.G_inv,
+        target,
+        np.zeros(6),
+        [1, 1],
+    )
+    solution = lp.solve()
+    assert solution.success
+    np.testing.assert_allclose(solution.forces[:6], target, atol=1e-6)
+    tau = lp.gravity_compensation_torques(solution)
+    assert np.all(np.abs(tau) < MACHINE.torque_limits())  # not clipped here
+    forces, errors = lp.evaluate(tau)
+    np.testing.assert_allclose(forces[:6], 0.0, atol=1e-6)
+    np.testing.assert_allclose(errors[:6], solution.errors[:6], atol=1e-6)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(
     held=st.lists(st.floats(-300, 300), min_size=NA, max_size=NA),
+    target=st.lists(st.floats(-300, 300), min_size=NA, max_size=NA),
     bad=st.sampled_from([math.nan, math.inf, -math.inf]),
     where=st.sampled_from(["plant_state", "wrench", "g_inv"]),
+    fallback=st.sampled_from(["gravity_compensation", "decay_to_zero"]),
 )
-def test_property_the_fallback_never_grows_the_command(held, bad, where):
-    controller = _controller(decay_time=0.05)
+def test_property_the_fallback_never_overshoots(held, target, bad, where, fallback):
+    """A hold moves each entry from the last command toward the fallback
+    target and never past it (decay_to_zero: never grows the command)."""
+    controller = _controller(decay_time=0.05, fallback=fallback)
     context = controller.CreateDefaultContext()
-    values = np.zeros(NA + 40)
+    values = np.zeros(2 * NA + 40)
     values[:NA] = held
+    values[NA + 40 :] = target if fallback == "gravity_compensation" else 0.0
     controller.set_held_values(context, values)
     state, wrench, g_inv = STATE.copy(), np.zeros(6), TASK.G_inv.copy()
     {"plant_state": state, "wrench": wrench, "g_inv": g_inv.reshape(-1)}[where][3] = bad
     _fix(controller, context, state=state, wrench=wrench, g_inv=g_inv)
     new = _tick(controller, context)
-    assert new[NA + 36] == SbcStatus.HOLD_AND_DECAY
     assert np.all(np.isfinite(new[:NA]))
-    assert np.all(np.abs(new[:NA]) <= np.abs(values[:NA]))
+    if where == "wrench" and fallback == "gravity_compensation":
+        assert new[NA + 36] == SbcStatus.GRAVITY_COMPENSATION
+        limits = MACHINE.torque_limits()[MACHINE.actuated_indices()]
+        assert np.all(np.abs(new[:NA]) <= limits)
+        return
+    assert new[NA + 36] == SbcStatus.HOLD_AND_DECAY
+    last, goal = values[:NA], values[NA + 40 :]
+    assert np.all(new[:NA] >= np.minimum(last, goal))
+    assert np.all(new[:NA] <= np.maximum(last, goal))
+    if fallback == "decay_to_zero":
+        assert np.all(np.abs(new[:NA]) <= np.abs(last))
 
 
 @pytest.mark.parametrize(

@@ -225,29 +225,52 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
     state = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
     assert state[44] == SbcStatus.RELAXED
     np.testing.assert_allclose(state[:8], 0.0, atol=1e-3 + 1e-9)  # within limits
-    # A good command is held and decays when an input goes non-finite.
-    controller = SharedBodyController(
-        plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=LIMITS, decay_time=0.1
-    )
-    context = controller.CreateDefaultContext()
-    for name, value in (
-        ("plant_state", x),
-        ("desired_task_wrench", np.zeros(6)),
-        ("foot_force_to_task_map", G_inv.ravel()),
-        ("dead_zone_widths", widths),
-        ("loaded_feet", [1.0, 1.0]),
-    ):
-        controller.GetInputPort(name).FixValue(context, value)
-    good = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
-    assert good[44] == SbcStatus.OPTIMAL
-    controller.set_held_values(context, good)
-    bad = x.copy()
-    bad[10] = math.nan
-    controller.GetInputPort("plant_state").FixValue(context, bad)
-    held = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
-    assert held[44] == SbcStatus.HOLD_AND_DECAY
-    np.testing.assert_allclose(held[:8], math.exp(-0.001 / 0.1) * good[:8], rtol=1e-12)
-    assert np.all(np.isfinite(held))
+    # A good command is held and decays when an input goes non-finite:
+    # toward zero, or toward the last good tick's gravity compensation.
+    wrench = np.array([0.0, 20.0, 0.0, 30.0, 0.0, -80.0])  # an amplified push
+    decay = math.exp(-0.001 / 0.1)
+    for fallback in ("decay_to_zero", "gravity_compensation"):
+        controller = SharedBodyController(
+            plant,
+            plant_config=ExoPlantConfig(),
+            sole=SOLE,
+            limits=LIMITS,
+            decay_time=0.1,
+            fallback=fallback,
+        )
+        context = controller.CreateDefaultContext()
+        for name, value in (
+            ("plant_state", x),
+            ("desired_task_wrench", wrench),
+            ("foot_force_to_task_map", G_inv.ravel()),
+            ("dead_zone_widths", widths),
+            ("loaded_feet", [1.0, 1.0]),
+        ):
+            controller.GetInputPort(name).FixValue(context, value)
+        update = controller.EvalUniquePeriodicDiscreteUpdate(context)
+        good = controller.held_values(update)
+        assert good[44] == SbcStatus.OPTIMAL
+        target = good[48:56]
+        if fallback == "decay_to_zero":
+            np.testing.assert_array_equal(target, 0.0)
+        else:  # the actuated part of the LP's gravity-compensation torques
+            lp_tau = controller.lp.gravity_compensation_torques(
+                controller.lp.solve_weighted()
+            )
+            np.testing.assert_allclose(target, lp_tau[MACHINE.actuated_indices()])
+            assert np.max(np.abs(target - good[:8])) > 1.0  # a different command
+        controller.set_held_values(context, good)
+        bad = x.copy()
+        bad[10] = math.nan
+        controller.GetInputPort("plant_state").FixValue(context, bad)
+        update = controller.EvalUniquePeriodicDiscreteUpdate(context)
+        held = controller.held_values(update)
+        assert held[44] == SbcStatus.HOLD_AND_DECAY
+        np.testing.assert_allclose(
+            held[:8], target + decay * (good[:8] - target), rtol=1e-12, atol=1e-12
+        )
+        np.testing.assert_array_equal(held[48:56], target)  # kept while held
+        assert np.all(np.isfinite(held))
 
 
 @pytest.mark.slow

@@ -126,7 +126,11 @@ class SafetyMonitor(LeafSystem):
         self._update_feet(context, x)
         if self._status.HasValue(context):
             status = int(round(self._status.Eval(context)[0]))
-            if status in (SbcStatus.OPTIMAL, SbcStatus.WEIGHTED_FALLBACK):
+            if status in (
+                SbcStatus.OPTIMAL,
+                SbcStatus.WEIGHTED_FALLBACK,
+                SbcStatus.GRAVITY_COMPENSATION,
+            ):
                 figures[1] = max(figures[1], self._contact_violation(context, x))
             elif status == SbcStatus.RELAXED:
                 figures[5] += 1

@@ -468,6 +468,16 @@ class SharedBodyLP:
         tau, forces, errors = self.outputs(x)
         return LPSolution(True, tau, cost, errors, forces, x, lp_solves, lexicographic)
 
+    def gravity_compensation_torques(self, solution):
+        """The torques (n) that would make the backpack force zero with the
+        inter-foot columns of `solution` kept: the solution's tau less
+        T[:, p_a] f_a, since f_a = target + D_a x moves one for one with
+        the p_a columns (the affine maps of the last update()). Clipped to
+        the torque limits; the controller decays toward it when it holds
+        (Sec. VI-D.2's gravity compensation from the last good state)."""
+        tau = solution.tau - self._tau_x[:, _P_A] @ solution.forces[0:6]
+        return np.clip(tau, -self.torque_limits, self.torque_limits)
+
     def dead_zone_widths(self):
         """The dead-zone widths (6) of the last update()."""
         return self._dead_zone

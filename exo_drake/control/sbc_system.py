@@ -18,7 +18,7 @@ from exo_drake.control.sbc_model import ExoControllerModel
 from exo_drake.math.spatial_force import values_of
 from exo_drake.math.validation import require_in_range
 
-__all__ = ["SbcStatus", "SharedBodyController", "SharedBodyController_"]
+__all__ = ["FALLBACKS", "SbcStatus", "SharedBodyController", "SharedBodyController_"]
 
 
 class SbcStatus(enum.IntEnum):
@@ -27,18 +27,35 @@ class SbcStatus(enum.IntEnum):
     OPTIMAL = 0  # the LP of eqs. 40-41 solved (lexicographic: every level)
     RELAXED = 1  # infeasible: re-solved without the contact constraints
     HOLD_AND_DECAY = 2  # no solution or non-finite input: the last good
-    # command, decaying toward zero with time constant decay_time
+    # command, decaying with time constant decay_time toward the fallback
+    # target (FALLBACKS)
     # priorities "lexicographic": a level failed and the weighted LP's
     # optimum (contact limits held) is the command.
     WEIGHTED_FALLBACK = 3
+    # fallback "gravity_compensation": the desired task wrench is not finite
+    # (the backpack F/T or the amplification filter failed) while every
+    # other input is; the LP solved with the amplification target 0.
+    GRAVITY_COMPENSATION = 4
+
+
+#: What the controller falls back to when it cannot use a tick's data.
+#: "gravity_compensation": a lost task wrench alone runs the LP with the
+#: target 0 (the exoskeleton carries its own weight, VI-D.2); any other
+#: hold decays toward the torques that made the backpack force zero at the
+#: last good tick (SharedBodyLP.gravity_compensation_torques).
+#: "decay_to_zero": every hold decays toward zero torque (the operator
+#: takes the exoskeleton's weight over decay_time). analysis/faults.py
+#: compares the two; the README gives the figures behind the default.
+FALLBACKS = ("gravity_compensation", "decay_to_zero")
 
 
 # The tick's values as they are computed (held command of the machine's
 # n_a actuated joints, predicted forces, task errors, status, priority
-# diagnostics; 40 + n_a, 48 on the paper's machine); they are held in four
-# discrete-state groups: the command (fed back to the plant), the
-# predictions (logged only, so a linearization leaves them out), the status
-# and the diagnostics (logged only).
+# diagnostics, fallback target; 40 + 2 n_a, 56 on the paper's machine); they
+# are held in five discrete-state groups: the command (fed back to the
+# plant), the predictions (logged only, so a linearization leaves them out),
+# the status, the diagnostics (logged only) and the fallback target (read
+# only on a hold).
 def _layout(na):
     """(the tick's entries, the state groups, the output ports: port, its
     group and its entries within the group) for n_a actuated joints."""
@@ -50,12 +67,14 @@ def _layout(na):
         "priority_inversions": slice(na + 37, na + 38),
         "lexicographic_fallbacks": slice(na + 38, na + 39),
         "lp_solves": slice(na + 39, na + 40),
+        "fallback_target": slice(na + 40, 2 * na + 40),
     }
     groups = (
         ("command", layout["command"]),
         ("prediction", slice(na, na + 36)),
         ("status", layout["status"]),
         ("diagnostics", slice(na + 37, na + 40)),
+        ("fallback", layout["fallback_target"]),
     )
     outputs = (
         ("actuator_torque_command", "command", slice(0, na)),
@@ -95,6 +114,22 @@ class _ControllerCore:
             "decay_time", decay_time, low=0.0, low_inclusive=False
         )
         self.decay = float(np.exp(-period / decay_time))
+        if kw["fallback"] not in FALLBACKS:
+            raise ValueError(
+                f"fallback must be one of {FALLBACKS}, got {kw['fallback']!r}"
+            )
+        self.fallback = kw["fallback"]
+
+    def degraded_inputs(self, inputs):
+        """(the tick's inputs, whether the task wrench was replaced): with
+        the gravity-compensation fallback a non-finite task wrench alone is
+        replaced by zeros (the amplification target 0)."""
+        if self.fallback != "gravity_compensation" or np.isfinite(inputs[1]).all():
+            return inputs, False
+        others = np.concatenate([inputs[0], *inputs[2:]])
+        if not np.isfinite(others).all():
+            return inputs, False
+        return [inputs[0], np.zeros(6), *inputs[2:]], True
 
     def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts, operator):
         reaction = self.model.reaction_map(x[: self.nq])
@@ -113,8 +148,9 @@ class _ControllerCore:
     def solve(self, x, wrench, g_inv, dead_zone, loaded, operator):
         """(status, outputs (36 + n_a) or None, the LP's columns or None,
         this tick's diagnostics [priority inversion 0/1, lexicographic
-        fallback 0/1, LPs solved]): the LP, then the relaxed LP.
-        `operator`: the operator's foot wrenches (12) or None."""
+        fallback 0/1, LPs solved], the fallback target (n_a) or None): the
+        LP, then the relaxed LP. `operator`: the operator's foot wrenches
+        (12) or None."""
         solves = 0
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
             self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
@@ -136,8 +172,13 @@ class _ControllerCore:
                         level = SbcStatus.WEIGHTED_FALLBACK
                 elif self.check_priorities and level == SbcStatus.OPTIMAL:
                     inversion = self._inversion(solution)
-                return level, out, solution.columns, [inversion, fallback, solves]
-        return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, 0.0, solves]
+                target = np.zeros(self.na)
+                if self.fallback == "gravity_compensation":
+                    gravity = self.lp.gravity_compensation_torques(solution)
+                    target = gravity[self.active]
+                diagnostics = [inversion, fallback, solves]
+                return level, out, solution.columns, diagnostics, target
+        return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, 0.0, solves], None
 
     def _inversion(self, solution):
         """1.0 when the weighted optimum gives up a higher priority level for
@@ -231,6 +272,7 @@ def SharedBodyController_(T):
             operator_stiffness=None,
             priorities="weighted",
             check_priorities=False,
+            fallback="gravity_compensation",
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter)
@@ -250,6 +292,7 @@ def SharedBodyController_(T):
                 operator_stiffness=operator_stiffness,
                 priorities=priorities,
                 check_priorities=check_priorities,
+                fallback=fallback,
             )
             self._plant = plant
             self._core = _ControllerCore(
@@ -263,6 +306,7 @@ def SharedBodyController_(T):
                 operator_stiffness=operator_stiffness,
                 priorities=priorities,
                 check_priorities=check_priorities,
+                fallback=fallback,
             )
             nx = plant.num_multibody_states()
             self._state_port = self.DeclareVectorInputPort("plant_state", nx)
@@ -316,10 +360,19 @@ def SharedBodyController_(T):
             the LPs solved in the last tick (3; logged only)."""
             return self._groups["diagnostics"]
 
+        @property
+        def fallback_state_group(self):
+            """Index of the group of the fallback target (n_a): the torques
+            a hold decays toward (zero, or the last good tick's gravity
+            compensation). It feeds back only on a hold, so a linearization
+            about a solved tick leaves it out."""
+            return self._groups["fallback"]
+
         def held_values(self, discrete_values):
-            """The 40 + n_a held values of a DiscreteValues (a context's, or
-            an update's): command (n_a), predicted forces (18), task errors
-            (18), status, inversions, fallbacks, LPs solved."""
+            """The 40 + 2 n_a held values of a DiscreteValues (a context's,
+            or an update's): command (n_a), predicted forces (18), task
+            errors (18), status, inversions, fallbacks, LPs solved, the
+            fallback target (n_a)."""
             return np.concatenate(
                 [
                     discrete_values.get_vector(i).CopyToVector()
@@ -354,20 +407,28 @@ def SharedBodyController_(T):
             new, layout = held.copy(), self._core.layout
             status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
             diagnostics = [0.0, 0.0, 0.0]
+            inputs, degraded = self._core.degraded_inputs(inputs)
             if np.isfinite(np.concatenate(inputs)).all():
                 x, wrench, g_inv, dead_zone, loaded = inputs
                 try:
-                    status, out, columns, diagnostics = self._core.solve(
+                    status, out, columns, diagnostics, target = self._core.solve(
                         x, wrench, g_inv, dead_zone, loaded > 0.5, operator
                     )
                 except (np.linalg.LinAlgError, ZeroDivisionError, RuntimeError):
                     # A singular map or a degenerate state (Drake refuses a
                     # zero quaternion): finite but unusable, hold and decay.
                     pass
+            command, fallback = layout["command"], layout["fallback_target"]
             if out is None:
-                new[layout["command"]] = self._core.decay * held[layout["command"]]
+                # Toward the target, never past it: each entry stays between
+                # the last command and the target, both within the limits.
+                target = held[fallback]
+                new[command] = target + self._core.decay * (held[command] - target)
             else:
                 new[: layout["status"].start] = out
+                new[fallback] = target
+                if degraded and status != SbcStatus.RELAXED:
+                    status = SbcStatus.GRAVITY_COMPENSATION
             new[layout["status"]] = float(status)
             # Counts over the run (inversions, fallbacks), then this tick's LPs.
             counts = layout["priority_inversions"].start
@@ -405,11 +466,22 @@ def SharedBodyController_(T):
                 return g if g.shape[1] == width else np.zeros((n, width))
 
             new, status, columns = self._tick(held_value, values, operator)
-            command, n = self._core.layout["command"], new.size
+            layout, n = self._core.layout, new.size
+            command, fallback = layout["command"], layout["fallback_target"]
             gradient = np.zeros((n, width))
+            values, degraded = self._core.degraded_inputs(values)
+            if degraded:
+                gradients[1] = np.zeros((6, width))
             if status == SbcStatus.HOLD_AND_DECAY:
-                gradient[command] = self._core.decay * grad(held_gradient, n)[command]
+                held_dx = grad(held_gradient, n)
+                decay = self._core.decay
+                gradient[command] = (
+                    decay * held_dx[command] + (1.0 - decay) * held_dx[fallback]
+                )
+                gradient[fallback] = held_dx[fallback]
             else:
+                # (The fallback target's derivatives are left zero: it feeds
+                # back only on a hold, see fallback_state_group.)
                 theta = np.concatenate(values[:4])
                 theta_gradient = np.vstack(
                     [

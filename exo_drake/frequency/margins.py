@@ -350,9 +350,10 @@ def max_stable_bandwidth(
     )
     rtol = require_rel_tol(rtol, "rtol")
     low, high = (float(b) for b in bandwidth_range)
-    if not (0 < low < high):
+    if not (0 < low < high < math.inf):
         raise ValueError(
-            f"bandwidth_range must satisfy 0 < low < high, got {bandwidth_range}"
+            "bandwidth_range must satisfy 0 < low < high < inf (rad/s), "
+            f"got {bandwidth_range}"
         )
     evaluations = 0
 
