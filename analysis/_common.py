@@ -35,18 +35,18 @@ def output_folder(out_dir):
     fresh sibling `.NAME.partial-PID`, moved into place when the body
     returns (replacing a previous DIR then); an exception or Ctrl-C removes
     it and leaves a previous DIR untouched. While a run writes DIR, the
-    lock file `.NAME.lock` (its pid) makes a second run into DIR refuse."""
-    if not str(out_dir).strip():
-        raise ValueError("--out must name a folder, got ''")
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} is a file, not a folder")
+    lock file `.NAME.lock` (its pid) makes a second run into DIR refuse.
+    Only a DIR that is empty or an earlier run's (OUTPUT_MARKER) is
+    replaced; any other folder, and the working folder or one holding it,
+    is refused before the run."""
+    out = check_output_folder(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     lock = _take_lock(out)
     partial = out.parent / f".{out.name}.partial-{os.getpid()}"
     try:
         shutil.rmtree(partial, ignore_errors=True)
         partial.mkdir()
+        (partial / OUTPUT_MARKER).write_text("a folder exo-drake wrote whole\n")
         yield partial
         old = out.parent / f".{out.name}.old-{os.getpid()}"
         if out.exists():
@@ -56,6 +56,33 @@ def output_folder(out_dir):
     finally:
         shutil.rmtree(partial, ignore_errors=True)
         lock.unlink(missing_ok=True)
+
+
+#: The file every output folder holds: only a folder with it (or an empty
+#: one) is replaced by a new run, never a folder of the user's own files.
+OUTPUT_MARKER = ".exo-drake-output"
+
+
+def check_output_folder(out_dir):
+    """--out as a Path, refused (ValueError) before anything runs when a
+    finished run could not replace it without destroying other files."""
+    if not str(out_dir).strip():
+        raise ValueError("--out must name a folder, got ''")
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    resolved, here = out.resolve(), Path.cwd().resolve()
+    if resolved == here or resolved in here.parents:
+        raise ValueError(
+            f"--out {out} holds the working folder; name a folder of its own"
+        )
+    if out.is_dir() and any(out.iterdir()) and not (out / OUTPUT_MARKER).exists():
+        raise ValueError(
+            f"--out {out} holds files exo-drake did not write (no "
+            f"{OUTPUT_MARKER}); name a new folder, an empty one or an earlier "
+            "run's"
+        )
+    return out
 
 
 def _take_lock(out):

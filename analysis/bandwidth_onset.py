@@ -21,13 +21,14 @@ with --scheduler), one bisection round at a time.
 """
 
 import math
-from pathlib import Path
 
 import numpy as np
 
 from exo_drake.analysis._common import (
     SETTLED_FZ_P2P_N,
     add_scenario_text_argument,
+    check_output_folder,
+    output_folder,
     parallel_executor,
     print_figures,
     program_main,
@@ -168,6 +169,7 @@ def run(
     scheduler=None,
     scenario_text=None,
 ):
+    check_output_folder(out_dir)  # before the trials, not after
     with parallel_executor(scheduler) as executor:
         found = onsets(
             scenario_file,
@@ -190,15 +192,14 @@ def run(
     for axis, bandwidth in theory.items():
         figures[f"one_dof_lambda_max_{axis}"] = bandwidth
     print_figures(figures)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json(
-        {
-            "figures": figures,
-            "trials": {"_".join(a): h for a, (_, _, h) in found.items()},
-        },
-        out / "onset.json",
-    )
+    with output_folder(out_dir) as out:  # complete or absent
+        write_json(
+            {
+                "figures": figures,
+                "trials": {"_".join(a): h for a, (_, _, h) in found.items()},
+            },
+            out / "onset.json",
+        )
     return found, theory
 
 

@@ -46,6 +46,8 @@ import numpy as np
 
 from exo_drake.analysis._common import (
     add_scenario_text_argument,
+    check_output_folder,
+    output_folder,
     parallel_executor,
     print_figures,
     program_main,
@@ -284,6 +286,7 @@ def run(
     scenario_text=None,
     grid_points=GRID_POINTS,
 ):
+    check_output_folder(out_dir)  # before the linearizations, not after
     grid = bandwidth_grid(grid_points)
     omega = np.geomspace(0.3, 300.0, 300)
     text = scenario_text
@@ -343,15 +346,15 @@ def run(
             (row[axis]["recommended_bandwidth"] for row in usable), default=0.0
         )
     print_figures(figures)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json(
-        {"figures": figures, "points": rows, "bandwidth_grid": grid.tolist()},
-        out / "linearize.json",
-    )
-    write_records(_limit_records(scenario_file, text, limits), out / "limits.yaml")
-    plot_compliances(rows, omega, out)
-    plot_stability_maps(rows, grid, out)
+    records = _limit_records(scenario_file, text, limits)
+    with output_folder(out_dir) as out:  # complete or absent
+        write_json(
+            {"figures": figures, "points": rows, "bandwidth_grid": grid.tolist()},
+            out / "linearize.json",
+        )
+        write_records(records, out / "limits.yaml")
+        plot_compliances(rows, omega, out)
+        plot_stability_maps(rows, grid, out)
     return figures, rows
 
 

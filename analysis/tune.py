@@ -20,12 +20,12 @@ Sweeps run on a local process pool, or on a Dask cluster with --scheduler
 ADDRESS.
 """
 
-from pathlib import Path
-
 import numpy as np
 
 from exo_drake.analysis._common import (
     add_scenario_text_argument,
+    check_output_folder,
+    output_folder,
     parallel_executor,
     print_figures,
     program_main,
@@ -127,6 +127,7 @@ def run(
     scenario_text=None,
     **sweep,
 ):
+    check_output_folder(out_dir)  # before the sweep, not after
     scenario = LoadScenario(scenario_file, data=scenario_text)
     options = DEFAULT_SWEEP | {k: v for k, v in sweep.items() if v is not None}
     cases = sweep_cases(scenario, target_margin_deg=target_margin_deg, **options)
@@ -136,14 +137,13 @@ def run(
     figures["cases"] = len(results)
     figures["target_margin_deg"] = target_margin_deg
     print_figures(figures)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json(
-        {"recommended": recommended, "cases": [r.as_dict() for r in results]},
-        out / "tuning.json",
-    )
-    plot_stability_maps(results, options["axes"], out)
-    plot_axis_compliances(results, recommended, out)
+    with output_folder(out_dir) as out:  # complete or absent
+        write_json(
+            {"recommended": recommended, "cases": [r.as_dict() for r in results]},
+            out / "tuning.json",
+        )
+        plot_stability_maps(results, options["axes"], out)
+        plot_axis_compliances(results, recommended, out)
     return recommended, results
 
 

@@ -7,12 +7,13 @@ import os
 
 import pytest
 
-from exo_drake.analysis._common import finite_json, output_folder
+from exo_drake.analysis._common import OUTPUT_MARKER, finite_json, output_folder
 from exo_drake.analysis.cli import main
 
 
-def _complete(path, marker):
+def _complete(path, marker):  # an earlier run's folder
     path.mkdir()
+    (path / OUTPUT_MARKER).write_text("")
     (path / "summary.json").write_text(marker)
     (path / "replay.html").write_text("old replay")
 
@@ -62,6 +63,27 @@ def test_an_out_that_is_a_file_or_empty_is_refused(tmp_path):
     with pytest.raises(ValueError, match="must name a folder"), output_folder(""):
         pass
     assert path.read_text() == "data"
+
+
+def test_a_folder_of_other_files_or_the_working_folder_is_never_replaced(
+    tmp_path, monkeypatch
+):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("years of work")
+    with pytest.raises(ValueError, match="did not write"), output_folder(mine):
+        pass
+    monkeypatch.chdir(mine)
+    for here in (".", str(mine), str(tmp_path)):
+        with pytest.raises(ValueError, match="working folder"), output_folder(here):
+            pass
+    assert (mine / "thesis.tex").read_text() == "years of work"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with output_folder(empty) as partial:
+        (partial / "x").write_text("1")
+    assert sorted(p.name for p in empty.iterdir()) == [OUTPUT_MARKER, "x"]
 
 
 def test_json_never_holds_nan():
