@@ -23,6 +23,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 
 from exo_drake.diagrams import SCENARIOS_DIR
+from exo_drake.machine.description import resolve_description_path
 from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = [
@@ -107,9 +108,11 @@ def loop_fingerprint(scenario):
     """A hash of the scenario's settings that enter the linearized loop,
     the machine's description (its YAML, as loaded) included."""
     data = yaml_load(data=yaml_dump_typed(scenario))
-    data["machine_description"] = yaml_load(
-        data=yaml_dump_typed(scenario.plant.machine().description)
-    )
+    description = scenario.plant.machine().description
+    machine = yaml_load(data=yaml_dump_typed(description))
+    machine.pop("path", None)  # where this checkout keeps it: not the loop
+    machine["model_sha256"] = _model_digest(description)
+    data["machine_description"] = machine
     for path in NOT_IN_LOOP:
         parent = data
         for key in path[:-1]:
@@ -117,6 +120,14 @@ def loop_fingerprint(scenario):
         parent.pop(path[-1], None)
     text = json.dumps(data, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _model_digest(description):
+    """sha256 of the machine's model file (its SDF or URDF text)."""
+    kind, location = description.model_location()
+    if kind == "url":
+        location = resolve_description_path(location)
+    return hashlib.sha256(Path(location).read_bytes()).hexdigest()
 
 
 def bandwidth_warning(scenario, records=None):

@@ -3,6 +3,13 @@ import os
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+# The same examples every run, and no example database written into the
+# tree (.hypothesis/): a property test's verdict does not change between
+# runs of one commit.
+settings.register_profile("exo_drake", derandomize=True, database=None)
+settings.load_profile("exo_drake")
 
 
 @pytest.fixture(scope="session")

@@ -201,3 +201,54 @@ def test_sole_rejects_bad_sizes():
         FootSole(half_length=0.1, half_width=0.0)
     with pytest.raises(ValueError, match="half_length"):
         FootSole(half_length=math.nan, half_width=0.05)
+
+
+def _yaw_of(rotation):
+    return math.atan2(rotation[1, 0], rotation[0, 0])
+
+
+@pytest.mark.parametrize("w1", [0.0, 0.2, 0.5, 0.8, 1.0])
+def test_frames_s_and_d_orientations_interpolate_the_feet_by_the_shares(w1):
+    """Feet yawed a1 and a2 about z: the normalized linear interpolation of
+    their quaternions at t is the yaw 2 atan2((1-t) sin(a1/2) + t sin(a2/2),
+    (1-t) cos(a1/2) + t cos(a2/2)); frame s is at t = w2 (foot 1's at full
+    weight on foot 1), frame d at t = w1 (its mirror image)."""
+    a1, a2 = 0.4, -0.3
+    p1, p2 = _pose([0, 0, a1], [0.0, 0.12, 0.0]), _pose([0, 0, a2], [0.05, -0.12, 0.0])
+
+    def yaw(t):
+        sin = (1 - t) * math.sin(a1 / 2) + t * math.sin(a2 / 2)
+        cos = (1 - t) * math.cos(a1 / 2) + t * math.cos(a2 / 2)
+        return 2.0 * math.atan2(sin, cos)
+
+    d = MakeInterFootDecomposition(p1, p2, w1, 1.0 - w1, CONFIG)
+    for pose, t in ((d.pose_s, 1.0 - w1), (d.pose_d, w1)):
+        rotation = pose.rotation()
+        np.testing.assert_allclose(_yaw_of(rotation), yaw(t), atol=1e-12)
+        np.testing.assert_allclose(rotation[2], [0.0, 0.0, 1.0], atol=1e-12)
+
+
+def test_each_projection_meets_its_defining_identity_and_not_the_others():
+    """Eq. 29's P as printed ("paper") is the Euclidean projector off
+    range(X_bar): X_bar^T G[:, 6:] = 0. The Q-orthogonal one ("q_weighted")
+    is P = I - X_bar X: X G[:, 6:] = 0. With unequal foot costs each meets
+    only its own; both keep G[:, :6] = X_bar with X X_bar = I (eq. 24)."""
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        p1, p2 = _random_stance(rng)
+        paper, weighted = (
+            MakeInterFootDecomposition(p1, p2, 0.7, 0.3, CONFIG, projection=p)
+            for p in ("paper", "q_weighted")
+        )
+        for d in (paper, weighted):
+            np.testing.assert_allclose(d.G[:, :6], d.X_bar, atol=1e-12)
+            np.testing.assert_allclose(d.X @ d.X_bar, np.eye(6), atol=1e-9)
+        scale = np.abs(paper.G[:, 6:]).max()
+        np.testing.assert_allclose(
+            paper.X_bar.T @ paper.G[:, 6:], 0.0, atol=1e-9 * scale
+        )
+        np.testing.assert_allclose(
+            weighted.X @ weighted.G[:, 6:], 0.0, atol=1e-9 * scale
+        )
+        assert np.abs(paper.X @ paper.G[:, 6:]).max() > 1e-3 * scale
+        assert np.abs(weighted.X_bar.T @ weighted.G[:, 6:]).max() > 1e-3 * scale

@@ -203,6 +203,9 @@ def _closed_loop_stable(compliance, stiffness):
         (control.tf([1.0], [10.0, 0.0, -2000.0]), 1000.0),
         (control.tf([1.0], [1.0, 1.0, -4.0]), 10.0),
         (control.tf([1.0], [1.0, -0.5, 4.0]), 2.0),
+        # A negative low-frequency gain: the phase starts at -180 deg (the
+        # closed loop (s + 1)^2 = 10 has a pole at -1 + sqrt(10)).
+        (control.tf([-1.0], [1.0, 2.0, 1.0]), 10.0),
     ],
 )
 def test_the_margin_never_calls_an_unstable_loop_stable(compliance, stiffness):
@@ -216,3 +219,20 @@ def test_the_margin_never_calls_an_unstable_loop_stable(compliance, stiffness):
         assert "unstable pole" in margin.reason
     if margin.stable:
         assert _closed_loop_stable(compliance, stiffness)
+
+
+def test_a_negative_low_frequency_gain_takes_the_minus_180_branch():
+    """C = -1/(s + 1)^2 against a human of stiffness 10 and -20 deg: |C| =
+    1/10 at omega = 3, where C's phase, unwrapped from -180 deg at low
+    frequency, is -180 - 2 atan(3) deg; the margin (Definition 2) is
+    180 + that - phi = 20 - 2 atan(3) = -123.13 deg: unstable, as the loop
+    closed by the spring alone is (a pole at -1 + sqrt(10) = +2.16)."""
+    compliance = control.tf([-1.0], [1.0, 2.0, 1.0])
+    margin = human_phase_margin(compliance, ComplexStiffnessHuman(10.0, -20.0))
+    np.testing.assert_allclose(margin.crossover_rad_s, 3.0, rtol=1e-6)
+    expected = 20.0 - 2.0 * math.degrees(math.atan(3.0))
+    np.testing.assert_allclose(margin.margin_deg, expected, atol=1e-4)
+    np.testing.assert_allclose(expected, -123.13, atol=0.005)
+    assert not margin.stable
+    poles = np.roots(np.polyadd([1.0, 2.0, 1.0], [-10.0]))
+    np.testing.assert_allclose(poles.max(), -1.0 + math.sqrt(10.0), rtol=1e-12)

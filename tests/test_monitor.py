@@ -202,3 +202,49 @@ def test_walk_advances_without_a_fall_or_a_limit_violation():
         moved = log[f"sole_{side}_x"][-1] - log[f"sole_{side}_x"][0]
         np.testing.assert_allclose(moved, 0.45, atol=0.02)
     assert per_tick_figures(log)["passed"]
+
+
+def _point_force_wrench(x, y, fz):
+    """[tx ty tz fx fy fz] of a normal force fz at (x, y) of the sole frame:
+    tau = r x F = (y fz, -x fz, 0)."""
+    return [y * fz, -x * fz, 0.0, 0.0, 0.0, fz]
+
+
+@pytest.mark.parametrize(
+    ("x", "y", "outside"),
+    [
+        (0.0, 0.0, False),
+        (0.11 - 1e-4, 0.045 - 1e-4, False),  # inside the COP rectangle's corner
+        (0.0, 0.045 + 1e-3, True),  # across: past the half width less margin
+        (0.0, -0.045 - 1e-3, True),
+        (0.11 + 1e-3, 0.0, True),  # along: past the half length less margin
+        (0.0, 0.08, True),  # within the sole's length, outside its width
+    ],
+)
+def test_the_monitor_flags_a_predicted_cop_outside_the_rectangle(x, y, outside):
+    """The COP rectangle is exo_p5's 0.13 x 0.055 m half sole less the
+    default 20 / 10 mm margins: 0.11 x 0.045 m. A normal force of 200 N at
+    (x, y) on the left sole, predicted at an OPTIMAL tick on a loaded foot."""
+    monitor, context = _monitor()
+    predicted = np.zeros(18)
+    predicted[6:12] = _point_force_wrench(x, y, 200.0)
+    predicted[12:18] = _point_force_wrench(0.0, 0.0, 200.0)
+    _fix(
+        monitor,
+        context,
+        tau=[0.0] * 8,
+        grf=[0, 0, 200.0, 0, 0, 200.0],
+        soles=[LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+        predicted=predicted,
+        status=0.0,
+        loaded=[1.0, 1.0],
+    )
+    _tick(monitor, context)  # the loaded flags are one tick old
+    violation = _tick(monitor, context)["contact_violation_N"]
+    if outside:
+        # A row's excess, in force units (rows scaled by their largest
+        # coefficient, 1 here): 200 N x the COP's distance past the edge.
+        excess = 200.0 * max(abs(y) - 0.045, abs(x) - 0.11)
+        np.testing.assert_allclose(violation, excess, rtol=1e-9)
+    else:
+        assert violation <= 0.0

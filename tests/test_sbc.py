@@ -14,7 +14,7 @@ from exo_drake.control.interfoot import (
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
-from exo_drake.control.sbc import SbcLimits, SharedBodyLP
+from exo_drake.control.sbc import SbcLimits, SbcWeights, SharedBodyLP
 from exo_drake.control.sbc_model import ExoControllerModel
 from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
@@ -337,7 +337,7 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
     lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
     levels = priority_levels(lp.weights)
     assert [len(level) for level in levels] == [1, 9, 1, 2, 2, 3]
-    solved = 0
+    solved = inversions = 0
     for knee, w1, target, offset in CASES:
         reaction, G_inv, target, widths, loaded, _ = _problem(knee, w1, target, offset)
         lp.update(reaction, G_inv, target, widths, loaded)
@@ -349,12 +349,48 @@ def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
         comparison = CompareWithLexicographic(lp, weighted)
         # Level one is the lexicographic optimum: no feasible point beats it.
         assert comparison.weighted_level_costs[0] >= lex.level_costs[0] - 1e-6
+        # Nor lexicographically: where the weighted optimum first differs
+        # from the reference (beyond its holds' tolerance) it is worse, never
+        # better (a better one would show the reference is not optimal).
+        ours, theirs = comparison.weighted_level_costs, lex.level_costs
+        tolerance = 2e-3 + 1e-4 * np.abs(theirs)
+        differs = np.flatnonzero(np.abs(ours - theirs) > tolerance)
+        if differs.size:
+            assert ours[differs[0]] > theirs[differs[0]], (ours, theirs)
+            inversions += comparison.inversion
         # Sums of nonnegative columns: negative only by Clp's bound
         # tolerance (1e-7 per column after its internal scaling, up to 12
         # columns per level).
         assert np.all(lex.level_costs >= -1e-5)
         assert np.all(np.abs(lex.tau) <= np.asarray(TORQUE) + 1e-7)
     assert solved >= 3
+    # Among these cases the weighted LP gives up level 3 (5.0035 against
+    # the reference's 4.9969) for lower ones: Table V's weights are not
+    # strict priorities, the reason for priorities "lexicographic".
+    assert inversions >= 1
+
+
+def test_the_default_weights_are_table_v():
+    """Table V copied from the paper (its rows by name), in the code's
+    component order [tx ty tz fx fy fz], and the LP's cost vector built
+    from them in the order of e: inter-foot, amplification, limit penalty."""
+    amplification = {"x-Force": 1e5, "y-Force": 1e5, "z-Force": 1e5}
+    amplification |= {"x-Torque": 1e0, "y-Torque": 1e1, "z-Torque": 1e5}
+    inter_foot = {"x-Force": (1e-1, 1e5), "y-Force": (1e-1, 1e5)}
+    inter_foot |= {"z-Force": (1e-6, 1e6), "x-Torque": (1e-6, 1e5)}
+    inter_foot |= {"y-Torque": (1e-6, 1e5), "z-Torque": (1e0, 1e5)}
+    order = ["x-Torque", "y-Torque", "z-Torque", "x-Force", "y-Force", "z-Force"]
+    weights = SbcWeights()
+    assert weights.amplification == [amplification[k] for k in order]
+    assert weights.inter_foot == [inter_foot[k][0] for k in order]
+    assert weights.limit_penalty == [inter_foot[k][1] for k in order]
+    lp = SharedBodyLP(sole=SOLE, torque_limits=TORQUE)
+    np.testing.assert_array_equal(
+        lp.weights,
+        [inter_foot[k][0] for k in order]
+        + [amplification[k] for k in order]
+        + [inter_foot[k][1] for k in order],
+    )
 
 
 @pytest.mark.slow
@@ -541,3 +577,44 @@ def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
     for a, b in zip(table_v, priority_levels(separated), strict=True):
         np.testing.assert_array_equal(a, b)
     np.testing.assert_allclose(separated[table_v[0]], 1e15)
+
+
+@pytest.mark.parametrize(
+    ("family", "target", "w1"),
+    [
+        ("cop_along", [60.0, 0, 0, 0, 0, 0], 0.5),
+        ("cop_across", [0, 0, 0, 0, 300.0, 0], 1.0),
+        ("torsion", [0, 0, 40.0, 0, 0, 0], 1.0),
+        ("friction", [0, 0, 0, 400.0, 0, 0], 0.5),
+        ("friction", [0, 0, 0, 0, 300.0, 0], 0.5),
+        ("unilateral", [0, 0, 0, 0, 0, 700.0], 0.5),
+    ],
+)
+def test_each_contact_row_family_binds_and_highs_agrees(family, target, w1):
+    """Targets that push one family of contact rows to its bound: the
+    optimum meets that family with equality on a loaded foot (checked in
+    the sole frame against the rectangle and the pyramid themselves, not
+    contact_rows) and its cost is HiGHS's on the independent tau form."""
+    reaction, G_inv, target, widths, loaded, _ = _problem(0.3, w1, target)
+    lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
+    lp.update(reaction, G_inv, target, widths, loaded)
+    solution = lp.solve()
+    highs = _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded)
+    assert solution.success and highs.success
+    np.testing.assert_allclose(solution.cost, highs.fun, rtol=1e-7)
+    mu, mt = LIMITS.friction, LIMITS.torsional_friction
+    slack = []
+    for foot in np.flatnonzero(loaded):
+        tx, ty, tz, fx, fy, fz = solution.forces[6 + 6 * foot : 12 + 6 * foot]
+        slack.append(
+            {
+                "cop_across": COP_HALF_WIDTH * fz - abs(tx),  # |y_cop| <= b
+                "cop_along": COP_HALF_LENGTH * fz - abs(ty),  # |x_cop| <= a
+                "torsion": mt * fz - abs(tz),
+                "friction": min(mu * fz - abs(fx), mu * fz - abs(fy)),
+                "unilateral": fz - LIMITS.min_normal_force,
+            }
+        )
+    for figures in slack:  # every row met (Clp's tolerance on scaled rows)
+        assert min(figures.values()) > -1e-6, figures
+    assert min(abs(figures[family]) for figures in slack) < 1e-6, slack

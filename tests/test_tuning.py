@@ -95,7 +95,9 @@ def test_a_case_bandwidth_keeps_its_target_margin_and_no_more():
 
 @pytest.mark.slow
 def test_the_sweep_on_a_dask_cluster_matches_a_local_pool():
-    distributed = pytest.importorskip("distributed")
+    # The test extra installs it (pyproject): a missing one is a failure.
+    import distributed
+
     cases = sweep_cases(
         SCENARIO,
         axes=("ty", "fz"),

@@ -1,6 +1,6 @@
 records:
 - scenario: vi_d4_shared_slow.yaml
-  fingerprint: 591ba8b9a7100189
+  fingerprint: 0078d3b046ef1f88
   point: standing
   limits:
     fx: 5.2079910060325565
