@@ -60,7 +60,9 @@ def run(
     if duration is not None:
         simulation["duration"] = float(duration)
     scenario = LoadScenario(
-        scenario_file, data=[scenario_text, ScenarioOverrides(simulation=simulation)]
+        scenario_file,
+        data=[scenario_text, ScenarioOverrides(simulation=simulation)],
+        warn_beyond_limit=True,
     )
     meshcat = None
     if replay:

@@ -21,7 +21,14 @@ from exo_drake.diagrams.scenario_types import check_scenario_text
 __all__ = ["LoadScenario", "ScenarioOverrides"]
 
 
-def LoadScenario(filename=None, *, data=None, scenario_name=None, schema=ExoScenario):
+def LoadScenario(
+    filename=None,
+    *,
+    data=None,
+    scenario_name=None,
+    schema=ExoScenario,
+    warn_beyond_limit=False,
+):
     """A validated scenario of type `schema` (ExoScenario, or the testbed's
     TestbedScenario).
 
@@ -35,10 +42,10 @@ def LoadScenario(filename=None, *, data=None, scenario_name=None, schema=ExoScen
         scenario_name: in a file holding several scenarios as top-level
             keys, the one to load.
         schema: the scenario dataclass.
-
-    Warns:
-        BandwidthWarning when the bandwidth exceeds the linearized limit on
-        record for the scenario's loop (exo_drake.diagrams.linearized_limits).
+        warn_beyond_limit: warn (BandwidthWarning) when the bandwidth
+            exceeds the linearized limit on record for the scenario's loop
+            (exo_drake.diagrams.linearized_limits): for a scenario a user
+            runs as given, not for a program's own trial bandwidths.
 
     Raises:
         ValueError naming the file (or the text), the key path, the value
@@ -66,7 +73,7 @@ def LoadScenario(filename=None, *, data=None, scenario_name=None, schema=ExoScen
         scenario.validate()
     except ValueError as e:
         raise ValueError(f"{source}: {e}") from None
-    if schema is ExoScenario:
+    if warn_beyond_limit and schema is ExoScenario:
         warn_if_beyond_linearized_limit(scenario)
     return scenario
 

@@ -33,7 +33,7 @@ def test_every_record_matches_its_scenario_file():
 def _warns(text):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        LoadScenario(SHARED, data=text)
+        LoadScenario(SHARED, data=text, warn_beyond_limit=True)
     return [str(w.message) for w in caught if w.category is BandwidthWarning]
 
 
@@ -82,3 +82,21 @@ def test_the_record_is_what_a_linearization_finds():
     limits = next(r for r in RECORDS if r.scenario == SHARED).limits
     _, _, bandwidth, _, _ = onset_job((SHARED, None, ("ty", "fx", "fz"), "standing"))
     np.testing.assert_allclose(bandwidth, limits["ty_fx_fz"], rtol=0.01)
+
+
+def test_simulate_warns_in_one_line_and_programs_trials_do_not(tmp_path, capsys):
+    from exo_drake.analysis.cli import main
+
+    argv = ["simulate", SHARED, "--out", str(tmp_path / "run"), "--no-replay"]
+    text = "{controller: {bandwidth: 3.0}, simulation: {duration: 0.02}}"
+    assert main([*argv, "--scenario-text", text]) == 0
+    warned = [
+        line
+        for line in capsys.readouterr().err.splitlines()
+        if line.startswith("exo-drake: warning:")
+    ]
+    assert len(warned) == 1 and "linearized limit 2.75 rad/s" in warned[0]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        LoadScenario(SHARED, data="{controller: {bandwidth: 3.0}}")  # a trial
+    assert not [w for w in caught if w.category is BandwidthWarning]
