@@ -4,6 +4,7 @@
 #               the second machine's runs into out/machine)
 #   make test   set everything up, then lint and run the tests
 #   make check  the quick subset for the edit loop (lint, tests not marked slow)
+#   make mutation  the mutation score of the core math (not in CI; ~30 min)
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
@@ -12,7 +13,7 @@ OUT ?= out
 WORKERS ?= 2
 export MPLBACKEND := Agg
 
-.PHONY: setup demo test check lint bench clean
+.PHONY: setup demo test check lint bench mutation clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -39,5 +40,9 @@ check: lint
 bench: setup
 	$(BIN)/exo-drake bench
 
+mutation: setup
+	$(BIN)/python -m pip install --quiet -e '.[test,mutation]'
+	$(BIN)/exo-drake mutation --out $(OUT)/mutation
+
 clean:
-	rm -rf $(VENV) $(OUT) build *.egg-info
+	rm -rf $(VENV) $(OUT) build *.egg-info mutants

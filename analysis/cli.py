@@ -31,6 +31,7 @@ from exo_drake.analysis import (
     linearize,
     machine_runs,
     margin_report,
+    mutation,
     reproduce,
     scenarios,
     simulate,
@@ -154,6 +155,7 @@ COMMANDS = {
     "fuzz": (fuzz, "random and degenerate inputs into the per-tick systems"),
     "faults": (faults, "the closed-loop fault campaign (sensor, actuator, LP)"),
     "warmup": (warmup, "compile the control tick's numba kernels (make setup)"),
+    "mutation": (mutation, "mutation score of the core math (make mutation)"),
     "tune": (tune, "robust bandwidth per axis over operators, poses, payloads"),
     "linearize": (linearize, "the simulated loop linearized: C_H, margins, limits"),
     "reproduce": (

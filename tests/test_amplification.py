@@ -221,3 +221,64 @@ def test_bandwidth_scale_is_the_shape_at_the_scaled_bandwidth(period):
     np.testing.assert_array_equal(refused.Eval(context), [1.0])
     filt.get_bandwidth_scale_input_port().FixValue(context, [0.5])
     np.testing.assert_array_equal(refused.Eval(context), [0.0])
+
+
+def _step_response(scale, times, period=0.0):
+    """The filter's output for a unit step into axis 0 at t = 0, with its
+    bandwidth scale fixed to `scale`."""
+    from pydrake.systems.analysis import Simulator
+
+    system = AmplificationFilter([AmplificationShape(3.0, 3.6, 0.7)], period=period)
+    context = system.CreateDefaultContext()
+    system.get_cuff_wrench_input_port().FixValue(context, [1.0])
+    system.get_bandwidth_scale_input_port().FixValue(context, [scale])
+    simulator = Simulator(system, context)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+    out = []
+    for t in times:
+        simulator.AdvanceTo(t)
+        out.append(system.get_desired_task_wrench_output_port().Eval(context)[0])
+    return np.array(out)
+
+
+def test_a_bandwidth_scale_is_a_time_warp_of_the_filter():
+    """K(s; sigma lambda) = K(s / sigma; lambda): the step response at scale
+    sigma is the unscaled one at sigma t (continuous form)."""
+    times = np.linspace(0.05, 2.0, 12)
+    np.testing.assert_allclose(
+        _step_response(0.5, times),
+        _step_response(1.0, 0.5 * times),
+        rtol=1e-6,
+        atol=1e-9,
+    )
+
+
+def test_the_output_is_continuous_when_the_scale_steps():
+    """Discrete form: the scale enters A and B only, so a step of the scale
+    leaves the output where the state put it, and the next state is the
+    zero-order hold of (sigma A, sigma B) (computed here by the matrix
+    exponential of the augmented matrix, not the filter's own route)."""
+    from scipy.linalg import expm
+
+    period, sigma = 0.001, 0.3
+    shape = AmplificationShape(3.0, 3.6, 0.7)
+    continuous = AmplificationFilter([shape]).state_space()
+    system = AmplificationFilter([shape], period=period)
+    context = system.CreateDefaultContext()
+    n = continuous.A.shape[0]
+    x0 = np.random.default_rng(3).normal(size=n)
+    context.SetDiscreteState(x0)
+    system.get_cuff_wrench_input_port().FixValue(context, [2.0])
+    scale = system.get_bandwidth_scale_input_port()
+    output = system.get_desired_task_wrench_output_port()
+    scale.FixValue(context, [1.0])
+    before = output.Eval(context)[0]
+    scale.FixValue(context, [sigma])
+    assert output.Eval(context)[0] == before  # no jump at the step
+    augmented = np.zeros((n + 1, n + 1))
+    augmented[:n, :n] = sigma * continuous.A
+    augmented[:n, n:] = sigma * continuous.B
+    hold = expm(augmented * period)
+    expected = hold[:n, :n] @ x0 + hold[:n, n] * 2.0
+    x1 = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+    np.testing.assert_allclose(x1, expected, rtol=1e-10, atol=1e-12)

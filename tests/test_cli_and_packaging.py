@@ -322,3 +322,24 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(simulate, "run_from_args", interrupted)
     assert main(["simulate", "vi_d1.yaml", "--out", str(tmp_path / "x")]) == 130
     assert capsys.readouterr().err.splitlines() == ["exo-drake: interrupted"]
+
+
+def test_make_mutation_mutates_the_modules_of_the_core_math():
+    """Issue 17's list, in pyproject's [tool.mutmut] (what exo-drake mutation
+    reads), each an existing module."""
+    from exo_drake.analysis.mutation import ROOT, configured_modules
+
+    modules = configured_modules()
+    stems = {Path(m).stem for m in modules}
+    assert stems == {
+        "amplification",
+        "stiffness",
+        "actuator",
+        "margins",
+        "interfoot",
+        "spatial_force",
+        "sbc",
+        "sbc_model",
+        "monitor",
+    }
+    assert all((ROOT / m).is_file() for m in modules)

@@ -618,3 +618,22 @@ def test_each_contact_row_family_binds_and_highs_agrees(family, target, w1):
     for figures in slack:  # every row met (Clp's tolerance on scaled rows)
         assert min(figures.values()) > -1e-6, figures
     assert min(abs(figures[family]) for figures in slack) < 1e-6, slack
+
+
+def test_scale_rows_keeps_every_rows_solution_set_and_a_zero_row():
+    """Each row and its bounds divided by its largest |coefficient| (> 0),
+    so the sign of a x - b is the same at any x; a zero row is kept."""
+    from exo_drake.control.sbc import scale_rows
+
+    rng = np.random.default_rng(4)
+    rows = rng.normal(size=(5, 7)) * np.array([1e-6, 1.0, 1e3, 1e6, 1.0])[:, None]
+    rows[4] = 0.0
+    bounds = rng.normal(size=5)
+    scaled, scaled_bounds = scale_rows(rows, bounds)
+    np.testing.assert_allclose(np.abs(scaled[:4]).max(axis=1), 1.0, rtol=1e-15)
+    np.testing.assert_array_equal(scaled[4], 0.0)
+    assert scaled_bounds[4] == bounds[4]
+    for x in rng.normal(size=(50, 7)) * 1e3:
+        np.testing.assert_array_equal(
+            np.sign(rows @ x - bounds)[:4], np.sign(scaled @ x - scaled_bounds)[:4]
+        )
