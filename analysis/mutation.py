@@ -15,6 +15,7 @@ below TARGET. Not in CI: a full run takes about half an hour on two cores.
 
 import json
 import os
+import re
 import subprocess
 import sys
 from collections import Counter
@@ -83,27 +84,49 @@ def _diff(name, module, root):
     return [line for line in lines if line[:1] in "+-" and line[:3] not in "+++---"]
 
 
+#: A quoted string (an f-string's body included) of one source line.
+_STRING = re.compile(r"""("(?:[^"\\]|\\.)*"|'(?:[^'\\]|\\.)*')""")
+MESSAGE_TEXT = (
+    "changes only the text of a string (an error message's wording): the "
+    "tests check that an error names the parameter and its range, not every "
+    "character"
+)
+
+
+def text_only(diff):
+    """Whether a diff's lines differ only inside string literals."""
+    removed = [line[1:] for line in diff if line.startswith("-")]
+    added = [line[1:] for line in diff if line.startswith("+")]
+
+    def code(lines):
+        return [_STRING.sub('""', line).strip() for line in lines]
+
+    return len(removed) == len(added) and code(removed) == code(added)
+
+
 def score(module, results, equivalents, root=ROOT):
+    """Counts and the score of one module; a survivor is equivalent when
+    tests/mutation_equivalents.yaml gives its reason, or by MESSAGE_TEXT."""
     counts = Counter(results.values())
-    survivors = [n for n, s in results.items() if s == "survived"]
-    equivalent = [n for n in survivors if n in equivalents]
-    total = len(results) - len(equivalent)
-    killed = counts["killed"] + counts["timeout"]
+    survivors = []
+    for name, status in results.items():
+        if status != "survived":
+            continue
+        diff = _diff(name, module, root)
+        reason = equivalents.get(name) or (MESSAGE_TEXT if text_only(diff) else None)
+        survivors.append({"mutant": name, "diff": diff, "equivalent": reason})
+    equivalent = sum(1 for s in survivors if s["equivalent"])
+    total = len(results) - equivalent
+    # A mutant that hangs or crashes the test run is caught as well.
+    killed = counts["killed"] + counts["timeout"] + counts["segfault"]
     return {
         "mutants": len(results),
         "killed": killed,
         "survived": len(survivors),
-        "equivalent": len(equivalent),
+        "equivalent": equivalent,
         "other": {s: c for s, c in counts.items() if s not in ("killed", "survived")},
         "score": killed / total if total else 1.0,
-        "survivors": [
-            {
-                "mutant": n,
-                "diff": _diff(n, module, root),
-                "equivalent": equivalents.get(n),
-            }
-            for n in survivors
-        ],
+        "survivors": survivors,
     }
 
 

@@ -102,6 +102,16 @@ def test_same_margin_through_tf_ss_frd_and_discrete_routes():
     m_d = human_phase_margin(discrete, human)
     expected = reference.margin_deg - math.degrees(reference.crossover_rad_s * T / 2)
     np.testing.assert_allclose(m_d.margin_deg, expected, atol=0.05)
+    # The refined crossover is exact on the discrete system (evaluated here
+    # by python-control at z = exp(j omega T)): |C| |K_h| = 1 there, and the
+    # margin is 180 deg + the phase of C K_h at it (within one turn).
+    w = m_d.crossover_rad_s
+    response = complex(np.squeeze(control.frequency_response(discrete, [w]).complex))
+    stiffness = 1.0 / complex(np.squeeze(human.compliance(np.array([w]))))
+    np.testing.assert_allclose(abs(response * stiffness), 1.0, rtol=1e-9)
+    phase = math.degrees(np.angle(response * stiffness))
+    turns = (m_d.margin_deg - (180.0 + phase)) / 360.0
+    np.testing.assert_allclose(turns, round(turns), atol=1e-9)
 
 
 def test_every_crossover_is_found_and_the_worst_reported():
@@ -119,11 +129,66 @@ def test_every_crossover_is_found_and_the_worst_reported():
     assert m.margin_deg == min(c.margin_deg for c in m.crossovers)
 
 
-def test_rejects_mimo_and_bad_grids():
-    with pytest.raises(ValueError, match="SISO"):
-        human_phase_margin(control.ss(-np.eye(2), np.eye(2), np.eye(2), 0), HUMAN)
-    with pytest.raises(ValueError, match="omega"):
-        human_phase_margin(control.tf([1], [1, 0, 0]), HUMAN, omega=[1.0, 0.5])
+@pytest.mark.parametrize(
+    ("system", "message"),
+    [
+        (control.ss(-np.eye(2), np.eye(2), np.eye(2), 0), "SISO"),  # 2 x 2
+        (control.ss(-np.eye(2), np.eye(2), np.ones((1, 2)), 0), "got 1x2"),
+        (control.ss(-np.eye(2), np.ones((2, 1)), np.eye(2), 0), "got 2x1"),
+    ],
+)
+def test_rejects_mimo(system, message):
+    with pytest.raises(ValueError, match=message):
+        human_phase_margin(system, HUMAN)
+
+
+@pytest.mark.parametrize(
+    "omega",
+    [
+        [1.0, 0.5],  # decreasing
+        [1.0, 1.0, 2.0],  # repeated
+        [0.0, 1.0, 2.0],  # not positive
+        [-1.0, 1.0, 2.0],
+        [[1.0, 2.0], [3.0, 4.0]],  # not 1-D
+        [1.0],  # one point
+    ],
+)
+def test_rejects_bad_grids(omega):
+    with pytest.raises(ValueError, match="omega must be an increasing 1-D grid"):
+        human_phase_margin(control.tf([1], [1, 0, 0]), HUMAN, omega=omega)
+
+
+def test_a_two_point_grid_that_brackets_the_crossover_is_enough():
+    """C = 1/(M s^2), K = 1e4, M = 100: the crossover is 10 rad/s, found by
+    root finding inside the one interval [1, 100]."""
+    C = control.tf([1.0], [100.0, 0.0, 0.0])
+    m = human_phase_margin(C, HUMAN, omega=[1.0, 100.0])
+    np.testing.assert_allclose(m.crossover_rad_s, 10.0, rtol=1e-9)
+    np.testing.assert_allclose(m.margin_deg, 20.0, atol=1e-9)
+
+
+def test_the_frequency_grid_spans_the_systems_time_scales():
+    """frequency_grid's contract: geometric, from 1/100 of the slowest to
+    100x the fastest pole or zero (discrete: their s-plane equivalents, and
+    capped below Nyquist); 1e-3 to 1e3 rad/s with none; an FRD's own grid."""
+    from exo_drake.frequency.margins import frequency_grid
+
+    C = control.tf([1.0, 10.0], np.polymul([1.0, 2.0], [1.0, 500.0]))
+    grid = frequency_grid(C, points_per_decade=40)
+    np.testing.assert_allclose([grid[0], grid[-1]], [0.02, 5e4], rtol=1e-12)
+    ratios = grid[1:] / grid[:-1]
+    np.testing.assert_allclose(ratios, ratios[0], rtol=1e-9)
+    assert grid.size == int(math.log10(5e4 / 0.02) * 40)
+    T = 1e-3
+    grid = frequency_grid(control.sample_system(C, T, "zoh"))
+    np.testing.assert_allclose(grid[0], 0.02, rtol=1e-9)  # the pole at -2, mapped
+    np.testing.assert_allclose(grid[-1], 0.999 * math.pi / T, rtol=1e-12)
+    grid = frequency_grid(control.tf([3.0], [1.0]), points_per_decade=5)
+    np.testing.assert_allclose([grid[0], grid[-1]], [1e-3, 1e3], rtol=1e-12)
+    assert grid.size == 50  # at least 50 points, however few decades
+    omega = np.geomspace(0.1, 10.0, 7)
+    frd = control.frd(np.ones(7), omega)
+    np.testing.assert_array_equal(frequency_grid(frd), omega)
 
 
 def test_linearized_compliance_matches_eqs_7_to_9():

@@ -156,6 +156,7 @@ def human_phase_margin(compliance, human, omega=None):
         >>> round(m.margin_deg, 6), round(m.crossover_rad_s, 6)
         (20.0, 10.0)
     """
+    evaluate = _evaluator(compliance)  # first: it refuses a MIMO system
     omega = frequency_grid(compliance) if omega is None else np.asarray(omega, float)
     if (
         omega.ndim != 1
@@ -164,7 +165,6 @@ def human_phase_margin(compliance, human, omega=None):
         or omega[0] <= 0
     ):
         raise ValueError("omega must be an increasing 1-D grid of positive rad/s")
-    evaluate = _evaluator(compliance)
     if evaluate is None:
         C = np.squeeze(compliance.frdata)
         if not np.allclose(compliance.omega, omega):
