@@ -1,6 +1,8 @@
 """SafetyMonitor against hand-computed worst cases, and full runs of the
 weight-shift and walking scenarios checked against their acceptance thresholds."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,7 @@ from exo_drake.control.monitor import (
     TOUCHDOWN_S,
     SafetyMonitor,
     monitor_value,
+    tilt_deg,
 )
 from exo_drake.control.sbc import SbcLimits
 from exo_drake.machine.machine import LoadMachine
@@ -248,3 +251,90 @@ def test_the_monitor_flags_a_predicted_cop_outside_the_rectangle(x, y, outside):
         np.testing.assert_allclose(violation, excess, rtol=1e-9)
     else:
         assert violation <= 0.0
+
+
+def test_fallback_ticks_are_counted_one_each():
+    monitor, context = _monitor()
+    _, args = _standing_with_left_friction(0.0)
+    for status in (1, 1, 2, 2, 2, 4, 0):  # relaxed x2, held x3, gravity comp
+        _fix(monitor, context, status=status, loaded=[1.0, 1.0], **args)
+        figures = _tick(monitor, context)
+    assert (figures["relaxed_ticks"], figures["hold_ticks"]) == (2.0, 3.0)
+
+
+def test_the_right_foot_is_checked_when_the_left_is_unloaded():
+    monitor, context = _monitor()
+    predicted, args = _standing_with_left_friction(0.0)
+    predicted[12:18] = [0, 0, 0, 75.0, 0, 100.0]  # right: 15 N over mu fz
+    _fix(monitor, context, status=0, loaded=[0.0, 1.0], **args)
+    _tick(monitor, context)
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["contact_violation_N"], 15.0, rtol=1e-12)
+
+
+def test_the_operators_wrench_counts_only_with_the_optimistic_contact_model():
+    """The prediction 80 N of friction on 100 N: 20 N over mu fz. With
+    count_operator_weight the operator's 300 N on the plate is added (the
+    LP's rows), and the row holds; without it the operator's port is
+    ignored."""
+    operator = np.zeros(12)
+    operator[5] = 300.0  # the left plate's normal force
+    for shared, excess in ((True, 0.0), (False, 20.0)):
+        monitor = SafetyMonitor(
+            TORQUE_LIMITS,
+            SbcLimits(count_operator_weight=shared),
+            period=0.001,
+            sole=SOLE,
+        )
+        context = monitor.CreateDefaultContext()
+        _, args = _standing_with_left_friction(80.0)
+        _fix(monitor, context, status=0, loaded=[1.0, 1.0], **args)
+        monitor.GetInputPort("operator_foot_wrenches").FixValue(context, operator)
+        _tick(monitor, context)
+        figures = _tick(monitor, context)
+        assert figures["contact_violation_N"] == pytest.approx(excess, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("qx", "qy", "expected"),
+    [
+        # About the axis (1, 1, 0)/sqrt(2) by 30 deg: qx = qy = sin(15)/sqrt(2).
+        (
+            math.sin(math.radians(15)) / math.sqrt(2),
+            math.sin(math.radians(15)) / math.sqrt(2),
+            30.0,
+        ),
+        (0.0, math.sin(math.radians(20)), 40.0),  # about y by 40 deg
+        (1.0, 0.0, 180.0),  # upside down (cos clipped at -1)
+        (0.0, 0.0, 0.0),
+    ],
+)
+def test_tilt_is_the_angle_between_the_z_axes(qx, qy, expected):
+    np.testing.assert_allclose(tilt_deg(qx, qy), expected, atol=1e-9)
+
+
+def test_a_yawed_sole_is_not_tilted_and_the_right_foots_slip_is_its_own():
+    monitor, context = _monitor()
+    yaw = [math.cos(0.2), 0.0, 0.0, math.sin(0.2)]  # 0.4 rad about z
+    soles = [yaw + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]]
+    grf = [0, 0, 500.0, 0, 0, 500.0]
+    for _ in range(int(round(TOUCHDOWN_S / 0.001)) + 2):
+        _fix(monitor, context, tau=np.zeros(8), grf=grf, soles=soles)
+        figures = _tick(monitor, context)
+    soles[1] = LEVEL + [4e-4, -0.1003, 0.0]  # the right sole slides 0.5 mm
+    _fix(monitor, context, tau=np.zeros(8), grf=grf, soles=soles)
+    figures = _tick(monitor, context)
+    assert figures["tilt_deg"] == pytest.approx(0.0, abs=1e-9)
+    np.testing.assert_allclose(figures["slip_right_m"], 5e-4, rtol=1e-9)
+    assert figures["slip_left_m"] == 0.0
+
+
+def test_a_foot_at_exactly_the_stance_force_is_not_in_stance():
+    monitor, context = _monitor()
+    soles = [LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]]
+    grf = [0, 0, STANCE_FORCE, 0, 0, 500.0]
+    _fix(monitor, context, tau=np.zeros(8), grf=grf, soles=soles)
+    _tick(monitor, context)
+    soles[0] = LEVEL + [0.01, 0.1, 0.0]  # moves 10 mm: not slip, not in stance
+    _fix(monitor, context, tau=np.zeros(8), grf=grf, soles=soles)
+    assert _tick(monitor, context)["slip_left_m"] == 0.0

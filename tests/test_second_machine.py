@@ -199,3 +199,33 @@ def test_an_axis_the_legs_block_is_refused_by_name():
     scenario = LoadScenario("exo_s8_d4.yaml")
     with pytest.raises(ValueError, match="axes: 'tx' cannot be amplified"):
         sweep_cases(scenario, axes=("ty", "tx"), target_margin_deg=30.0)
+
+
+@pytest.mark.parametrize("machine", ["exo_p5", "exo_s8"])
+def test_the_groundings_compliance_is_the_inverse_of_the_point_springs_stiffness(
+    machine,
+):
+    """At each sole, the 6 x 6 stiffness of a rigid sole on isotropic point
+    springs k at its contact points r_i (about the sole centre, in the sole
+    plane): K = k sum [[S_i^T S_i, S_i^T], [S_i, I]] with S_i = [r_i]x; the
+    compliance the LP uses is 1 / its diagonal, after the operator's 1/K_h."""
+    from exo_drake.control.sbc_model import grounding_compliance
+    from exo_drake.machine.machine import LoadMachine
+    from exo_drake.math.spatial_force import skew
+
+    machine = LoadMachine(f"package://exo_drake_models/{machine}.yaml")
+    k_h = np.array([300.0, 400.0, 500.0, 2000.0, 3000.0, 4000.0])
+    k = machine.description.contact_stiffness
+    expected = [1.0 / k_h]
+    for foot in machine.feet:
+        K = np.zeros((6, 6))
+        for r in foot.contact_points_F - foot.sole_position:
+            S = skew(r)
+            K += k * np.block([[S.T @ S, S.T], [S, np.eye(3)]])
+        expected.append(1.0 / np.diag(K))
+    np.testing.assert_allclose(
+        grounding_compliance(machine, k_h), np.concatenate(expected), rtol=1e-12
+    )
+    for bad in (k_h[:5], np.r_[k_h[:5], 0.0], np.r_[-1.0, k_h[1:]]):
+        with pytest.raises(ValueError, match="operator_stiffness must be 6 values > 0"):
+            grounding_compliance(machine, bad)
