@@ -34,6 +34,7 @@ from exo_drake.analysis import (
     mutation,
     reproduce,
     scenarios,
+    sensitivity,
     simulate,
     tune,
     warmup,
@@ -156,6 +157,7 @@ COMMANDS = {
     "faults": (faults, "the closed-loop fault campaign (sensor, actuator, LP)"),
     "warmup": (warmup, "compile the control tick's numba kernels (make setup)"),
     "mutation": (mutation, "mutation score of the core math (make mutation)"),
+    "sensitivity": (sensitivity, "what limits the bandwidth: parameter sensitivity"),
     "tune": (tune, "robust bandwidth per axis over operators, poses, payloads"),
     "linearize": (linearize, "the simulated loop linearized: C_H, margins, limits"),
     "reproduce": (

@@ -1,0 +1,260 @@
+"""exo-drake sensitivity: what limits the amplification bandwidth.
+
+From the linearized closed loop (exo_drake.frequency.exo_linearization) at
+VI-D.4's operating point (standing, the scenario's payload), with the
+scenario's amplified axes: the maximum stable bandwidth lambda_max and each
+sagittal axis's human phase margin at the scenario's bandwidth, as each
+model parameter of PARAMETERS moves to the low and the high end of its
+plausible range while the others keep their defaults, and the elasticity
+d ln(lambda_max) / d ln(p) at the default (central differences at p (1 +-
+ELASTICITY_STEP), numeric parameters only). The ranges and their sources
+are the README's parameter table.
+
+Jobs (one linearizer each) run on a local process pool or a Dask cluster
+(--scheduler), as `exo-drake tune`. Writes DIR/sensitivity.json and
+DIR/tornado.png (low and high lambda_max per parameter about the default).
+--reduced: the low and high ends only (no elasticities), for reproduce.
+"""
+
+import json
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from exo_drake.analysis._common import (
+    add_scenario_text_argument,
+    check_output_folder,
+    finite_json,
+    output_folder,
+    parallel_executor,
+    program_main,
+    save_figure,
+)
+from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+
+ELASTICITY_STEP = 0.1
+SAGITTAL = ("ty", "fx", "fz")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A model parameter, where a scenario sets it, and its plausible range
+    (the README's parameter table gives the sources)."""
+
+    name: str
+    unit: str
+    # The scenario section it lives in, as ScenarioOverrides' nesting: a
+    # path of keys; an int step indexes a list (the stiffness per axis).
+    path: tuple
+    low: object
+    high: object
+    numeric: bool = True
+
+
+PARAMETERS = (
+    Parameter("operator stiffness ty", "N m/rad", ("human", "stiffness", 1), 0.5, 2.0),
+    Parameter("operator stiffness fx", "N/m", ("human", "stiffness", 3), 0.5, 2.0),
+    Parameter("operator stiffness fz", "N/m", ("human", "stiffness", 5), 0.5, 2.0),
+    Parameter("operator phase lag", "deg", ("human", "phase_lag_deg"), -35.0, -10.0),
+    Parameter(
+        "actuator torque bandwidth",
+        "rad/s",
+        ("actuators", "torque_bandwidth"),
+        2 * math.pi * 10,
+        2 * math.pi * 40,
+    ),
+    Parameter("actuator damping ratio", "-", ("actuators", "damping_ratio"), 0.5, 1.0),
+    Parameter("actuator delay", "s", ("actuators", "delay"), 0.001, 0.005),
+    Parameter("payload mass", "kg", ("plant", "payload_mass"), 0.0, 22.0),
+    Parameter(
+        "contact model (operator's weight counted)",
+        "-",
+        ("controller", "limits", "count_operator_weight"),
+        False,
+        True,
+        numeric=False,
+    ),
+    Parameter(
+        "LP friction coefficient", "-", ("controller", "limits", "friction"), 0.3, 0.8
+    ),
+    Parameter("knee bend", "rad", ("simulation", "knee_bend"), 0.1, 0.5),
+)
+
+
+def default_value(scenario, parameter):
+    value = scenario
+    for key in parameter.path:
+        value = value[key] if isinstance(key, int) else getattr(value, key)
+    if parameter.path[-1] == "knee_bend" and value is None:
+        value = scenario.knee_bend()
+    if parameter.path[-1] == "payload_mass" and value is None:
+        value = scenario.plant.payload()[0]
+    return value
+
+
+def _value(scenario, parameter, end):
+    """The parameter's value at `end` ("low", "high") or a factor of its
+    default (a float)."""
+    default = default_value(scenario, parameter)
+    if isinstance(end, float):
+        return default * end
+    bound = getattr(parameter, end)
+    if parameter.path[:2] == ("human", "stiffness"):
+        return default * bound  # a factor of the default stiffness
+    return bound
+
+
+def override(scenario, parameter, value):
+    """YAML text setting one parameter (ScenarioOverrides' form)."""
+    *sections, last = parameter.path
+    if isinstance(last, int):  # an entry of a list: the whole list, changed
+        values = list(default_value(scenario, _parent(parameter)))
+        values[last] = float(value)
+        *sections, last = sections
+        value = values
+    nested = value if not isinstance(value, np.generic) else value.item()
+    for key in reversed([*sections[1:], last]):
+        nested = {key: nested}
+    return ScenarioOverrides(**{sections[0]: nested})
+
+
+def _parent(parameter):
+    return Parameter(parameter.name, parameter.unit, parameter.path[:-1], None, None)
+
+
+def job(args):
+    """(label, value, lambda_max rad/s, {axis: margin deg at the scenario's
+    bandwidth (NaN: not applicable)}) of one parameter value."""
+    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+
+    scenario_file, text, label, value_text, bandwidth = args
+    linearizer = MakeExoLoopLinearizer(scenario_file, data=[text, value_text])
+    lambda_max, _ = linearizer.max_stable_bandwidth(0.5, rel_tol=0.02)
+    lin = linearizer.linearize(min(bandwidth, linearizer.ceiling))
+    margins = {}
+    for axis in SAGITTAL:
+        applicable = lin.margin_applicable(axis)
+        margins[axis] = lin.margin(axis).margin_deg if applicable else math.nan
+    return label, float(lambda_max), margins
+
+
+def jobs(scenario_file, text, reduced):
+    scenario = LoadScenario(scenario_file, data=text)
+    bandwidth = scenario.controller.bandwidth
+    out = [(scenario_file, text, ("default", None), "", bandwidth)]
+    for p in PARAMETERS:
+        ends = ["low", "high"]
+        if p.numeric and not reduced:
+            ends += [1.0 - ELASTICITY_STEP, 1.0 + ELASTICITY_STEP]
+        for end in ends:
+            value = _value(scenario, p, end)
+            label = (p.name, end if isinstance(end, str) else f"x{end:g}")
+            out.append(
+                (scenario_file, text, label, override(scenario, p, value), bandwidth)
+            )
+    return scenario, out
+
+
+def tabulate(scenario, results):
+    """{parameter: row} with the default, the low/high values, lambda_max
+    and margins there, and the elasticity."""
+    by_label = {label: (lam, margins) for label, lam, margins in results}
+    base, base_margins = by_label[("default", None)]
+    rows = {}
+    for p in PARAMETERS:
+        row = dict(asdict(p), default=default_value(scenario, p))
+        for end in ("low", "high"):
+            lam, margins = by_label[(p.name, end)]
+            row[end] = _value(scenario, p, end)
+            row[f"lambda_max_{end}"] = lam
+            row[f"margins_{end}"] = margins
+        down = by_label.get((p.name, f"x{1.0 - ELASTICITY_STEP:g}"))
+        up = by_label.get((p.name, f"x{1.0 + ELASTICITY_STEP:g}"))
+        row["elasticity"] = (
+            math.log(up[0] / down[0])
+            / math.log((1 + ELASTICITY_STEP) / (1 - ELASTICITY_STEP))
+            if up and down
+            else math.nan
+        )
+        rows[p.name] = row
+    return {"lambda_max": base, "margins": base_margins, "parameters": rows}
+
+
+def plot_tornado(table, *, ax):
+    """Low/high lambda_max per parameter about the default (a tornado)."""
+    rows = sorted(
+        table["parameters"].values(),
+        key=lambda r: abs(r["lambda_max_high"] - r["lambda_max_low"]),
+    )
+    base = table["lambda_max"]
+    for i, r in enumerate(rows):
+        for end, colour in (("low", "tab:blue"), ("high", "tab:orange")):
+            value = r[f"lambda_max_{end}"]
+            ax.barh(i, value - base, left=base, color=colour, alpha=0.8)
+    ax.axvline(base, color="k", lw=1)
+    ax.set_yticks(range(len(rows)), [r["name"] for r in rows])
+    ax.set_xlabel("linearized lambda_max, rad/s (blue: low end, orange: high end)")
+    return ax
+
+
+def run(
+    *,
+    scenario_file="vi_d4.yaml",
+    scenario_text=None,
+    out_dir="out/sensitivity",
+    scheduler=None,
+    reduced=False,
+):
+    import matplotlib.pyplot as plt
+
+    check_output_folder(out_dir)
+    scenario, todo = jobs(scenario_file, scenario_text, reduced)
+    with parallel_executor(scheduler) as executor:
+        results = list(executor.map(job, todo))
+    table = tabulate(scenario, results)
+    with output_folder(out_dir) as out:
+        text, _ = finite_json(table)
+        (out / "sensitivity.json").write_text(json.dumps(text, indent=2, default=str))
+        fig, ax = plt.subplots(figsize=(8, 5))
+        plot_tornado(table, ax=ax)
+        save_figure(fig, out / "tornado.png")
+    print(f"lambda_max at the defaults: {table['lambda_max']:.3f} rad/s")
+    for name, r in table["parameters"].items():
+        print(
+            f"{name}: {r['low']} -> {r['lambda_max_low']:.3f}, "
+            f"{r['high']} -> {r['lambda_max_high']:.3f} rad/s, "
+            f"elasticity {r['elasticity']:.3f}"
+        )
+    return table
+
+
+def add_arguments(parser):
+    parser.add_argument(
+        "--scenario", dest="scenario_file", default="vi_d4.yaml", help="exo scenario"
+    )
+    parser.add_argument("--out", dest="out_dir", default="out/sensitivity")
+    parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
+    parser.add_argument(
+        "--reduced", action="store_true", help="range ends only, no elasticities"
+    )
+    add_scenario_text_argument(parser)
+    return parser
+
+
+def run_from_args(args):
+    run(
+        scenario_file=args.scenario_file,
+        scenario_text=args.scenario_text,
+        out_dir=args.out_dir,
+        scheduler=args.scheduler,
+        reduced=args.reduced,
+    )
+
+
+def main(argv=None):
+    return program_main(__doc__, add_arguments, run_from_args, argv)
+
+
+if __name__ == "__main__":
+    main()
