@@ -16,7 +16,9 @@ is computed from the saved logs and scenarios by `results_from_logs`, so
 the report can be recomputed from DIR alone. The weight shifts, stepping
 in place and the VI-D.4 variant also run with strict priorities
 (DIR/<run>_lexicographic, compared in the report), and DIR/faults/ holds
-the fault campaign (exo-drake faults; --no-faults skips it).
+the fault campaign (exo-drake faults; --no-faults skips it), and
+DIR/sensitivity/ the parameter sensitivity at its range ends (exo-drake
+sensitivity --reduced; --no-sensitivity skips it).
 """
 
 import argparse
@@ -207,6 +209,7 @@ def _run(
     linearize_points=("standing", "squat", "single_support"),
     linearize_grid_points=None,
     faults=True,
+    sensitivity=True,
 ):
     start = time.perf_counter()
     jobs = simulation_jobs(out_dir, duration, replay)
@@ -235,6 +238,10 @@ def _run(
         from exo_drake.analysis import faults as campaign
 
         campaign.run(out_dir=Path(out_dir) / "faults")
+    if sensitivity:  # what limits the bandwidth (exo-drake sensitivity)
+        from exo_drake.analysis import sensitivity as what_limits
+
+        what_limits.run(out_dir=Path(out_dir) / "sensitivity", reduced=True)
     print(report.read_text())
     return results
 
@@ -261,6 +268,12 @@ def add_arguments(parser):
         help="skip the fault campaign (faults/)",
     )
     parser.add_argument(
+        "--no-sensitivity",
+        dest="sensitivity",
+        action="store_false",
+        help="skip the parameter sensitivity (sensitivity/, range ends only)",
+    )
+    parser.add_argument(
         "--linearize-grid-points",
         type=int,
         help="bandwidths of linearize's recommendation grid (default: its 14)",
@@ -278,6 +291,7 @@ def run_from_args(args):
         linearize_points=args.linearize_points,
         linearize_grid_points=args.linearize_grid_points,
         faults=args.faults,
+        sensitivity=args.sensitivity,
     )
 
 

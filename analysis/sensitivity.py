@@ -3,7 +3,8 @@
 From the linearized closed loop (exo_drake.frequency.exo_linearization) at
 VI-D.4's operating point (standing, the scenario's payload), with the
 scenario's amplified axes: the maximum stable bandwidth lambda_max and each
-sagittal axis's human phase margin at the scenario's bandwidth, as each
+sagittal axis's human phase margin at the bandwidth VI-D.4 ran at
+(diagrams/vi_d4.yaml's, 3.63 rad/s), as each
 model parameter of PARAMETERS moves to the low and the high end of its
 plausible range while the others keep their defaults, and the elasticity
 d ln(lambda_max) / d ln(p) at the default (central differences at p (1 +-
@@ -34,6 +35,12 @@ from exo_drake.analysis._common import (
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 
 ELASTICITY_STEP = 0.1
+#: The scenario of VI-D.4 as the paper ran it: its bandwidth is where the
+#: margins are taken.
+PAPER_SCENARIO = "vi_d4.yaml"
+#: The lowest bandwidth searched, rad/s: a loop unstable there is reported
+#: with lambda_max = LOWEST (its growth is not the amplification's).
+LOWEST = 0.1
 SAGITTAL = ("ty", "fx", "fz")
 
 
@@ -50,6 +57,9 @@ class Parameter:
     low: object
     high: object
     numeric: bool = True
+    # The factors of the default the elasticity is taken between (a delay
+    # must stay a whole number of plant steps: one step either side).
+    elasticity_factors: tuple = (1.0 - ELASTICITY_STEP, 1.0 + ELASTICITY_STEP)
 
 
 PARAMETERS = (
@@ -65,7 +75,14 @@ PARAMETERS = (
         2 * math.pi * 40,
     ),
     Parameter("actuator damping ratio", "-", ("actuators", "damping_ratio"), 0.5, 1.0),
-    Parameter("actuator delay", "s", ("actuators", "delay"), 0.001, 0.005),
+    Parameter(
+        "actuator delay",
+        "s",
+        ("actuators", "delay"),
+        0.001,
+        0.005,
+        elasticity_factors=(2.0 / 3.0, 4.0 / 3.0),  # 2 and 4 ms about 3 ms
+    ),
     Parameter("payload mass", "kg", ("plant", "payload_mass"), 0.0, 22.0),
     Parameter(
         "contact model (operator's weight counted)",
@@ -130,7 +147,7 @@ def job(args):
 
     scenario_file, text, label, value_text, bandwidth = args
     linearizer = MakeExoLoopLinearizer(scenario_file, data=[text, value_text])
-    lambda_max, _ = linearizer.max_stable_bandwidth(0.5, rel_tol=0.02)
+    lambda_max, _ = linearizer.max_stable_bandwidth(LOWEST, rel_tol=0.02)
     lin = linearizer.linearize(min(bandwidth, linearizer.ceiling))
     margins = {}
     for axis in SAGITTAL:
@@ -139,41 +156,52 @@ def job(args):
     return label, float(lambda_max), margins
 
 
-def jobs(scenario_file, text, reduced):
+def selected(names=None):
+    """The PARAMETERS named (all for None); an unknown name is refused."""
+    if not names:
+        return PARAMETERS
+    known = {p.name: p for p in PARAMETERS}
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"--parameters: unknown {unknown}; known: {sorted(known)}")
+    return tuple(known[n] for n in names)
+
+
+def jobs(scenario_file, text, reduced, parameters=PARAMETERS):
     scenario = LoadScenario(scenario_file, data=text)
-    bandwidth = scenario.controller.bandwidth
+    bandwidth = LoadScenario(PAPER_SCENARIO).controller.bandwidth
     out = [(scenario_file, text, ("default", None), "", bandwidth)]
-    for p in PARAMETERS:
+    for p in parameters:
         ends = ["low", "high"]
         if p.numeric and not reduced:
-            ends += [1.0 - ELASTICITY_STEP, 1.0 + ELASTICITY_STEP]
+            ends += list(p.elasticity_factors)
         for end in ends:
             value = _value(scenario, p, end)
             label = (p.name, end if isinstance(end, str) else f"x{end:g}")
-            out.append(
-                (scenario_file, text, label, override(scenario, p, value), bandwidth)
-            )
+            change = override(scenario, p, value)
+            LoadScenario(scenario_file, data=[text, change])  # refused here, not late
+            out.append((scenario_file, text, label, change, bandwidth))
     return scenario, out
 
 
-def tabulate(scenario, results):
+def tabulate(scenario, results, parameters=PARAMETERS):
     """{parameter: row} with the default, the low/high values, lambda_max
     and margins there, and the elasticity."""
     by_label = {label: (lam, margins) for label, lam, margins in results}
     base, base_margins = by_label[("default", None)]
     rows = {}
-    for p in PARAMETERS:
+    for p in parameters:
         row = dict(asdict(p), default=default_value(scenario, p))
         for end in ("low", "high"):
             lam, margins = by_label[(p.name, end)]
             row[end] = _value(scenario, p, end)
             row[f"lambda_max_{end}"] = lam
             row[f"margins_{end}"] = margins
-        down = by_label.get((p.name, f"x{1.0 - ELASTICITY_STEP:g}"))
-        up = by_label.get((p.name, f"x{1.0 + ELASTICITY_STEP:g}"))
+        f_down, f_up = p.elasticity_factors
+        down = by_label.get((p.name, f"x{f_down:g}"))
+        up = by_label.get((p.name, f"x{f_up:g}"))
         row["elasticity"] = (
-            math.log(up[0] / down[0])
-            / math.log((1 + ELASTICITY_STEP) / (1 - ELASTICITY_STEP))
+            math.log(up[0] / down[0]) / math.log(f_up / f_down)
             if up and down
             else math.nan
         )
@@ -200,19 +228,21 @@ def plot_tornado(table, *, ax):
 
 def run(
     *,
-    scenario_file="vi_d4.yaml",
+    scenario_file="vi_d4_shared_slow.yaml",
     scenario_text=None,
     out_dir="out/sensitivity",
     scheduler=None,
     reduced=False,
+    parameters=None,
 ):
     import matplotlib.pyplot as plt
 
     check_output_folder(out_dir)
-    scenario, todo = jobs(scenario_file, scenario_text, reduced)
+    chosen = selected(parameters)
+    scenario, todo = jobs(scenario_file, scenario_text, reduced, chosen)
     with parallel_executor(scheduler) as executor:
         results = list(executor.map(job, todo))
-    table = tabulate(scenario, results)
+    table = tabulate(scenario, results, chosen)
     with output_folder(out_dir) as out:
         text, _ = finite_json(table)
         (out / "sensitivity.json").write_text(json.dumps(text, indent=2, default=str))
@@ -231,12 +261,18 @@ def run(
 
 def add_arguments(parser):
     parser.add_argument(
-        "--scenario", dest="scenario_file", default="vi_d4.yaml", help="exo scenario"
+        "--scenario",
+        dest="scenario_file",
+        default="vi_d4_shared_slow.yaml",
+        help="exo scenario (its loop; the margins are taken at vi_d4.yaml's bandwidth)",
     )
     parser.add_argument("--out", dest="out_dir", default="out/sensitivity")
     parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
     parser.add_argument(
         "--reduced", action="store_true", help="range ends only, no elasticities"
+    )
+    parser.add_argument(
+        "--parameters", nargs="+", help="the PARAMETERS varied, by name (all)"
     )
     add_scenario_text_argument(parser)
     return parser
@@ -249,6 +285,7 @@ def run_from_args(args):
         out_dir=args.out_dir,
         scheduler=args.scheduler,
         reduced=args.reduced,
+        parameters=args.parameters,
     )
 
 

@@ -48,17 +48,28 @@ def test_controller_is_desired_amplification_minus_one(alpha0, bandwidth, zeta):
 
 
 def test_realized_amplification_is_one_plus_eta_k():
-    shape = AmplificationShape(3.0, 4.0, 0.7)
-    actuator = ActuatorModel(2 * math.pi * 20, 0.7, 0.003)
-    s = 1j * OMEGA
-    expected = 1 + actuator.eta_tf()(s) * shape.controller_tf()(s)
-    np.testing.assert_allclose(
-        shape.realized_amplification_tf(actuator.eta_tf())(s), expected, rtol=1e-9
+    """Eq. 9 against the closed forms, written out here: eta(j w) = w_a^2 /
+    (w_a^2 - w^2 + 2 j zeta_a w_a w) e^(-j w tau) (eq. 8's low pass and
+    delay), alpha_hat(j w) = (w_z^2 - w^2 + 2 j zeta w_z w) / (w_p^2 - w^2 +
+    2 j zeta w_p w) with w_z = sqrt(alpha0) w_p (eqs. 12, 15) and K =
+    alpha_hat - 1; the Pade form within the approximant's error."""
+    alpha0, bandwidth, zeta = 3.0, 4.0, 0.7
+    w_a, zeta_a, tau = 2 * math.pi * 20, 0.7, 0.003
+    shape = AmplificationShape(alpha0, bandwidth, zeta)
+    actuator = ActuatorModel(w_a, zeta_a, tau)
+    w = OMEGA
+    eta = w_a**2 / (w_a**2 - w**2 + 2j * zeta_a * w_a * w) * np.exp(-1j * w * tau)
+    w_z = math.sqrt(alpha0) * bandwidth
+    alpha_hat = (w_z**2 - w**2 + 2j * zeta * w_z * w) / (
+        bandwidth**2 - w**2 + 2j * zeta * bandwidth * w
     )
-    exact = 1 + actuator.frequency_response(OMEGA) * shape.controller_tf()(s)
+    expected = 1 + eta * (alpha_hat - 1)
     np.testing.assert_allclose(
-        shape.realized_amplification_response(OMEGA, actuator), exact, rtol=1e-12
+        shape.realized_amplification_response(w, actuator), expected, rtol=1e-12
     )
+    pade = shape.realized_amplification_tf(actuator.eta_tf())(1j * w)
+    low = w < 100.0  # a [4/4] Pade of 3 ms is exact to ~1e-9 there
+    np.testing.assert_allclose(pade[low], expected[low], rtol=1e-6)
 
 
 @pytest.mark.parametrize(

@@ -33,6 +33,8 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
                 "3",
                 # The fault campaign runs its own 3.5 s windows (test_faults.py).
                 "--no-faults",
+                # And the sensitivity its own (test_sensitivity.py).
+                "--no-sensitivity",
             ]
         )
         == 0
