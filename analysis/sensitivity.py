@@ -226,6 +226,19 @@ def plot_tornado(table, *, ax):
     return ax
 
 
+def write_outputs(table, out_dir):
+    """DIR/sensitivity.json and DIR/tornado.png, complete or absent."""
+    import matplotlib.pyplot as plt
+
+    with output_folder(out_dir) as out:
+        text, _ = finite_json(table)
+        (out / "sensitivity.json").write_text(json.dumps(text, indent=2, default=str))
+        fig, ax = plt.subplots(figsize=(8, 5))
+        plot_tornado(table, ax=ax)
+        fig.tight_layout()
+        save_figure(fig, out, "tornado.png")
+
+
 def run(
     *,
     scenario_file="vi_d4_shared_slow.yaml",
@@ -235,20 +248,13 @@ def run(
     reduced=False,
     parameters=None,
 ):
-    import matplotlib.pyplot as plt
-
     check_output_folder(out_dir)
     chosen = selected(parameters)
     scenario, todo = jobs(scenario_file, scenario_text, reduced, chosen)
     with parallel_executor(scheduler) as executor:
         results = list(executor.map(job, todo))
     table = tabulate(scenario, results, chosen)
-    with output_folder(out_dir) as out:
-        text, _ = finite_json(table)
-        (out / "sensitivity.json").write_text(json.dumps(text, indent=2, default=str))
-        fig, ax = plt.subplots(figsize=(8, 5))
-        plot_tornado(table, ax=ax)
-        save_figure(fig, out / "tornado.png")
+    write_outputs(table, out_dir)
     print(f"lambda_max at the defaults: {table['lambda_max']:.3f} rad/s")
     for name, r in table["parameters"].items():
         print(

@@ -84,3 +84,19 @@ def test_lambda_max_falls_as_the_actuator_delay_grows(tmp_path):
     assert row["lambda_max_low"] > table["lambda_max"] > row["lambda_max_high"]
     assert row["elasticity"] is None  # (not computed: --reduced; JSON null)
     assert (out / "tornado.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_outputs_are_written_whole_with_a_tornado(tmp_path):
+    scenario = LoadScenario(SCENARIO)
+    margins = {"ty": 10.0, "fx": float("nan"), "fz": 20.0}
+    results = [(("default", None), 2.75, margins)]
+    for p in sensitivity.PARAMETERS:
+        for end, lam in (("low", 2.0), ("high", 3.5)):
+            results.append(((p.name, end), lam, margins))
+    table = sensitivity.tabulate(scenario, results)
+    out = tmp_path / "sensitivity"
+    sensitivity.write_outputs(table, out)
+    saved = json.loads((out / "sensitivity.json").read_text())
+    assert saved["lambda_max"] == 2.75 and saved["margins"]["fx"] is None
+    assert set(saved["parameters"]) == {p.name for p in sensitivity.PARAMETERS}
+    assert (out / "tornado.png").read_bytes()[:4] == b"\x89PNG"
