@@ -6,7 +6,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from exo_drake.diagrams.linearized_limits import (
     BandwidthWarning,
@@ -71,17 +70,6 @@ def test_the_readme_states_the_recorded_limits():
         match = re.search(rf"^\| {re.escape(row)} \| ([0-9.]+) ", readme, re.MULTILINE)
         assert match, row
         np.testing.assert_allclose(float(match.group(1)), limits[key], atol=0.005)
-
-
-@pytest.mark.slow
-def test_the_record_is_what_a_linearization_finds():
-    """The all-axes limit, linearized again (the same bisection as
-    `exo-drake linearize`), within its bisection's tolerance."""
-    from exo_drake.analysis.linearize import onset_job
-
-    limits = next(r for r in RECORDS if r.scenario == SHARED).limits
-    _, _, bandwidth, _, _ = onset_job((SHARED, None, ("ty", "fx", "fz"), "standing"))
-    np.testing.assert_allclose(bandwidth, limits["ty_fx_fz"], rtol=0.01)
 
 
 def test_simulate_warns_in_one_line_and_programs_trials_do_not(tmp_path, capsys):

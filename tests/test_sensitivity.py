@@ -82,6 +82,15 @@ def test_lambda_max_falls_as_the_actuator_delay_grows(tmp_path):
     table = json.loads((out / "sensitivity.json").read_text())
     row = table["parameters"]["actuator delay"]
     assert row["lambda_max_low"] > table["lambda_max"] > row["lambda_max_high"]
+    # At the defaults it is the all-axes limit on record for this loop
+    # (diagrams/records; the README's 2.75 rad/s), within the two
+    # bisections' tolerances (1 % there, 2 % here).
+    from exo_drake.diagrams.linearized_limits import load_records
+
+    record = next(r for r in load_records() if r.scenario == SCENARIO)
+    np.testing.assert_allclose(
+        table["lambda_max"], record.limits["ty_fx_fz"], rtol=0.02
+    )
     assert row["elasticity"] is None  # (not computed: --reduced; JSON null)
     assert (out / "tornado.png").read_bytes()[:4] == b"\x89PNG"
 
