@@ -178,9 +178,16 @@ def test_linearized_limit_with_all_three_axes_is_the_simulated_onset(
     closed-loop mode of >= 1 rad/s starts to grow lies in the simulated
     onset bracket [2.709, 2.828] rad/s (bandwidth_onset --protocol step,
     measured once: 18 trials of 11 s), oscillating near 10.9 rad/s."""
+    from exo_drake.diagrams.linearized_limits import load_records
+
     lin = standing_linearizer
     bandwidth, _ = lin.max_stable_bandwidth(0.5, lin.ceiling)
     assert 2.709 <= bandwidth <= 2.828, bandwidth
+    # The limit on record for this loop (diagrams/records, the README's 2.75
+    # rad/s, and the load-time warning's) is this one, within the bisection's
+    # 1 %.
+    record = next(r for r in load_records() if r.scenario == "vi_d4_shared_slow.yaml")
+    np.testing.assert_allclose(record.limits["ty_fx_fz"], bandwidth, rtol=0.01)
     assert lin.linearize(0.98 * bandwidth).growth_rate(1.0) < 0.0
     poles = lin.linearize(1.02 * bandwidth).poles_s()
     growing = poles[(poles.real > 0.0) & (np.abs(poles.imag) >= 1.0)]

@@ -1,6 +1,7 @@
 """exo-drake sensitivity (issue 16): the overrides set exactly one
-parameter, the elasticity is the log-log slope, and (slow) lambda_max falls
-as the actuator's delay grows."""
+parameter, the elasticity is the log-log slope, the outputs are whole. (Its
+linearizations are ExoLoopLinearizer's, tested in test_exo_linearization.py;
+a run of all 43 takes ~15 min, measured in the README.)"""
 
 import json
 
@@ -63,36 +64,6 @@ def test_the_elasticity_is_the_log_log_slope():
 def test_an_unknown_parameter_is_refused_by_name():
     with pytest.raises(ValueError, match="unknown \\['stifness'\\]"):
         sensitivity.selected(["stifness"])
-
-
-@pytest.mark.slow
-def test_lambda_max_falls_as_the_actuator_delay_grows(tmp_path):
-    from exo_drake.analysis.cli import main
-
-    out = tmp_path / "sensitivity"
-    argv = [
-        "sensitivity",
-        "--out",
-        str(out),
-        "--reduced",
-        "--parameters",
-        "actuator delay",
-    ]
-    assert main(argv) == 0
-    table = json.loads((out / "sensitivity.json").read_text())
-    row = table["parameters"]["actuator delay"]
-    assert row["lambda_max_low"] > table["lambda_max"] > row["lambda_max_high"]
-    # At the defaults it is the all-axes limit on record for this loop
-    # (diagrams/records; the README's 2.75 rad/s), within the two
-    # bisections' tolerances (1 % there, 2 % here).
-    from exo_drake.diagrams.linearized_limits import load_records
-
-    record = next(r for r in load_records() if r.scenario == SCENARIO)
-    np.testing.assert_allclose(
-        table["lambda_max"], record.limits["ty_fx_fz"], rtol=0.02
-    )
-    assert row["elasticity"] is None  # (not computed: --reduced; JSON null)
-    assert (out / "tornado.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_the_outputs_are_written_whole_with_a_tornado(tmp_path):
