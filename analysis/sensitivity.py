@@ -30,6 +30,7 @@ from exo_drake.analysis._common import (
     output_folder,
     parallel_executor,
     program_main,
+    run_options,
     save_figure,
 )
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
@@ -285,14 +286,7 @@ def add_arguments(parser):
 
 
 def run_from_args(args):
-    run(
-        scenario_file=args.scenario_file,
-        scenario_text=args.scenario_text,
-        out_dir=args.out_dir,
-        scheduler=args.scheduler,
-        reduced=args.reduced,
-        parameters=args.parameters,
-    )
+    run(**run_options(args))
 
 
 def main(argv=None):

@@ -54,10 +54,9 @@ def test_a_decay_time_that_would_not_decay_is_refused(decay_time):
         _controller(decay_time=decay_time)
 
 
-def test_a_non_finite_target_is_not_a_solution():
+def _standing_lp(target):
+    """The LP of the standing machine, both feet loaded, no dead zone."""
     lp = SharedBodyLP(sole=MACHINE.sole, torque_limits=MACHINE.torque_limits())
-    target = np.zeros(6)
-    target[5] = math.nan
     lp.update(
         MODEL.reaction_map(EXO.initial_positions),
         TASK.G_inv,
@@ -65,7 +64,13 @@ def test_a_non_finite_target_is_not_a_solution():
         np.zeros(6),
         [1, 1],
     )
-    solution = lp.solve()
+    return lp
+
+
+def test_a_non_finite_target_is_not_a_solution():
+    target = np.zeros(6)
+    target[5] = math.nan
+    solution = _standing_lp(target).solve()
     assert not solution.success and np.all(solution.tau == 0.0)
 
 
@@ -112,15 +117,8 @@ def test_gravity_compensation_torques_zero_the_backpack_force():
     """Through eq. 43 (SharedBodyLP.evaluate, the reaction map, not the LP's
     maps): the fallback target's torques give f_a = 0 and keep the
     solution's inter-foot errors."""
-    lp = SharedBodyLP(sole=MACHINE.sole, torque_limits=MACHINE.torque_limits())
     target = np.array([0.0, 15.0, 0.0, 25.0, 0.0, 60.0])
-    lp.update(
-        MODEL.reaction_map(EXO.initial_positions),
-        TASK.G_inv,
-        target,
-        np.zeros(6),
-        [1, 1],
-    )
+    lp = _standing_lp(target)
     solution = lp.solve()
     assert solution.success
     np.testing.assert_allclose(solution.forces[:6], target, atol=1e-6)
