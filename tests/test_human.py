@@ -144,3 +144,43 @@ def test_discrete_human_spring_is_zoh_of_realization():
     ss = spring._ss.to_control()
     np.testing.assert_allclose(np.squeeze(ss(z)), np.squeeze(expected(z)), rtol=1e-9)
     assert spring.num_discrete_state_groups() == 1
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "accepted"),
+    [
+        ("phase_lag_deg", 0.0, False),  # (-90, 0), open at both ends
+        ("phase_lag_deg", -90.0, False),
+        ("phase_lag_deg", 0.5, False),
+        ("phase_lag_deg", -89.5, True),
+        ("realization_fit_decades", 0.0, False),  # (0, inf)
+        ("realization_fit_decades", 0.5, True),
+        ("realization_sections", 0, False),  # [1, 10]
+        ("realization_sections", 1, True),
+        ("realization_sections", 10, True),
+        ("realization_sections", 11, False),
+    ],
+)
+def test_human_config_ranges_at_their_ends(field, value, accepted):
+    from dataclasses import replace
+
+    from exo_drake.human.stiffness import HumanConfig
+
+    config = replace(HumanConfig(), **{field: value})
+    if accepted:
+        assert config.validate() is config
+    else:
+        with pytest.raises(ValueError, match=field):
+            config.validate()
+
+
+@pytest.mark.parametrize(("sections", "accepted"), [(1, True), (10, True), (11, False)])
+def test_realization_sections_range_at_its_ends(sections, accepted):
+    human = ComplexStiffnessHuman(1000.0, -20.0)
+    if accepted:
+        assert (
+            ConstantPhaseStiffness(human, 1.0, sections=sections).sections == sections
+        )
+    else:
+        with pytest.raises(ValueError, match="sections"):
+            ConstantPhaseStiffness(human, 1.0, sections=sections)
