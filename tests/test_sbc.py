@@ -637,3 +637,25 @@ def test_scale_rows_keeps_every_rows_solution_set_and_a_zero_row():
         np.testing.assert_array_equal(
             np.sign(rows @ x - bounds)[:4], np.sign(scaled @ x - scaled_bounds)[:4]
         )
+
+
+@pytest.mark.parametrize(
+    ("limits", "accepted"),
+    [
+        (np.r_[TORQUE[:11], 0.0], True),  # a joint that may carry nothing
+        (np.r_[TORQUE[:11], -1.0], False),
+        (np.r_[TORQUE[:11], np.inf], False),
+        (np.r_[TORQUE[:11], np.nan], False),
+        (np.vstack([TORQUE, TORQUE]), False),  # not one limit per joint
+        (np.r_[TORQUE, 100.0], False),  # 13 joints
+        (np.zeros(0), False),
+        (TORQUE[:8], True),  # a machine of eight leg joints
+    ],
+)
+def test_torque_limits_are_checked_at_construction(limits, accepted):
+    if accepted:
+        lp = SharedBodyLP(sole=SOLE, torque_limits=limits)
+        np.testing.assert_array_equal(lp.torque_limits, limits)
+    else:
+        with pytest.raises(ValueError, match="torque_limits"):
+            SharedBodyLP(sole=SOLE, torque_limits=limits)
