@@ -170,6 +170,18 @@ def add_scenario_text_argument(parser):
     return parser
 
 
+#: The exoskeleton scenario the analysis programs default to: the VI-D.4
+#: variant (its loop linearizes stable at its own bandwidth).
+VI_D4_VARIANT = "vi_d4_shared_slow.yaml"
+
+
+def add_exo_scenario_argument(parser, default=VI_D4_VARIANT, help="exo scenario"):
+    """--scenario (to `scenario_file`), --scenario-text: an exoskeleton
+    scenario of an analysis program."""
+    parser.add_argument("--scenario", dest="scenario_file", default=default, help=help)
+    return add_scenario_text_argument(parser)
+
+
 def add_testbed_scenario_argument(parser):
     """--scenario, --scenario-text: the one-DOF testbed scenario of the
     Fig. 2-3 programs."""

@@ -26,7 +26,8 @@ import numpy as np
 
 from exo_drake.analysis._common import (
     SETTLED_FZ_P2P_N,
-    add_scenario_text_argument,
+    VI_D4_VARIANT,
+    add_exo_scenario_argument,
     check_output_folder,
     output_folder,
     parallel_executor,
@@ -158,7 +159,7 @@ def _grows(history, bandwidth):
 
 def run(
     *,
-    scenario_file="vi_d4_shared_slow.yaml",
+    scenario_file=VI_D4_VARIANT,
     low=1.0,
     high=8.0,
     rounds=4,
@@ -205,12 +206,7 @@ def run(
 
 def add_arguments(parser):
     """The command-line options (`exo-drake onset` takes the same)."""
-    parser.add_argument(
-        "--scenario",
-        dest="scenario_file",
-        default="vi_d4_shared_slow.yaml",
-        help="exo scenario",
-    )
+    add_exo_scenario_argument(parser)
     parser.add_argument("--low", type=float, default=1.0, help="rad/s")
     parser.add_argument("--high", type=float, default=8.0, help="rad/s")
     parser.add_argument(
@@ -233,7 +229,6 @@ def add_arguments(parser):
     parser.add_argument(
         "--out", dest="out_dir", default="out/onset", help="output directory"
     )
-    add_scenario_text_argument(parser)
     return parser
 
 

@@ -45,7 +45,8 @@ from pathlib import Path
 import numpy as np
 
 from exo_drake.analysis._common import (
-    add_scenario_text_argument,
+    VI_D4_VARIANT,
+    add_exo_scenario_argument,
     check_output_folder,
     output_folder,
     parallel_executor,
@@ -276,7 +277,7 @@ def plot_compliances(points, omega, out_dir):
 
 def run(
     *,
-    scenario_file="vi_d4_shared_slow.yaml",
+    scenario_file=VI_D4_VARIANT,
     points=POINTS,
     onset_points=("standing",),
     target_margin_deg=30.0,
@@ -378,12 +379,7 @@ def _limit_records(scenario_file, text, limits):
 
 def add_arguments(parser):
     """The command-line options (`exo-drake linearize` takes the same)."""
-    parser.add_argument(
-        "--scenario",
-        dest="scenario_file",
-        default="vi_d4_shared_slow.yaml",
-        help="exo scenario",
-    )
+    add_exo_scenario_argument(parser)
     parser.add_argument(
         "--points", nargs="+", default=list(POINTS), help="operating points"
     )
@@ -411,7 +407,6 @@ def add_arguments(parser):
     parser.add_argument(
         "--out", dest="out_dir", default="out/linearize", help="output directory"
     )
-    add_scenario_text_argument(parser)
     return parser
 
 

@@ -24,7 +24,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from exo_drake.analysis._common import (
-    add_scenario_text_argument,
+    VI_D4_VARIANT,
+    add_exo_scenario_argument,
     check_output_folder,
     finite_json,
     output_folder,
@@ -242,7 +243,7 @@ def write_outputs(table, out_dir):
 
 def run(
     *,
-    scenario_file="vi_d4_shared_slow.yaml",
+    scenario_file=VI_D4_VARIANT,
     scenario_text=None,
     out_dir="out/sensitivity",
     scheduler=None,
@@ -267,10 +268,8 @@ def run(
 
 
 def add_arguments(parser):
-    parser.add_argument(
-        "--scenario",
-        dest="scenario_file",
-        default="vi_d4_shared_slow.yaml",
+    add_exo_scenario_argument(
+        parser,
         help="exo scenario (its loop; the margins are taken at vi_d4.yaml's bandwidth)",
     )
     parser.add_argument("--out", dest="out_dir", default="out/sensitivity")
@@ -281,7 +280,6 @@ def add_arguments(parser):
     parser.add_argument(
         "--parameters", nargs="+", help="the PARAMETERS varied, by name (all)"
     )
-    add_scenario_text_argument(parser)
     return parser
 
 

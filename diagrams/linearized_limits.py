@@ -23,7 +23,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 
 from exo_drake.diagrams import SCENARIOS_DIR
-from exo_drake.machine.description import resolve_description_path
+from exo_drake.machine.machine import model_file
 from exo_drake.math.spatial_force import BACKPACK_AXES
 
 __all__ = [
@@ -124,10 +124,7 @@ def loop_fingerprint(scenario):
 
 def _model_digest(description):
     """sha256 of the machine's model file (its SDF or URDF text)."""
-    kind, location = description.model_location()
-    if kind == "url":
-        location = resolve_description_path(location)
-    return hashlib.sha256(Path(location).read_bytes()).hexdigest()
+    return hashlib.sha256(model_file(description).read_bytes()).hexdigest()
 
 
 def bandwidth_warning(scenario, records=None):

@@ -403,7 +403,8 @@ def SharedBodyController_(T):
             ]
 
         def _tick(self, held, inputs, operator):
-            """(new state values, status, the LP's columns or None) in double."""
+            """(new state values, status, the LP's columns or None, whether
+            the task wrench was replaced by zeros) in double."""
             new, layout = held.copy(), self._core.layout
             status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
             diagnostics = [0.0, 0.0, 0.0]
@@ -434,7 +435,7 @@ def SharedBodyController_(T):
             counts = layout["priority_inversions"].start
             new[counts : counts + 2] = held[counts : counts + 2] + diagnostics[:2]
             new[layout["lp_solves"]] = diagnostics[2]
-            return new, status, columns
+            return new, status, columns, degraded
 
         def _operator_wrenches(self, context):
             """The operator's foot wrenches for the optimistic contact model,
@@ -450,7 +451,7 @@ def SharedBodyController_(T):
             inputs = self._inputs(context)
             operator = self._operator_wrenches(context)
             if T is float:
-                new, _, _ = self._tick(held, inputs, operator)
+                new, *_ = self._tick(held, inputs, operator)
                 self._store(discrete_state, new)
                 return
             self._store(discrete_state, self._autodiff_tick(held, inputs, operator))
@@ -465,13 +466,12 @@ def SharedBodyController_(T):
             def grad(g, n):
                 return g if g.shape[1] == width else np.zeros((n, width))
 
-            new, status, columns = self._tick(held_value, values, operator)
+            new, status, columns, degraded = self._tick(held_value, values, operator)
             layout, n = self._core.layout, new.size
             command, fallback = layout["command"], layout["fallback_target"]
             gradient = np.zeros((n, width))
-            values, degraded = self._core.degraded_inputs(values)
-            if degraded:
-                gradients[1] = np.zeros((6, width))
+            if degraded:  # the LP solved for a zero task wrench
+                values[1], gradients[1] = np.zeros(6), np.zeros((6, width))
             if status == SbcStatus.HOLD_AND_DECAY:
                 held_dx = grad(held_gradient, n)
                 decay = self._core.decay

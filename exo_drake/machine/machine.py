@@ -36,6 +36,7 @@ __all__ = [
     "LoadMachine",
     "machine_problems",
     "ParseModel",
+    "model_file",
 ]
 
 
@@ -128,11 +129,16 @@ def _load(path, mtime, model_mtime):
     return MakeMachine(_description(path, mtime))
 
 
-def _model_mtime(description):
+def model_file(description):
+    """The path of a description's model file (its package URL resolved)."""
     kind, location = description.model_location()
     if kind == "url":
         location = resolve_description_path(location)
-    location = Path(location)
+    return Path(location)
+
+
+def _model_mtime(description):
+    location = model_file(description)
     return location.stat().st_mtime_ns if location.is_file() else 0
 
 
