@@ -500,7 +500,9 @@ def SharedBodyController_(T):
         def _lp_jacobian(self, theta, loaded, status, columns, operator, step=1e-6):
             """d outputs / d theta on the basis of the LP's optimal columns."""
             core = self._core
-            contacts = status == SbcStatus.OPTIMAL
+            # Every status but RELAXED solved with the contact rows (a
+            # GRAVITY_COMPENSATION tick too).
+            contacts = status != SbcStatus.RELAXED
             G, h = core.lp.constraint_rows()
             basis = active_basis(G, h, columns)
             if basis is None:
