@@ -233,7 +233,7 @@ def _watchdog_rows(logs):
     ]
 
 
-def _weight_shift_rows(run, log, scenario):
+def _weight_shift_rows(run, log, scenario, mean):
     windows = share_checks(log, scenario)
     errors = [w.max_share_error for w in windows]
     single = [w.unloaded_fraction for w in windows if w.unloaded_fraction is not None]
@@ -263,6 +263,33 @@ def _weight_shift_rows(run, log, scenario):
                 max(single),
                 "< 0.02",
                 max(single) < 0.02,
+                run,
+            )
+        )
+    rows += _single_support_load_rows(run, log, windows, mean)
+    return rows
+
+
+def _single_support_load_rows(run, log, windows, mean):
+    """The backpack's sagittal load standing on one foot (paper Sec. VI-C:
+    the exoskeleton "continued to compensate for its own gravitational
+    weight"), the worst single-support window's mean, against VI-D.1's."""
+    single = [w for w in windows if w.unloaded_fraction is not None]
+    rows = []
+    for axis, unit in (("fz", "N"), ("ty", "N m")):
+        if not single or f"vi_d1_{axis}" not in mean:
+            continue
+        loads = [
+            np.mean(log.window(f"backpack_{axis}", (w.start, w.stop))) for w in single
+        ]
+        worst = float(max(loads, key=abs))
+        rows.append(
+            (
+                f"Weight shift: backpack {axis.capitalize()} ({unit}), single support",
+                "~0 (own weight compensated)",
+                worst,
+                "abs <= 10 % of VI-D.1",
+                abs(worst) <= 0.1 * abs(mean[f"vi_d1_{axis}"]),
                 run,
             )
         )
@@ -374,7 +401,7 @@ def results_from_logs(out_dir):
         rows += _watchdog_rows(logs)
     for run in WEIGHT_SHIFTS:
         if run in logs:
-            rows += _weight_shift_rows(run, *logs[run])
+            rows += _weight_shift_rows(run, *logs[run], mean)
     for run in LOCOMOTION:
         if run in logs:
             rows += _locomotion_rows(run, *logs[run])

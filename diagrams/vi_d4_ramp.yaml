@@ -1,5 +1,5 @@
 # Is the VI-D.4 oscillation a small-signal instability? The loop of
-# vi_d4_shared_slow.yaml (optimistic contact, payload, alpha0 = 3) runs
+# vi_d4_shared_slow.yaml (payload, alpha0 = 3) runs
 # at lambda = 3.63 x 0.28 = 1.0 rad/s until everything settles (Fz
 # peak-to-peak < 1 N by 6 s), then the bandwidth steps to the paper's 3.63.
 # Measured: the oscillation regrows from 0.5 N to 36 N peak-to-peak within
@@ -12,8 +12,6 @@ controller:
   alpha0: 3.0
   bandwidth: 3.6275987284684357
   amplified_axes: [ty, fx, fz]
-  limits:
-    count_operator_weight: true
   watchdog:
     enabled: false
   bandwidth_steps: [[0.0, 0.2757], [6.0, 1.0]]

@@ -1,7 +1,4 @@
-# VI-D.4 variant: alpha0 = 3 with the 11 kg payload, but (1) the
-# Shared-Body Controller's optimistic contact model (the operator's weight on
-# the plates counted in the COP and friction limits: without it the LP
-# cannot add the y-torque, the COP limits bind) and (2) lambda = 0.8 rad/s,
+# VI-D.4 variant: alpha0 = 3 with the 11 kg payload, but lambda = 0.8 rad/s,
 # well below the bandwidth at which this loop starts to oscillate in
 # simulation (between 2.8 and 3.1 rad/s: at 2.8 a start-up oscillation
 # decays by ~1.5 %/s, at 3.1 it grows to a ~350 N Fz limit cycle; the y-torque
@@ -14,8 +11,6 @@ controller:
   alpha0: 3.0
   bandwidth: 0.8
   amplified_axes: [ty, fx, fz]
-  limits:
-    count_operator_weight: true
 operator:
   # Paper Fig. 8.D, time-compressed: stand (the ratio window), deepen the
   # squat, then a second, less extreme squat (the Ty-band windows).

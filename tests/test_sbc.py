@@ -514,15 +514,16 @@ def test_counting_the_operators_weight_relaxes_the_cop_limit():
     )
     operator = np.zeros(12)
     operator[5] = operator[11] = 368.0
-    conservative = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
+    conservative = SharedBodyLP(
+        sole=SOLE,
+        limits=SbcLimits(count_operator_weight=False),
+        torque_limits=TORQUE,
+    )
     conservative.update(
         reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
     )
-    shared = SharedBodyLP(
-        sole=SOLE,
-        limits=SbcLimits(count_operator_weight=True),
-        torque_limits=TORQUE,
-    )
+    shared = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
+    assert LIMITS.count_operator_weight  # the default, the plate's whole load
     shared.update(
         reaction, G_inv, target, widths, loaded, operator_foot_wrenches=operator
     )

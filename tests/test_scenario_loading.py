@@ -90,14 +90,14 @@ def test_one_scenario_of_a_file_of_several_by_name(tmp_path):
         ("{simulation: {log_period: 6.0}}", "log_period .* must be shorter"),
         ("{sensors: {seed: -1}}", r"sensors\.seed must be in \[0, 4294967295\]"),
         # exo_p5: 40.76 kg, half its weight 199.9 N (the operator's 75 kg
-        # counted too: 568 N).
+        # counted too, the default: 568 N).
         (
-            "{controller: {limits: {min_normal_force: 200.0}}}",
+            "{controller: {limits: {min_normal_force: 200.0, "
+            "count_operator_weight: false}}}",
             r"min_normal_force must be in \[0, 200\) N .* got 200\.0",
         ),
         (
-            "{controller: {limits: {min_normal_force: 570.0, "
-            "count_operator_weight: true}}}",
+            "{controller: {limits: {min_normal_force: 570.0}}}",
             r"min_normal_force must be in \[0, 568\) N",
         ),
         ("{controller: {fallback: hold}}", "controller.fallback must be one of"),

@@ -112,10 +112,16 @@ def test_gravity_compensation_and_the_predicted_split_at_a_short_duration():
     for side in ("left", "right"):
         simulated = log[f"grf_{side}_z"][-1] + log[f"operator_force_{side}_z"][-1]
         np.testing.assert_allclose(log[f"sbc_f_{side}_fz"][-1], simulated, atol=2.0)
+    # The split follows the operator's 70/30 up to the limit penalty's dead
+    # zone (Sec. VI-C; 2 x 0.3 x 40 N on f_d's z-force at 70/30), inside
+    # which the LP trades it for the amplification task's x-torque.
+    width = dead_zone_widths(0.7, 0.3, scenario.controller.interfoot)[5]
+    np.testing.assert_allclose(width, 24.0, rtol=1e-12)  # 40 N x 2 min(w1, w2)
+    assert abs(log["sbc_e_interfoot_fz"][-1]) <= width + 1e-6
     share = log["sbc_f_left_fz"][-1] / (
         log["sbc_f_left_fz"][-1] + log["sbc_f_right_fz"][-1]
     )
-    assert 0.6 <= share <= 0.7 + 1e-9
+    assert 0.5 < share <= 0.7 + 1e-9
 
 
 def test_task_space_inertia_is_inf_along_the_axes_the_legs_block():

@@ -133,11 +133,17 @@ class SbcLimits:
     cop_margin_length: float = 0.02
     cop_margin_width: float = 0.01
     min_normal_force: float = 5.0  # N on a loaded foot
-    # The shared-body contact model (Sec. V-E): False, conservative, puts
-    # the limits on the exoskeleton's own reactions; True, optimistic, on
-    # the exoskeleton's plus the operator's weight on the plate (from the
-    # insoles), which lets the exoskeleton lean on the operator's load.
-    count_operator_weight: bool = False
+    # The shared-body contact model (Sec. V-E). True (default): the limits
+    # are on the plate's whole reaction, the exoskeleton's plus the
+    # operator's weight on it as the FSR insoles measure it (normal force
+    # and centre of pressure; the operator's shear and z-torque, which they
+    # do not measure, count as zero, and the friction rows keep their margin
+    # for it). The operator stands on the foot plates, so the ground's
+    # reaction on a plate is that sum: it is what tips or slides the plate.
+    # False: the limits on the exoskeleton's own reaction alone, as if
+    # the operator's weight were not on the plate (the paper's
+    # "very conservative" reading); it cannot lean on that weight.
+    count_operator_weight: bool = True
 
     def validate(self, prefix=""):
         """Raises ValueError naming the bad field (under `prefix`, e.g.
