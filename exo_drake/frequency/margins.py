@@ -180,8 +180,11 @@ def human_phase_margin(compliance, human, omega=None):
 
     crossovers = []
     for i in np.flatnonzero(np.sign(gap[:-1]) * np.sign(gap[1:]) <= 0):
-        if gap[i] == 0 and i > 0 and np.sign(gap[i - 1]) * np.sign(gap[i + 1]) > 0:
-            continue  # a touch, not a crossing
+        if gap[i] == 0 and i > 0:
+            continue  # a zero on the grid is decided by the interval ending there
+        touch = i + 2 < gap.size and np.sign(gap[i]) * np.sign(gap[i + 2]) > 0
+        if gap[i + 1] == 0 and touch:
+            continue  # the magnitudes touch at omega[i + 1], they do not cross
         w = _refine_crossover(
             omega[i], omega[i + 1], gap[i], gap[i + 1], evaluate, human
         )
@@ -195,8 +198,6 @@ def human_phase_margin(compliance, human, omega=None):
             )
         pc, ph = float(pc), float(ph)
         crossovers.append(Crossover(w, pc, ph, pc - ph + 180.0))
-        if gap[i + 1] == 0:
-            break
     unstable = _unstable_poles(compliance)
     if unstable.size:
         fastest = float(np.max(unstable.real))
@@ -272,7 +273,8 @@ class OneDofCompliance:
 
     Calling it with a bandwidth gives the compliance of the paper's one-DOF
     model at that bandwidth: with `exact_delay`, as FrequencyResponseData
-    with the actuator's exact delay on `omega`; otherwise as a
+    with the actuator's exact delay on `omega` (default: 1e-3 to 1e4
+    rad/s, 400 points a decade); otherwise as a
     TransferFunction with the actuator's Pade delay.
     """
 
