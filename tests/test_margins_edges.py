@@ -80,9 +80,13 @@ def test_discrete_unstable_poles_are_counted_with_their_growth_rate():
     np.testing.assert_allclose(growth, [math.log(1.2) / T] * 2, rtol=1e-9)
     # A real pole at z = 1.5: one, growing at ln(1.5)/T, named in the reason.
     m = human_phase_margin(
-        control.tf([0.01], [1.0, -1.5], T), ComplexStiffnessHuman(1.0, -20.0)
+        # |C| falls from 0.02 (z = 1) to 0.004 (z = -1): it crosses 1/100.
+        control.tf([0.01], [1.0, -1.5], T),
+        ComplexStiffnessHuman(100.0, -20.0),
     )
     assert m.open_loop_unstable_poles == 1 and not m.stable
+    assert math.isnan(m.margin_deg) and math.isnan(m.crossover_rad_s)
+    assert isinstance(m.crossovers, tuple) and len(m.crossovers) == 1
     assert f"{math.log(1.5) / T:.3g} /s" in m.reason
 
 
@@ -108,10 +112,10 @@ def _unit_human(phase_deg=(10.0, 20.0, 30.0, 40.0, 50.0)):
     return TabulatedHuman(OMEGA5, np.exp(1j * np.radians(phase_deg)))
 
 
-def test_a_touch_is_skipped_and_the_crossing_after_it_interpolated():
-    # Gap +1, 0 (a touch: both neighbours positive), +1, then -1: one
-    # crossover, between 3 and 4 rad/s at t = 1/2 of the log step.
-    C = _frd(OMEGA5, [1, 0, 1, -1, -1], [-150.0] * 5)
+def test_the_crossing_is_interpolated_in_log_frequency_with_both_phases():
+    # Gap +1, +1, +1, then -1: one crossover, between 3 and 4 rad/s at
+    # t = 1/2 of the log step, the human's phase interpolated there.
+    C = _frd(OMEGA5, [1, 1, 1, -1, -1], [-150.0] * 5)
     m = human_phase_margin(C, _unit_human())
     assert len(m.crossovers) == 1
     (c,) = m.crossovers
@@ -121,16 +125,31 @@ def test_a_touch_is_skipped_and_the_crossing_after_it_interpolated():
     np.testing.assert_allclose(c.margin_deg, -150.0 - 35.0 + 180.0, atol=1e-9)
 
 
-def test_a_zero_gap_on_a_grid_point_is_one_crossover_at_that_point():
-    C = _frd(OMEGA5, [1, 1, 0, -1, -1], [-150.0] * 5)
-    m = human_phase_margin(C, _unit_human())
-    assert len(m.crossovers) == 1
-    np.testing.assert_allclose(m.crossover_rad_s, 3.0, rtol=0)
-    np.testing.assert_allclose(m.crossovers[0].human_phase_deg, 30.0, atol=1e-9)
-    # At the first grid point too.
-    m = human_phase_margin(_frd(OMEGA5, [0, -1, -1, -1, -1], [-150] * 5), _unit_human())
-    assert len(m.crossovers) == 1
-    np.testing.assert_allclose(m.crossover_rad_s, 1.0, rtol=0)
+def _exact(log_gap):
+    """An FRD against the unit human whose gap is exactly `log_gap`: real
+    data (|-e^g| and |1| are exact, so a zero gap is exactly zero)."""
+    return control.frd(-np.exp(np.asarray(log_gap, float)), OMEGA5)
+
+
+UNIT = TabulatedHuman(OMEGA5, np.ones(5, complex))
+
+
+@pytest.mark.parametrize(
+    ("log_gap", "crossings"),
+    [
+        ([1, 0, 1, -1, -1], [math.sqrt(12.0)]),  # a touch at 2, then a crossing
+        ([-1, -1, -1, 0, -1], []),  # a touch just before the last point
+        ([1, 1, 0, -1, -1], [3.0]),  # a crossing exactly on a grid point
+        ([0, -1, -1, -1, -1], [1.0]),  # ... on the first one
+        ([1, 1, 1, 1, 0], [5.0]),  # ... on the last one
+        ([1, 0, 0, -1, -1], [2.0]),  # a flat zero, crossed: once, where it starts
+        ([1, 0, -1, 0, 1], [2.0, 4.0]),  # two, and the search goes on after one
+    ],
+)
+def test_zeros_of_the_gap_on_grid_points(log_gap, crossings):
+    m = human_phase_margin(_exact(log_gap), UNIT)
+    found = [c.frequency_rad_s for c in m.crossovers]
+    np.testing.assert_allclose(found, crossings, rtol=1e-12)
 
 
 def test_invalid_frd_inputs_are_refused_with_their_reason():
