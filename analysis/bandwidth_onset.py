@@ -1,7 +1,7 @@
 """Onset of growing oscillation in the full simulation, per amplified axis.
 
 For a set of amplified axes (each alone, and all three), the closed loop
-of a scenario (default: VI-D.4 with the optimistic contact model, the
+of a scenario (default: the VI-D.4 variant, vi_d4_shared_slow.yaml, the
 watchdog off) is simulated at trial bandwidths; the backpack's Fz and Ty
 peak-to-peak over successive 1 s windows after the start-up transient tell
 whether the oscillation dies out. A trial oscillates when its last window

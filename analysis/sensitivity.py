@@ -179,6 +179,8 @@ def jobs(scenario_file, text, reduced, parameters=PARAMETERS):
             ends += list(p.elasticity_factors)
         for end in ends:
             value = _value(scenario, p, end)
+            if value == default_value(scenario, p):
+                continue  # the default's own loop: tabulate takes its result
             label = (p.name, end if isinstance(end, str) else f"x{end:g}")
             change = override(scenario, p, value)
             LoadScenario(scenario_file, data=[text, change])  # refused here, not late
@@ -195,7 +197,7 @@ def tabulate(scenario, results, parameters=PARAMETERS):
     for p in parameters:
         row = dict(asdict(p), default=default_value(scenario, p))
         for end in ("low", "high"):
-            lam, margins = by_label[(p.name, end)]
+            lam, margins = by_label.get((p.name, end), (base, base_margins))
             row[end] = _value(scenario, p, end)
             row[f"lambda_max_{end}"] = lam
             row[f"margins_{end}"] = margins

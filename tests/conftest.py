@@ -14,7 +14,7 @@ settings.load_profile("exo_drake")
 
 @pytest.fixture(scope="session")
 def standing_linearizer():
-    """The VI-D.4 variant's loop (alpha0 3, payload, optimistic contact, all
+    """The VI-D.4 variant's loop (alpha0 3, payload, whole-load contact, all
     three sagittal axes amplified) settled standing, ready to linearize."""
     from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
 

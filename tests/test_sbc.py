@@ -508,7 +508,7 @@ def test_row_scaling_lets_clp_solve_an_ill_conditioned_tick():
 def test_counting_the_operators_weight_relaxes_the_cop_limit():
     # A 60 N m pitching target at the backpack needs ankle moments beyond the
     # exoskeleton's own COP limit (0.11 m x ~200 N); with the operator's
-    # 368 N per plate counted (the optimistic shared-body model) it is met.
+    # 368 N per plate counted (the default, whole-load model) it is met.
     reaction, G_inv, target, widths, loaded, q = _problem(
         0.26, 0.5, np.array([0, -60.0, 0, 0, 0, 0])
     )

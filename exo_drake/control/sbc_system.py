@@ -438,8 +438,8 @@ def SharedBodyController_(T):
             return new, status, columns, degraded
 
         def _operator_wrenches(self, context):
-            """The operator's foot wrenches for the optimistic contact model,
-            or None (conservative model, unconnected, or not finite)."""
+            """The operator's foot wrenches for the whole-load contact model,
+            or None (count_operator_weight false, unconnected, or not finite)."""
             use = self._core.lp.limits.count_operator_weight
             if not (use and self._operator_port.HasValue(context)):
                 return None

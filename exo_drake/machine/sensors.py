@@ -234,7 +234,8 @@ class OperatorFootWrenches(LeafSystem):
     From the insole forces: per foot, in its sole frame (at the sole
     centre), [N m x3; N x3], the upward reaction sum_j F_j e_z at the FSR
     points (the operator pushes the plate down with the same). For the
-    Shared-Body Controller's optimistic contact model.
+    Shared-Body Controller's whole-load contact model
+    (SbcLimits.count_operator_weight).
     """
 
     def __init__(self, machine):
