@@ -102,3 +102,18 @@ def test_negative_limits_are_refused_by_name(name):
 def test_weights_of_the_wrong_length_are_refused_by_name():
     with pytest.raises(ValueError, match=r"amplification must have 6 entries"):
         SbcWeights(amplification=[1.0] * 5).validate()
+
+
+def test_a_reaction_map_without_joint_rows_takes_them_from_s():
+    # ReactionMap.joint_rows is optional: S's one 1 per column gives them.
+    reaction, G_inv, target, widths, loaded, _ = _problem(0.2, 0.6, TARGET)
+    assert reaction.joint_rows is not None
+    solutions = []
+    for r in (reaction, replace(reaction, joint_rows=None)):
+        lp = SharedBodyLP(sole=SOLE, limits=LIMITS, torque_limits=TORQUE)
+        lp.update(r, G_inv, target, widths, loaded)
+        solutions.append(lp.solve())
+    given, derived = solutions
+    assert given.success and derived.success
+    np.testing.assert_allclose(derived.tau, given.tau, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(derived.forces, given.forces, rtol=0, atol=1e-9)

@@ -235,3 +235,29 @@ def test_the_groundings_compliance_is_the_inverse_of_the_point_springs_stiffness
     for bad in (k_h[:5], np.r_[k_h[:5], 0.0], np.r_[-1.0, k_h[1:]]):
         with pytest.raises(ValueError, match="operator_stiffness must be 6 values > 0"):
             grounding_compliance(machine, bad)
+
+
+def test_the_eight_joint_lp_holds_its_compatibility_rows_at_the_optimum():
+    """12 - 8 = 4 equality rows Z^T C f = 0 (both signs in G x >= h), and
+    every row holds at the optimum."""
+    q = EXO.standing_positions(0.2)
+    config = InterFootConfig()
+    d = MakeInterFootDecomposition(*MODEL.sole_poses(q), 0.6, 0.4, config)
+    machine = MODEL.machine
+    lp = SharedBodyLP(sole=machine.sole, torque_limits=machine.torque_limits())
+    reaction = MODEL.reaction_map(q)
+    target = np.array([0.0, -5.0, 0.0, 0.0, 0.0, -20.0])
+    lp.update(
+        reaction, d.G_inv, target, dead_zone_widths(0.6, 0.4, config), [True, True]
+    )
+    solution = lp.solve()
+    assert solution.success
+    G, h = lp.constraint_rows()
+    assert G.shape == (h.size, solution.columns.size)
+    np.testing.assert_array_less(h - 1e-7, G @ solution.columns)
+    # The compatibility rows: the compliance-weighted forces carry no
+    # internal-force part (Z^T C f = 0), as in the statics test above.
+    Z = reaction.internal_forces
+    np.testing.assert_allclose(
+        Z.T @ (reaction.compliance * solution.forces), 0.0, atol=1e-8
+    )
