@@ -150,10 +150,13 @@ def SolveLexicographic(lp, *, holds=(1e-7, 1e-6)):
 
 def program_to_dense(prog):
     """(c, A_ub, b_ub, bounds) of an LP in MathematicalProgram form, as
-    scipy.optimize.linprog takes it (rows A x >= lb become -A x <= -lb)."""
+    scipy.optimize.linprog takes it (rows A x >= lb become -A x <= -lb; an
+    equality A x = b, the compatibility rows of a machine of fewer than 12
+    joints, becomes both A x <= b and -A x <= -b)."""
     n = prog.num_vars()
     rows, rhs = [], []
-    for binding in prog.linear_constraints():
+    # linear_constraints() leaves the equalities out: both lists.
+    for binding in [*prog.linear_constraints(), *prog.linear_equality_constraints()]:
         evaluator = binding.evaluator()
         index = [prog.FindDecisionVariableIndex(v) for v in binding.variables()]
         A = np.zeros((evaluator.num_constraints(), n))
