@@ -117,3 +117,64 @@ def test_a_reaction_map_without_joint_rows_takes_them_from_s():
     assert given.success and derived.success
     np.testing.assert_allclose(derived.tau, given.tau, rtol=0, atol=1e-9)
     np.testing.assert_allclose(derived.forces, given.forces, rtol=0, atol=1e-9)
+
+
+def _eight_joint_lp():
+    """exo_s8's LP standing 60/40: 12 - 8 = 4 compatibility rows."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    from exo_drake.control.interfoot import (
+        InterFootConfig,
+        MakeInterFootDecomposition,
+        dead_zone_widths,
+    )
+    from exo_drake.control.sbc_model import ExoControllerModel
+    from exo_drake.diagrams.exo_scenario import ExoScenario
+    from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
+
+    config = ExoPlantConfig(exoskeleton="package://exo_drake_models/exo_s8.yaml")
+    model = ExoControllerModel(config, ExoScenario().human.stiffness)
+    q = AddExoskeleton(DiagramBuilder(), config).standing_positions(0.2)
+    interfoot = InterFootConfig()
+    d = MakeInterFootDecomposition(*model.sole_poses(q), 0.6, 0.4, interfoot)
+    machine = model.machine
+    lp = SharedBodyLP(sole=machine.sole, torque_limits=machine.torque_limits())
+    lp.update(
+        model.reaction_map(q),
+        d.G_inv,
+        TARGET,
+        dead_zone_widths(0.6, 0.4, interfoot),
+        [True, True],
+    )
+    return lp
+
+
+@pytest.mark.parametrize("make_lp", [_updated, _eight_joint_lp])
+def test_the_constraint_rows_are_the_programs_own_constraints(make_lp):
+    """G x >= h, row for row, against the MathematicalProgram's constraints
+    read back by program_to_dense (A x <= b and the variable bounds, put
+    in >= form): the same set of half-spaces, signs included (exo_p5's 12
+    joints, and exo_s8's 8 with their compatibility rows)."""
+    from exo_drake.control.sbc_lexicographic import program_to_dense
+
+    lp = make_lp()
+    G, h = lp.constraint_rows()
+    _, A_ub, b_ub, bounds = program_to_dense(lp.prog)
+    order = [lp.prog.FindDecisionVariableIndex(v) for v in lp.x]
+    rows, rhs = [-A_ub[:, order]], [-b_ub]
+    eye = np.eye(len(order))
+    for column, i in enumerate(order):
+        low, high = bounds[i]
+        if low is not None:
+            rows.append(eye[[column]])
+            rhs.append([low])
+        if high is not None:
+            rows.append(-eye[[column]])
+            rhs.append([-high])
+    program = np.hstack([np.vstack(rows), np.concatenate(rhs)[:, None]])
+    ours = np.hstack([G, h[:, None]])
+    assert ours.shape == program.shape
+    # Each of our half-spaces is one of the program's, and the counts agree.
+    distance = np.abs(ours[:, None, :] - program[None, :, :]).max(axis=2)
+    np.testing.assert_array_less(distance.min(axis=1), 1e-9)
+    np.testing.assert_array_less(distance.min(axis=0), 1e-9)
