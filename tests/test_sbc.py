@@ -274,23 +274,6 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
 
 
 @pytest.mark.slow
-def test_vi_d2_gravity_compensation_unloads_the_backpack_in_simulation():
-    from exo_drake.diagrams.scenario import LoadScenario
-    from exo_drake.diagrams.simulate_exo import SimulateScenario
-
-    means = {}
-    for name in ("vi_d1.yaml", "vi_d2.yaml"):
-        scenario = LoadScenario(name)
-        scenario.simulation.duration = 3.0
-        log, _ = SimulateScenario(scenario)
-        means[name] = [log.mean(f"backpack_{a}", 2.0) for a in ("fz", "ty")]
-        if name == "vi_d2.yaml":
-            assert np.all(log["sbc_status"] == 0)  # the LP solved every tick
-    d1, d2 = means["vi_d1.yaml"], means["vi_d2.yaml"]
-    assert abs(d2[0]) <= 0.1 * abs(d1[0]) and abs(d2[1]) <= 0.1 * abs(d1[1]), means
-
-
-@pytest.mark.slow
 def test_the_controller_models_the_scenarios_machine(tmp_path, edited_description):
     """The controller's model is parsed from the scenario's plant section:
     a machine whose hip (backpack) is 5 kg heavier is compensated as well

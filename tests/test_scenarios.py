@@ -1,6 +1,7 @@
 """Scenarios run whole (or shortened) and held to their thresholds:
 stepping in place, the force leak, the watchdog at 1.3 x the simulated
-bandwidth limit, and the nominal amplification run (no watchdog trip)."""
+bandwidth limit, and Table VI's verdicts from whole runs of VI-D.1-3 and
+the nominal amplification run (no watchdog trip)."""
 
 import numpy as np
 import pytest
@@ -64,16 +65,6 @@ def test_watchdog_settles_the_oscillating_loop_within_eight_seconds():
     assert per_tick_figures(log)["passed"]
 
 
-@pytest.mark.slow
-def test_nominal_amplification_with_squats_does_not_trip_the_watchdog():
-    log, scenario = _run("vi_d4_shared_slow")
-    assert log["watchdog_trips"][-1] == 0.0
-    assert log["watchdog_vibration_ratio"].max() < 1.0
-    for start, stop in squat_windows(log, scenario):  # the paper's 10-15 N m
-        window = (log.time >= start) & (log.time <= stop)
-        assert 10.0 <= np.mean(log["backpack_ty"][window]) <= 15.0
-
-
 def test_bandwidth_steps_schedule_the_filter_and_refuse_bad_input():
     import pytest
 
@@ -113,3 +104,50 @@ def test_every_shipped_exoskeleton_scenario_loads_and_builds():
     for path in files:
         scenario = LoadScenario(path)
         MakeExoskeletonDiagram(scenario)  # builds: every port connects
+
+
+def _standing_mean(log, scenario, axis, window=2.0):
+    """The backpack's mean over the last `window` s of standing still: up
+    to the second keyframe (the variant's squat starts there), else to the
+    end of the run. Computed here, not by exo_drake.analysis.reproduce."""
+    frames = sorted(scenario.operator.keyframes, key=lambda k: k.time)
+    stop = frames[1].time if len(frames) > 1 else scenario.simulation.duration
+    w = (log.time >= stop - window) & (log.time <= stop)
+    return float(np.mean(log[f"backpack_{axis}"][w])), float(
+        np.ptp(log["backpack_fz"][w])
+    )
+
+
+@pytest.mark.slow
+def test_table_vi_verdicts_the_readme_states():
+    """From whole runs of VI-D.1-3 and the VI-D.4 variant, the Table VI
+    verdicts the README reports: gravity compensation removes >= 90 % of
+    VI-D.1's Fz and Ty (VI-D.2, its LP solved at every tick), and the
+    variant's Fz and Ty ratios (D4-D2)/(D3-D2) are within 10 % of
+    1/alpha0, standing without oscillation; and the variant amplifies
+    through its squats without tripping the watchdog, Ty in the band."""
+    runs = {name: _run(name) for name in ("vi_d1", "vi_d2", "vi_d3")}
+    assert np.all(runs["vi_d2"][0]["sbc_status"] == 0)  # the LP solved every tick
+    runs["vi_d4_shared_slow"] = variant_run = _run("vi_d4_shared_slow")
+    mean = {
+        (name, axis): _standing_mean(log, scenario, axis)[0]
+        for name, (log, scenario) in runs.items()
+        for axis in ("fz", "ty")
+    }
+    for axis in ("fz", "ty"):
+        assert abs(mean["vi_d2", axis]) <= 0.1 * abs(mean["vi_d1", axis]), axis
+        ratio = (mean["vi_d4_shared_slow", axis] - mean["vi_d2", axis]) / (
+            mean["vi_d3", axis] - mean["vi_d2", axis]
+        )
+        alpha0 = variant_run[1].controller.alpha0
+        assert abs(ratio * alpha0 - 1.0) <= 0.1, (axis, ratio)
+    _, spread = _standing_mean(*variant_run, "fz")
+    assert spread < 10.0
+    # Amplified without a watchdog trip, Ty in the paper's 10-15 N m band
+    # through both squats.
+    log, scenario = variant_run
+    assert log["watchdog_trips"][-1] == 0.0
+    assert log["watchdog_vibration_ratio"].max() < 1.0
+    for start, stop in squat_windows(log, scenario):  # the paper's 10-15 N m
+        window = (log.time >= start) & (log.time <= stop)
+        assert 10.0 <= np.mean(log["backpack_ty"][window]) <= 15.0
