@@ -138,7 +138,11 @@ class SafetyMonitor(LeafSystem):
                 figures[6] += 1
             x[_LOADED] = self._loaded.Eval(context)
             if self._shared and self._operator.HasValue(context):
-                x[_OPERATOR] = self._operator.Eval(context)
+                # As the SBC: a non-finite reading counts as no operator
+                # load (the LP's rows then had none; and a NaN here would
+                # vanish from the max in _contact_violation).
+                operator = self._operator.Eval(context)
+                x[_OPERATOR] = operator if np.isfinite(operator).all() else 0.0
         discrete_state.set_value(x)
 
     def _update_feet(self, context, x):
