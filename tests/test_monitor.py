@@ -105,6 +105,92 @@ def test_torque_ratio_slip_and_tilt_are_running_maxima():
     np.testing.assert_allclose(figures["slip_left_m"], 5e-4, rtol=1e-9)
 
 
+def test_each_foot_is_followed_on_its_own_and_a_step_re_anchors_it():
+    """The left foot in the air does not stop the right one being checked;
+    the right foot's slip is its own figure, not another's; the left foot,
+    set down again, slips from where it landed; and the right foot tips
+    while the left is inside its touchdown window."""
+    monitor, context = _monitor()
+    left, right = LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]
+    _, args = _standing_with_left_friction(80.0)  # a 20 N contact excess
+    _fix(monitor, context, status=0, loaded=[1.0, 1.0], **args)
+    _tick(monitor, context)
+    assert _tick(monitor, context)["contact_violation_N"] == pytest.approx(20.0)
+    # The left foot lifted; the right one slides 1 mm.
+    air = [0, 0, 0.5 * STANCE_FORCE, 0, 0, 500.0]
+    _fix(monitor, context, tau=np.zeros(8), grf=air, soles=[left, right])
+    for _ in range(int(round(TOUCHDOWN_S / 0.001)) + 2):  # past its touchdown
+        _tick(monitor, context)
+    slid = LEVEL + [1e-3, -0.1, 0.0]
+    _fix(monitor, context, tau=np.zeros(8), grf=air, soles=[left, slid])
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["slip_right_m"], 1e-3, rtol=1e-9)
+    np.testing.assert_allclose(figures["slip_left_m"], 0.0, atol=0)
+    # The left foot lands 5 cm ahead, then slides 2 mm from there; the
+    # right one tilts 3 deg meanwhile (the left in its touchdown window).
+    angle = np.radians(3.0)
+    tilted = [np.cos(angle / 2), np.sin(angle / 2), 0.0, 0.0] + [1e-3, -0.1, 0.0]
+    both = [0, 0, 500.0, 0, 0, 500.0]
+    _fix(
+        monitor,
+        context,
+        tau=np.zeros(8),
+        grf=both,
+        soles=[LEVEL + [0.05, 0.1, 0.0], tilted],
+    )
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["tilt_deg"], 3.0, rtol=1e-9)
+    _fix(
+        monitor,
+        context,
+        tau=np.zeros(8),
+        grf=both,
+        soles=[LEVEL + [0.052, 0.1, 0.0], tilted],
+    )
+    figures = _tick(monitor, context)
+    np.testing.assert_allclose(figures["slip_left_m"], 2e-3, rtol=1e-9)
+    np.testing.assert_allclose(figures["slip_right_m"], 1e-3, rtol=1e-9)
+
+
+def test_the_monitor_ticks_from_time_zero():
+    """Its periodic update starts at t = 0: the first ticks are checked."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    monitor, _ = _monitor()
+    builder = DiagramBuilder()
+    builder.AddSystem(monitor)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    inner = monitor.GetMyMutableContextFromRoot(context)
+    _, args = _standing_with_left_friction(0.0)
+    _fix(monitor, inner, status=1, loaded=[1.0, 1.0], **args)  # relaxed: counted
+    from pydrake.systems.analysis import Simulator
+
+    Simulator(diagram, context).AdvanceTo(0.0095)
+    figures = monitor_value(monitor.get_output_port().Eval(inner))
+    assert figures["relaxed_ticks"] == 10.0  # t = 0, 1, ..., 9 ms
+
+
+def test_the_tilt_of_a_quaternion_just_past_unit_norm_is_180_deg_not_nan():
+    # qx^2 + qy^2 a rounding error past 1: cos(tilt) is clipped to -1.
+    assert tilt_deg(1.0 + 1e-12, 0.0) == pytest.approx(180.0, abs=1e-9)
+
+
+def test_a_small_positive_torque_limit_is_accepted():
+    # exo_p5_unpowered's 1 mN m (the fault campaign's infeasible LP).
+    monitor = SafetyMonitor([0.001] * 8, LIMITS, 0.001, sole=SOLE)
+    context = monitor.CreateDefaultContext()
+    _fix(
+        monitor,
+        context,
+        tau=[0.0005] * 8,
+        grf=[0] * 6,
+        soles=[LEVEL + [0.0, 0.1, 0.0], LEVEL + [0.0, -0.1, 0.0]],
+    )
+    ratio = _tick(monitor, context)["torque_limit_ratio"]
+    assert ratio == pytest.approx(0.5, abs=1e-12)
+
+
 def _standing_with_left_friction(fx):
     """(predicted reactions, _fix arguments): both soles level and loaded
     (fz = 100 N predicted), the left one with a friction force fx, N."""
@@ -299,6 +385,22 @@ def test_the_operators_wrench_counts_only_with_the_optimistic_contact_model():
         _tick(monitor, context)
         figures = _tick(monitor, context)
         assert figures["contact_violation_N"] == pytest.approx(excess, abs=1e-12)
+
+
+def test_a_non_finite_operator_wrench_counts_as_none_as_in_the_sbc():
+    """An insole NaN: the SBC's rows carry no operator load then, and the
+    monitor checks those rows (20 N over mu fz), not a NaN that vanishes."""
+    operator = np.zeros(12)
+    operator[5] = np.nan
+    monitor = SafetyMonitor(TORQUE_LIMITS, LIMITS, period=0.001, sole=SOLE)
+    assert LIMITS.count_operator_weight
+    context = monitor.CreateDefaultContext()
+    _, args = _standing_with_left_friction(80.0)
+    _fix(monitor, context, status=0, loaded=[1.0, 1.0], **args)
+    monitor.GetInputPort("operator_foot_wrenches").FixValue(context, operator)
+    _tick(monitor, context)
+    figures = _tick(monitor, context)
+    assert figures["contact_violation_N"] == pytest.approx(20.0, abs=1e-12)
 
 
 @pytest.mark.parametrize(
