@@ -184,3 +184,40 @@ def test_realization_sections_range_at_its_ends(sections, accepted):
     else:
         with pytest.raises(ValueError, match="sections"):
             ConstantPhaseStiffness(human, 1.0, sections=sections)
+
+
+@pytest.mark.parametrize(
+    ("value", "accepted"), [(0.0, False), (-1.0, False), (0.5, True)]
+)
+def test_each_stiffness_entry_is_checked_by_name_at_zero(value, accepted):
+    from exo_drake.human.stiffness import HumanConfig
+
+    config = HumanConfig(stiffness=[400.0, 400.0, value])
+    if accepted:
+        assert config.validate() is config
+    else:
+        with pytest.raises(ValueError, match=r"human\.stiffness\[2\] must be in"):
+            config.validate()
+
+
+@pytest.mark.parametrize(("decades", "accepted"), [(12.0, True), (12.5, False)])
+def test_fit_decades_top_end(decades, accepted):
+    human = ComplexStiffnessHuman(1000.0, -20.0)
+    if accepted:
+        assert ConstantPhaseStiffness(human, 1.0, fit_decades=decades).fit_decades == 12
+    else:
+        with pytest.raises(ValueError, match="fit_decades"):
+            ConstantPhaseStiffness(human, 1.0, fit_decades=decades)
+
+
+def test_the_realization_settings_reach_the_realization():
+    from exo_drake.human.stiffness import HumanConfig
+
+    config = HumanConfig(
+        stiffness=[1000.0], realization_sections=2, realization_fit_decades=3.0
+    )
+    realized = config.realized(centre=5.0)
+    assert (realized.sections, realized.fit_decades, realized.centre) == (2, 3.0, 5.0)
+    assert realized.order == 5
+    direct = ComplexStiffnessHuman(1000.0, -20.0).realize(5.0, fit_decades=3.0)
+    assert direct.fit_decades == 3.0
