@@ -167,7 +167,7 @@ def test_the_monitor_ticks_from_time_zero():
     from pydrake.systems.analysis import Simulator
 
     Simulator(diagram, context).AdvanceTo(0.0095)
-    figures = monitor_value(monitor.get_output_port().Eval(inner))
+    figures = monitor_value(monitor.GetOutputPort("worst_case").Eval(inner))
     assert figures["relaxed_ticks"] == 10.0  # t = 0, 1, ..., 9 ms
 
 
