@@ -77,3 +77,66 @@ def test_model_rejects_bad_parameters(kwargs, name):
 def test_discrete_form_needs_whole_sample_delay():
     with pytest.raises(ValueError, match="delay"):
         ActuatorModel(100.0, delay=0.0025).state_space(0.001)
+
+
+def test_delay_samples_tolerance_is_relative_to_the_count():
+    # 0.3 s at 3e-6 s is 100000.00000000001 periods: a whole number within
+    # rounding (1e-9 relative); one period plus 1.5e-9 of one is not.
+    assert ActuatorModel(125.0, 0.7, 0.3).delay_samples(0.3 / 100000) == 100000
+    with pytest.raises(ValueError, match="whole number of periods"):
+        ActuatorModel(125.0, 0.7, 0.001 * (1 + 1.5e-9)).delay_samples(0.001)
+
+
+def test_zero_delay_is_the_second_order_lag_alone():
+    model = ActuatorModel(125.0, 0.7, 0.0)
+    eta = control.tf(model.eta_tf())
+    lag = control.tf([125.0**2], [1.0, 2 * 0.7 * 125.0, 125.0**2])
+    omega = np.geomspace(1.0, 1e4, 50)
+    np.testing.assert_allclose(eta(1j * omega), lag(1j * omega), rtol=1e-12)
+    assert control.ss(model.eta_tf()).nstates == 2  # no Pade states
+    assert model.state_space(0.001).num_states == 2  # and no delay register
+
+
+def test_state_space_is_continuous_by_default_and_discrete_with_a_period():
+    model = ActuatorModel(125.0, 0.7, 0.003)
+    assert model.state_space().period == 0.0
+    assert model.state_space(0.001).period == 0.001
+    continuous = model.state_space().to_control()
+    sampled = model.state_space(0.001).to_control()
+    assert continuous.isctime() and sampled.dt == 0.001
+    omega = np.array([1.0, 10.0, 50.0])
+    # The continuous form carries the Pade delay, the discrete one three
+    # samples of shift register after the ZOH lag (which adds about half a
+    # sample of delay): both are the model.
+    exact = model.frequency_response(omega)
+    np.testing.assert_allclose(continuous(1j * omega), exact, rtol=2e-3)
+    half_sample = np.exp(-0.5j * omega * 0.001)
+    np.testing.assert_allclose(
+        sampled(np.exp(1j * omega * 0.001)), exact * half_sample, rtol=2e-3
+    )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "accepted"),
+    [
+        (dict(pade_order=1), True),
+        (dict(pade_order=10), True),
+        (dict(pade_order=11), False),
+        (dict(torque_bandwidth=0.5), True),  # > 0, any positive value
+        (dict(damping_ratio=0.5), True),
+    ],
+)
+def test_actuator_ranges_at_their_ends(kwargs, accepted):
+    args = dict(torque_bandwidth=125.0, damping_ratio=0.7, delay=0.003) | kwargs
+    if accepted:
+        model = ActuatorModel(**args)
+        assert all(getattr(model, k) == v for k, v in kwargs.items())
+    else:
+        with pytest.raises(ValueError, match=next(iter(kwargs))):
+            ActuatorModel(**args)
+
+
+def test_the_config_passes_its_pade_order_to_the_model():
+    from exo_drake.machine.actuator import ActuatorConfig
+
+    assert ActuatorConfig(pade_order=5).model().pade_order == 5

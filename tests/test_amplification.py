@@ -293,3 +293,34 @@ def test_the_output_is_continuous_when_the_scale_steps():
     expected = hold[:n, :n] @ x0 + hold[:n, n] * 2.0
     x1 = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
     np.testing.assert_allclose(x1, expected, rtol=1e-10, atol=1e-12)
+
+
+def test_zeta_must_be_positive():
+    with pytest.raises(ValueError, match="zeta must be in"):
+        AmplificationShape(3.0, 1.0, 0.0)
+    assert AmplificationShape(3.0, 1.0, 1e-3).zeta == 1e-3
+
+
+@pytest.mark.parametrize(
+    ("name", "args", "accepted"),
+    [
+        ("alpha0", (0.5, 2.0, 1.0, 5.0), False),  # alpha0 >= 1
+        ("alpha0", (1.5, 2.0, 1.0, 5.0), True),
+        ("z_G", (3.0, 2.0, 0.0, 5.0), False),  # z_G > 0
+        ("z_G", (3.0, 2.0, -1.0, 5.0), False),
+        ("z_G", (3.0, 2.0, 0.5, 5.0), True),
+        ("p_G", (3.0, 2.0, 1.0, 0.0), False),  # p_G > 0
+        ("p_G", (3.0, 2.0, 1.0, -1.0), False),
+        ("p_G", (3.0, 2.0, 1.0, 0.5), True),
+    ],
+)
+def test_lag_compensator_parameters_at_their_ends(name, args, accepted):
+    if accepted:
+        K, alpha = lag_compensator_equivalent(*args)
+        # alpha = 1 + K for an ideal actuator (eq. 47 with eta = 1).
+        np.testing.assert_allclose(
+            control.tf(alpha)(1j), 1.0 + control.tf(K)(1j), rtol=1e-12
+        )
+    else:
+        with pytest.raises(ValueError, match=rf"{name} must be in"):
+            lag_compensator_equivalent(*args)

@@ -221,3 +221,24 @@ def test_the_realization_settings_reach_the_realization():
     assert realized.order == 5
     direct = ComplexStiffnessHuman(1000.0, -20.0).realize(5.0, fit_decades=3.0)
     assert direct.fit_decades == 3.0
+
+
+def test_the_stiffness_response_has_the_frequency_grids_shape():
+    human = ComplexStiffnessHuman(1000.0, -20.0)
+    response = human.stiffness_response(np.ones((2, 3)))
+    assert response.shape == (2, 3)
+    np.testing.assert_allclose(
+        response, 1000.0 * np.exp(1j * np.radians(20.0)), rtol=1e-14
+    )
+
+
+def test_accuracy_is_the_worst_error_on_a_dense_band():
+    realization = ComplexStiffnessHuman(1000.0, -20.0).realize(5.0, sections=2)
+    omega = np.geomspace(0.5, 50.0, 200001)  # the default band, 100x denser
+    Z = realization.stiffness_response(omega)
+    phase = np.max(np.abs(np.degrees(np.angle(Z)) - 20.0))
+    magnitude = np.max(np.abs(np.abs(Z) / 1000.0 - 1.0))
+    accuracy = realization.accuracy()
+    assert accuracy.band_rad_s == (0.5, 50.0)
+    np.testing.assert_allclose(accuracy.max_phase_error_deg, phase, rtol=1e-4)
+    np.testing.assert_allclose(accuracy.max_magnitude_error, magnitude, rtol=1e-4)

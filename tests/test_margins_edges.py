@@ -144,6 +144,7 @@ UNIT = TabulatedHuman(OMEGA5, np.ones(5, complex))
         ([1, 1, 1, 1, 0], [5.0]),  # ... on the last one
         ([1, 0, 0, -1, -1], [2.0]),  # a flat zero, crossed: once, where it starts
         ([1, 0, -1, 0, 1], [2.0, 4.0]),  # two, and the search goes on after one
+        ([-1, 1, 1, 1, 1], [math.sqrt(2.0)]),  # a gap of exactly 1 is no zero
     ],
 )
 def test_zeros_of_the_gap_on_grid_points(log_gap, crossings):

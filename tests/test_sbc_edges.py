@@ -178,3 +178,20 @@ def test_the_constraint_rows_are_the_programs_own_constraints(make_lp):
     distance = np.abs(ours[:, None, :] - program[None, :, :]).max(axis=2)
     np.testing.assert_array_less(distance.min(axis=1), 1e-9)
     np.testing.assert_array_less(distance.min(axis=0), 1e-9)
+
+
+def test_a_square_statics_carries_no_compliance_and_any_positive_stiffness_grounds():
+    """exo_p5's twelve joints fix f (eq. 43): its ReactionMap has no
+    compliance (None, as documented); grounding_compliance takes any
+    positive operator stiffness, 0.5 N/m as well, and refuses zero."""
+    from exo_drake.control.sbc_model import grounding_compliance
+    from exo_drake.machine.machine import LoadMachine
+
+    reaction, *_ = _problem(0.2, 0.6, TARGET)
+    assert reaction.square and reaction.compliance is None
+    machine = LoadMachine()
+    stiffness = np.full(6, 0.5)
+    compliance = grounding_compliance(machine, stiffness)
+    np.testing.assert_allclose(compliance[:6], 2.0, rtol=0)  # 1 / K_h
+    with pytest.raises(ValueError, match="operator_stiffness must be 6 values > 0"):
+        grounding_compliance(machine, np.zeros(6))
