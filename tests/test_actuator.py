@@ -80,9 +80,12 @@ def test_discrete_form_needs_whole_sample_delay():
 
 
 def test_delay_samples_tolerance_is_relative_to_the_count():
-    # 0.3 s at 3e-6 s is 100000.00000000001 periods: a whole number within
-    # rounding (1e-9 relative); one period plus 1.5e-9 of one is not.
-    assert ActuatorModel(125.0, 0.7, 0.3).delay_samples(0.3 / 100000) == 100000
+    # 0.3 s at 21e-6 / 7 s (2.9999999999999997e-06) is 100000.00000000001
+    # periods: a whole number within rounding (1e-9 relative, not absolute);
+    # one period plus 1.5e-9 of one is not.
+    period = 21e-6 / 7
+    assert abs(0.3 / period - 100000) > 1e-12
+    assert ActuatorModel(125.0, 0.7, 0.3).delay_samples(period) == 100000
     with pytest.raises(ValueError, match="whole number of periods"):
         ActuatorModel(125.0, 0.7, 0.001 * (1 + 1.5e-9)).delay_samples(0.001)
 
@@ -95,6 +98,17 @@ def test_zero_delay_is_the_second_order_lag_alone():
     np.testing.assert_allclose(eta(1j * omega), lag(1j * omega), rtol=1e-12)
     assert control.ss(model.eta_tf()).nstates == 2  # no Pade states
     assert model.state_space(0.001).num_states == 2  # and no delay register
+
+
+def test_a_one_second_delay_is_in_eta():
+    # (A delay of exactly 1 s is a delay like any other.)
+    model = ActuatorModel(125.0, 0.7, 1.0, pade_order=6)
+    omega = np.array([0.5, 1.0])
+    np.testing.assert_allclose(
+        control.tf(model.eta_tf())(1j * omega),
+        model.frequency_response(omega),
+        rtol=1e-6,
+    )
 
 
 def test_state_space_is_continuous_by_default_and_discrete_with_a_period():

@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import DiagramBuilder
 
 from exo_drake.control.sbc import NUM_COLUMNS, SbcLimits, SbcWeights, SharedBodyLP
 from tests.test_sbc import LIMITS, SOLE, TORQUE, _problem
@@ -184,10 +185,14 @@ def test_a_square_statics_carries_no_compliance_and_any_positive_stiffness_groun
     """exo_p5's twelve joints fix f (eq. 43): its ReactionMap has no
     compliance (None, as documented); grounding_compliance takes any
     positive operator stiffness, 0.5 N/m as well, and refuses zero."""
-    from exo_drake.control.sbc_model import grounding_compliance
+    from exo_drake.control.sbc_model import ExoControllerModel, grounding_compliance
+    from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
     from exo_drake.machine.machine import LoadMachine
 
-    reaction, *_ = _problem(0.2, 0.6, TARGET)
+    # Built here, not at import: the statics of this test's own model.
+    config = ExoPlantConfig()
+    q = AddExoskeleton(DiagramBuilder(), config).standing_positions(0.2)
+    reaction = ExoControllerModel(config).reaction_map(q)
     assert reaction.square and reaction.compliance is None
     machine = LoadMachine()
     stiffness = np.full(6, 0.5)
