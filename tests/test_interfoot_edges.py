@@ -58,27 +58,36 @@ def test_coincident_feet_share_the_weight_evenly_on_both_paths():
         assert (w1, w2) == (0.5, 0.5)
 
 
-def test_a_strict_cop_far_outside_is_refused_naming_it():
+@pytest.mark.parametrize("autodiff", [False, True])
+def test_a_strict_cop_far_outside_is_refused_naming_it(autodiff):
+    cop = np.array([1.0, 1.0])
+    if autodiff:
+        cop = InitializeAutoDiff(cop).ravel()
     with pytest.raises(ValueError, match=r"cop_W \[1.0, 1.0\] is .* outside both feet"):
-        weight_distribution(np.array([1.0, 1.0]), LEFT, RIGHT, SOLE, CONFIG)
+        weight_distribution(cop, LEFT, RIGHT, SOLE, CONFIG)
     relaxed = weight_distribution(
         np.array([1.0, 1.0]), LEFT, RIGHT, SOLE, CONFIG, strict=False
     )
     assert not relaxed.cop_inside
 
 
-def test_a_foot_quaternion_in_the_other_hemisphere_is_the_same_stance():
-    # -q is the same rotation: frames s and d, and G, do not change.
+@pytest.mark.parametrize("autodiff", [False, True])
+def test_a_foot_quaternion_in_the_other_hemisphere_is_the_same_stance(autodiff):
+    # -q is the same rotation: frames s and d, and G, do not change; on the
+    # compiled path and on the generic one (AutoDiffXd weights).
     yawed = FootPose(np.array([np.cos(0.2), 0.0, 0.0, np.sin(0.2)]), RIGHT.position)
     flipped = FootPose(-yawed.quaternion_wxyz, yawed.position)
-    for make in (MakeInterFootDecomposition, decomposition):
-        args = (0.7, 0.3, CONFIG) + (("paper",) if make is decomposition else ())
-        a, b = make(LEFT, yawed, *args), make(LEFT, flipped, *args)
-        np.testing.assert_allclose(b.pose_d.rotation(), a.pose_d.rotation(), atol=1e-14)
-        np.testing.assert_allclose(b.pose_s.rotation(), a.pose_s.rotation(), atol=1e-14)
-        np.testing.assert_allclose(b.G, a.G, atol=1e-12)
-        norm = np.linalg.norm(a.pose_d.quaternion_wxyz)
-        np.testing.assert_allclose(norm, 1.0, rtol=1e-14)
+    w1, w2 = 0.7, 0.3
+    if autodiff:
+        w1, w2 = InitializeAutoDiff(np.array([w1, w2])).ravel()
+    a = decomposition(LEFT, yawed, w1, w2, CONFIG, "paper")
+    b = decomposition(LEFT, flipped, w1, w2, CONFIG, "paper")
+    for frame in ("pose_d", "pose_s"):
+        Ra, Rb = (values_of(getattr(x, frame).rotation()) for x in (a, b))
+        np.testing.assert_allclose(Rb, Ra, atol=1e-14)
+        q = values_of(getattr(a, frame).quaternion_wxyz)
+        np.testing.assert_allclose(np.linalg.norm(q), 1.0, rtol=1e-14)
+    np.testing.assert_allclose(values_of(b.G), values_of(a.G), atol=1e-12)
 
 
 @pytest.mark.parametrize("generic", [False, True])
@@ -100,7 +109,8 @@ def test_the_decomposition_keeps_its_weights_and_costs_and_the_shares_sum(generi
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(base_cost=np.full((6, 6), np.nan)), "base_cost"),  # 6 x 6, not finite
+        # 6 x 6 but not finite: refused as that, before the definiteness test.
+        (dict(base_cost=np.full((6, 6), np.nan)), "base_cost must be a finite"),
         (dict(dead_zone_max=(1, 1, 1, 1, 1, np.nan)), "dead_zone_max"),
         (dict(cop_tolerance=-0.01), r"cop_tolerance must be in"),
     ],
