@@ -394,3 +394,5 @@
   reason: "_is_float with one argument fewer (or None): only which path computes it changes, the compiled or the generic one, and they give the same values (tests/test_kernels.py, tests/test_interfoot_edges.py); the control tick never mixes float and AutoDiffXd inputs"
 - mutant: "exo_drake.control.interfoot.x_weight_distribution__mutmut_19"
   reason: "_is_float with one argument fewer (or None): only which path computes it changes, the compiled or the generic one, and they give the same values (tests/test_kernels.py, tests/test_interfoot_edges.py); the control tick never mixes float and AutoDiffXd inputs"
+- mutant: "exo_drake.control.interfoot.x__support_hull__mutmut_6"
+  reason: "the hull's points with their z column: _convex_hull and _distance_outside read x and y only"
