@@ -309,7 +309,7 @@
   reason: "tolist() of an AutoDiffXd object array is the same AutoDiffXd objects (tolist is only faster for floats)"
 - mutant: "exo_drake.math.spatial_force.x_rotation_from_quaternion__mutmut_9"
   reason: "the two unpackings swapped: the same values either way (numpy scalars or Python floats; the same AutoDiffXd objects)"
-- mutant: "exo_drake.control.amplification.x_filter_matrices__mutmut_11"
+- mutant: "exo_drake.control.amplification.x__filter_matrices__mutmut_11"
   reason: "tf([0], [2]) for tf([0], [1]): both are the zero controller"
 - mutant: "exo_drake.human.stiffness.xǁComplexStiffnessHumanǁ__post_init____mutmut_12"
   reason: "low_inclusive=None: require_in_range tests it for truth, None is False"

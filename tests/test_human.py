@@ -242,3 +242,14 @@ def test_accuracy_is_the_worst_error_on_a_dense_band():
     assert accuracy.band_rad_s == (0.5, 50.0)
     np.testing.assert_allclose(accuracy.max_phase_error_deg, phase, rtol=1e-4)
     np.testing.assert_allclose(accuracy.max_magnitude_error, magnitude, rtol=1e-4)
+
+
+def test_the_realized_compliance_is_the_human_one_at_the_centre():
+    # |Z_r(j centre)| = K_h by its scaling, and its phase is phi to the
+    # realization's accuracy: the realized compliance there is 1/K_h, -phi.
+    realization = ComplexStiffnessHuman(1000.0, -20.0).realize(5.0)
+    H = realization.compliance(np.array([5.0, 5.0]))
+    assert H.shape == (2,)
+    np.testing.assert_allclose(np.abs(H), 1e-3, rtol=1e-12)
+    error = realization.accuracy().max_phase_error_deg
+    np.testing.assert_allclose(np.degrees(np.angle(H)), -20.0, atol=error + 1e-9)
