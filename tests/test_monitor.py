@@ -131,23 +131,15 @@ def test_each_foot_is_followed_on_its_own_and_a_step_re_anchors_it():
     angle = np.radians(3.0)
     tilted = [np.cos(angle / 2), np.sin(angle / 2), 0.0, 0.0] + [1e-3, -0.1, 0.0]
     both = [0, 0, 500.0, 0, 0, 500.0]
-    _fix(
-        monitor,
-        context,
-        tau=np.zeros(8),
-        grf=both,
-        soles=[LEVEL + [0.05, 0.1, 0.0], tilted],
-    )
-    figures = _tick(monitor, context)
+
+    def both_down(left_x):
+        soles = [LEVEL + [left_x, 0.1, 0.0], tilted]
+        _fix(monitor, context, tau=np.zeros(8), grf=both, soles=soles)
+        return _tick(monitor, context)
+
+    figures = both_down(0.05)
     np.testing.assert_allclose(figures["tilt_deg"], 3.0, rtol=1e-9)
-    _fix(
-        monitor,
-        context,
-        tau=np.zeros(8),
-        grf=both,
-        soles=[LEVEL + [0.052, 0.1, 0.0], tilted],
-    )
-    figures = _tick(monitor, context)
+    figures = both_down(0.052)
     np.testing.assert_allclose(figures["slip_left_m"], 2e-3, rtol=1e-9)
     np.testing.assert_allclose(figures["slip_right_m"], 1e-3, rtol=1e-9)
 
