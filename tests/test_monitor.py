@@ -356,43 +356,33 @@ def test_the_right_foot_is_checked_when_the_left_is_unloaded():
     np.testing.assert_allclose(figures["contact_violation_N"], 15.0, rtol=1e-12)
 
 
-def test_the_operators_wrench_counts_only_with_the_optimistic_contact_model():
+@pytest.mark.parametrize(
+    ("plate_load", "shared", "excess"),
+    [(300.0, True, 0.0), (300.0, False, 20.0), (np.nan, True, 20.0)],
+)
+def test_the_operators_wrench_counts_only_with_the_whole_load_model(
+    plate_load, shared, excess
+):
     """The prediction 80 N of friction on 100 N: 20 N over mu fz. With
     count_operator_weight the operator's 300 N on the plate is added (the
     LP's rows), and the row holds; without it the operator's port is
-    ignored."""
+    ignored; and an insole NaN counts as no operator load, as in the SBC
+    (whose rows carry none then), not as a NaN that vanishes from the max."""
     operator = np.zeros(12)
-    operator[5] = 300.0  # the left plate's normal force
-    for shared, excess in ((True, 0.0), (False, 20.0)):
-        monitor = SafetyMonitor(
-            TORQUE_LIMITS,
-            SbcLimits(count_operator_weight=shared),
-            period=0.001,
-            sole=SOLE,
-        )
-        context = monitor.CreateDefaultContext()
-        _, args = _standing_with_left_friction(80.0)
-        _fix(monitor, context, status=0, loaded=[1.0, 1.0], **args)
-        monitor.GetInputPort("operator_foot_wrenches").FixValue(context, operator)
-        _tick(monitor, context)
-        figures = _tick(monitor, context)
-        assert figures["contact_violation_N"] == pytest.approx(excess, abs=1e-12)
-
-
-def test_a_non_finite_operator_wrench_counts_as_none_as_in_the_sbc():
-    """An insole NaN: the SBC's rows carry no operator load then, and the
-    monitor checks those rows (20 N over mu fz), not a NaN that vanishes."""
-    operator = np.zeros(12)
-    operator[5] = np.nan
-    monitor = SafetyMonitor(TORQUE_LIMITS, LIMITS, period=0.001, sole=SOLE)
-    assert LIMITS.count_operator_weight
+    operator[5] = plate_load  # the left plate's normal force
+    monitor = SafetyMonitor(
+        TORQUE_LIMITS,
+        SbcLimits(count_operator_weight=shared),
+        period=0.001,
+        sole=SOLE,
+    )
     context = monitor.CreateDefaultContext()
     _, args = _standing_with_left_friction(80.0)
     _fix(monitor, context, status=0, loaded=[1.0, 1.0], **args)
     monitor.GetInputPort("operator_foot_wrenches").FixValue(context, operator)
     _tick(monitor, context)
     figures = _tick(monitor, context)
-    assert figures["contact_violation_N"] == pytest.approx(20.0, abs=1e-12)
+    assert figures["contact_violation_N"] == pytest.approx(excess, abs=1e-12)
 
 
 @pytest.mark.parametrize(
