@@ -2,12 +2,16 @@
 
 `run` simulates the VI-D.1 scenario (zero torque, standing; SAP contact at
 1 ms, the 6-axis human spring, foot loads, sensors) and prints the
-real-time factor with the standard logging and without any logging (the
-diagram alone). `run_closed_loop` times, without logging, every installed
-closed-loop scenario (the 1 kHz controller: amplification filter,
-watchdog, inter-foot task, Shared-Body Controller LP) over one second of
-its run, beside its machine's plant with the operator and sensors alone
-(each machine's zero-torque standing scenario) in the same run, and prints
+real-time factor of the plant with the operator and its sensors read every
+control period (`plant_operator_rtf`: MakeSampledPlantDiagram, the
+controller's readings held as it would take them), of the diagram whose
+outputs nobody reads (`plant_operator_unread_rtf`: Drake then computes no
+sensor) and with the standard logging. `run_closed_loop` times, without
+logging, every installed closed-loop scenario (the 1 kHz controller:
+amplification filter, watchdog, inter-foot task, Shared-Body Controller
+LP) over one second of its run, beside its machine's plant with the
+operator and sensors alone (each machine's zero-torque standing scenario,
+sensors read) in the same run, and prints
 each `closed_loop_rtf_<scenario>` and `closed_loop_over_plant_<scenario>`
 = closed_loop_rtf / plant_operator_rtf, and the smallest of each. Each
 figure is the median of `repeat` runs; simulated time excludes building
@@ -22,6 +26,7 @@ from pydrake.systems.analysis import Simulator
 
 from exo_drake.analysis._common import print_figures, program_main
 from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.diagrams.sampled_plant import MakeSampledPlantDiagram
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 
@@ -45,6 +50,8 @@ def _machine(scenario):
 
 
 def _bare_rtf(scenario, duration, repeat):
+    """The diagram alone: no output is read, so no sensor is computed."""
+
     def bare():
         exo = MakeExoskeletonDiagram(scenario)
         Simulator(exo.diagram, exo.create_context()).AdvanceTo(duration)
@@ -52,12 +59,24 @@ def _bare_rtf(scenario, duration, repeat):
     return _rtf(bare, duration, repeat)
 
 
+def _sampled_rtf(scenario, duration, repeat):
+    """The plant with the operator and its sensors read every control
+    period, as the controller reads them (MakeSampledPlantDiagram)."""
+
+    def sampled():
+        plant = MakeSampledPlantDiagram(scenario)
+        Simulator(plant.diagram, plant.create_context()).AdvanceTo(duration)
+
+    return _rtf(sampled, duration, repeat)
+
+
 def run(*, duration=5.0, repeat=3):
     scenario = LoadScenario(
         "vi_d1.yaml", data=ScenarioOverrides(simulation=dict(duration=float(duration)))
     )
     results = {
-        "plant_operator_rtf": _bare_rtf(scenario, duration, repeat),
+        "plant_operator_rtf": _sampled_rtf(scenario, duration, repeat),
+        "plant_operator_unread_rtf": _bare_rtf(scenario, duration, repeat),
         "plant_operator_logged_rtf": _rtf(
             lambda: SimulateScenario(scenario), duration, repeat
         ),
@@ -104,23 +123,28 @@ def run_closed_loop(*, duration=1.0, repeat=3):
     """closed_loop_rtf per closed-loop scenario and, beside it, its
     machine's plant_operator_rtf (the same run: ratios hold across
     machines); closed_loop_over_plant per scenario; the smallest of each."""
-    plant = {
-        machine: _bare_rtf(
-            LoadScenario(name, data=ScenarioOverrides(simulation=dict(duration=2.0))),
-            2.0,
-            repeat,
+    plant_only = {
+        machine: LoadScenario(
+            name, data=ScenarioOverrides(simulation=dict(duration=2.0))
         )
         for machine, name in PLANT_ONLY.items()
     }
+    plant = {m: _sampled_rtf(s, 2.0, repeat) for m, s in plant_only.items()}
+    unread = {m: _bare_rtf(s, 2.0, repeat) for m, s in plant_only.items()}
     results = {f"plant_operator_rtf_{m}": rtf for m, rtf in plant.items()}
-    rtf, over = {}, {}
+    results |= {f"plant_operator_unread_rtf_{m}": rtf for m, rtf in unread.items()}
+    rtf, over, over_unread = {}, {}, {}
     for name, scenario in closed_loop_scenarios().items():
         key = name.removesuffix(".yaml")
         start = STARTS.get(name, DEFAULT_START)
         rtf[key] = _advance_rtf(scenario, start, duration, repeat)
         over[key] = rtf[key] / plant[_machine(scenario)]
+        over_unread[key] = rtf[key] / unread[_machine(scenario)]
     results["closed_loop_rtf"] = min(rtf.values())
     results["closed_loop_over_plant"] = min(over.values())
+    # Against the diagram whose sensors nobody reads (the figure before the
+    # baseline read them; for comparison with earlier notes).
+    results["closed_loop_over_unread_plant"] = min(over_unread.values())
     for key in rtf:
         results[f"closed_loop_rtf_{key}"] = rtf[key]
         results[f"closed_loop_over_plant_{key}"] = over[key]

@@ -11,8 +11,10 @@ contact, Drake's C++ primitives, the simulator) is `plant_and_drake`.
 
 Printed per block: median and p99 over the ticks, microseconds; and the
 figures `controller_tick_median_ms` / `_p99_ms` (amplification filter,
-watchdog, inter-foot task, the SBC with its LP, the operator-wrench map:
-from the sensor readings to the torque command), `plant_step_median_ms`
+watchdog, inter-foot task, the SBC with its LP: from the sensor readings
+to the torque command; the operator-wrench map in its path is Drake's
+Saturation and MatrixGain, whose ~1 us a tick falls in plant_and_drake
+with every C++ system), `plant_step_median_ms`
 (everything else: plant, operator, sensors, monitor) and
 `controller_over_plant`, their ratio. Then PRIORITIES_WINDOW (a weight
 shift) in both modes, weighted and controller.priorities: lexicographic:
@@ -38,7 +40,6 @@ CONTROLLER_BLOCKS = (
     "sbc_lp_update",
     "sbc_lp_solve",
     "sbc_reaction_map",
-    "OperatorFootWrenches",
 )
 CALLBACK_PREFIXES = ("_Calc", "_Update", "_Publish", "_make")
 

@@ -66,11 +66,11 @@ from exo_drake.machine.exoskeleton import (
 )
 from exo_drake.machine.faults import FaultInjector
 from exo_drake.machine.sensors import (
+    AddOperatorFootWrenches,
     AddSensorChannel,
     BackpackForceSensor,
     CopEstimator,
     FsrInsoles,
-    OperatorFootWrenches,
 )
 
 __all__ = [
@@ -84,7 +84,20 @@ __all__ = [
     "MakeExoskeletonDiagram",
     "MakeExoLoopLinearizer",
     "BACKPACK_AXES",
+    "SENSOR_READINGS",
 ]
+
+#: The exported readings the controller takes every tick (its inputs before
+#: any injected fault): the backpack F/T reading, the insoles and their COP
+#: estimate, both sole poses and the plant state.
+SENSOR_READINGS = (
+    "backpack_wrench_H",
+    "fsr_forces",
+    "human_cop_W",
+    "sole_pose_left_W",
+    "sole_pose_right_W",
+    "plant_state",
+)
 
 
 @dataclass
@@ -105,16 +118,23 @@ class ExoDiagram:
         """A context at the standing posture, at rest, commands at zero,
         sensor noise seeded from scenario.sensors.seed."""
         context = self.diagram.CreateDefaultContext()
-        self.diagram.SetRandomContext(
-            context, RandomGenerator(self.scenario.sensors.seed)
+        self.set_initial_state(context, self.diagram)
+        return context
+
+    def set_initial_state(self, root_context, root_diagram):
+        """create_context's initial values in the context of `root_diagram`:
+        this diagram, or one that holds it as a subsystem (its free inputs
+        left unconnected there)."""
+        root_diagram.SetRandomContext(
+            root_context, RandomGenerator(self.scenario.sensors.seed)
         )
-        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
         self.plant.SetPositions(plant_context, self.initial_positions)
+        context = self.diagram.GetMyMutableContextFromRoot(root_context)
         for name in ("actuator_torque_command", "operator_wrench_perturbation_H"):
             if self.diagram.HasInputPort(name):
                 port = self.diagram.GetInputPort(name)
                 port.FixValue(context, np.zeros(port.size()))
-        return context
 
 
 def _sole_centre(plant, context, foot):
@@ -460,13 +480,8 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     )
     for name in ("foot_force_to_task_map", "dead_zone_widths", "loaded_feet"):
         builder.Connect(interfoot.GetOutputPort(name), sbc.GetInputPort(name))
-    operator = builder.AddNamedSystem(
-        "operator_foot_wrenches", OperatorFootWrenches(exo.machine)
-    )
-    builder.Connect(sensors["fsr"], operator.get_input_port())
-    builder.Connect(
-        operator.get_output_port(), sbc.GetInputPort("operator_foot_wrenches")
-    )
+    operator = AddOperatorFootWrenches(builder, exo.machine, sensors["fsr"])
+    builder.Connect(operator, sbc.GetInputPort("operator_foot_wrenches"))
     builder.Connect(
         sbc.GetOutputPort("actuator_torque_command"), actuators.get_input_port()
     )
@@ -518,7 +533,7 @@ def _add_monitor(builder, exo, scenario, actuation, grf, soles, controller):
             monitor.GetInputPort("loaded_feet"),
         )
         builder.Connect(
-            controller["operator"].get_output_port(),
+            controller["operator"],
             monitor.GetInputPort("operator_foot_wrenches"),
         )
     builder.Connect(torque, monitor.GetInputPort("actuator_torques"))

@@ -519,24 +519,37 @@ def test_counting_the_operators_weight_relaxes_the_cop_limit():
 
 
 def test_operator_foot_wrenches_from_the_insoles():
-    from exo_drake.machine.sensors import OperatorFootWrenches
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import PassThrough
+
+    from exo_drake.machine.sensors import AddOperatorFootWrenches
 
     fsr_F = MACHINE.feet[0].fsr_points_F  # noqa: N806
     centre_x = MACHINE.feet[0].sole_position[0]
-    system = OperatorFootWrenches(MACHINE)
-    context = system.CreateDefaultContext()
+    builder = DiagramBuilder()
+    readings = builder.AddNamedSystem("fsr_in", PassThrough(24))
+    builder.ExportInput(readings.get_input_port(), "fsr")
+    wrenches = AddOperatorFootWrenches(builder, MACHINE, readings.get_output_port())
+    builder.ExportOutput(wrenches, "wrench")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
     rng = np.random.default_rng(9)
     forces = rng.uniform(0.0, 40.0, 24)
-    system.get_input_port().FixValue(context, forces)
-    wrench = system.get_output_port().Eval(context)
-    for i in range(2):
-        f = forces[12 * i : 12 * i + 12]
-        np.testing.assert_allclose(wrench[6 * i + 5], f.sum(), rtol=1e-12)
-        # Moment of vertical forces about the sole centre: (sum y F, -sum (x - cx) F).
-        np.testing.assert_allclose(wrench[6 * i], f @ fsr_F[:, 1], atol=1e-9)
-        np.testing.assert_allclose(
-            wrench[6 * i + 1], -f @ (fsr_F[:, 0] - centre_x), atol=1e-9
-        )
+    negative = forces.copy()
+    negative[[3, 17]] = -5.0  # an insole reading below zero counts as none
+    for reading, f_true in ((forces, forces), (negative, np.clip(negative, 0, None))):
+        diagram.get_input_port().FixValue(context, reading)
+        wrench = diagram.get_output_port().Eval(context)
+        for i in range(2):
+            f = f_true[12 * i : 12 * i + 12]
+            np.testing.assert_allclose(wrench[6 * i + 5], f.sum(), rtol=1e-12)
+            # Moment of vertical forces about the sole centre:
+            # (sum y F, -sum (x - cx) F); no shear, no z-torque.
+            np.testing.assert_allclose(wrench[6 * i], f @ fsr_F[:, 1], atol=1e-9)
+            np.testing.assert_allclose(
+                wrench[6 * i + 1], -f @ (fsr_F[:, 0] - centre_x), atol=1e-9
+            )
+            np.testing.assert_allclose(wrench[6 * i + 2 : 6 * i + 5], 0.0, atol=0)
 
 
 @pytest.mark.slow

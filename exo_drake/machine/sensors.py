@@ -10,6 +10,7 @@ from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     Gain,
+    MatrixGain,
     RandomSource,
     Saturation,
 )
@@ -20,7 +21,8 @@ __all__ = [
     "BackpackForceSensor",
     "FsrInsoles",
     "CopEstimator",
-    "OperatorFootWrenches",
+    "AddOperatorFootWrenches",
+    "operator_foot_wrench_map",
 ]
 
 
@@ -220,37 +222,38 @@ class CopEstimator(LeafSystem):
             output.SetFromVector(forces @ points / total)
 
 
-class OperatorFootWrenches(LeafSystem):
-    """The ground's extra reaction for the operator's weight on each plate.
+def operator_foot_wrench_map(machine):
+    """(12, 2 n): the insole forces (the left foot's n, then the right's) ->
+    per foot, in its sole frame (at the sole centre), [N m x3; N x3], the
+    ground's upward reaction sum_j F_j e_z at the FSR points (the operator
+    pushes the plate down with the same)."""
+    n = machine.num_fsr
+    wrench_map = np.zeros((12, 2 * n))
+    for i, foot in enumerate(machine.feet):
+        r = foot.fsr_points_F - foot.sole_position
+        # [r x (0, 0, F); (0, 0, F)] = F [r_y, -r_x, 0, 0, 0, 1] per sensor.
+        zeros = np.zeros(n)
+        wrench_map[6 * i : 6 * i + 6, n * i : n * i + n] = np.column_stack(
+            [r[:, 1], -r[:, 0], zeros, zeros, zeros, np.ones(n)]
+        ).T
+    return wrench_map
 
-    .. pydrake_system::
 
-        name: OperatorFootWrenches
-        input_ports:
-        - fsr_forces
-        output_ports:
-        - operator_foot_wrenches
-
-    From the insole forces: per foot, in its sole frame (at the sole
-    centre), [N m x3; N x3], the upward reaction sum_j F_j e_z at the FSR
-    points (the operator pushes the plate down with the same). For the
-    Shared-Body Controller's whole-load contact model
-    (SbcLimits.count_operator_weight).
-    """
-
-    def __init__(self, machine):
-        super().__init__()
-        n = machine.num_fsr
-        self._map = np.zeros((12, 2 * n))
-        for i, foot in enumerate(machine.feet):
-            r = foot.fsr_points_F - foot.sole_position
-            # [r x (0, 0, F); (0, 0, F)] = F [r_y, -r_x, 0, 0, 0, 1] per sensor.
-            zeros = np.zeros(n)
-            self._map[6 * i : 6 * i + 6, n * i : n * i + n] = np.column_stack(
-                [r[:, 1], -r[:, 0], zeros, zeros, zeros, np.ones(n)]
-            ).T
-        self._fsr = self.DeclareVectorInputPort("fsr_forces", 2 * n)
-        self.DeclareVectorOutputPort("operator_foot_wrenches", 12, self._Calc)
-
-    def _Calc(self, context, output):
-        output.SetFromVector(self._map @ np.clip(self._fsr.Eval(context), 0.0, None))
+def AddOperatorFootWrenches(builder, machine, fsr_forces):
+    """The ground's extra reaction for the operator's weight on each plate,
+    from the insole readings `fsr_forces` (an output port, 2 n, N):
+    negative readings clipped to zero, then operator_foot_wrench_map (12:
+    per foot [N m x3; N x3] in its sole frame). Drake's Saturation and
+    MatrixGain (no Python per tick). For the Shared-Body Controller's
+    whole-load contact model (SbcLimits.count_operator_weight). Returns the
+    wrenches' output port."""
+    n = 2 * machine.num_fsr
+    clip = builder.AddNamedSystem(
+        "operator_fsr_nonnegative", Saturation(np.zeros(n), np.full(n, np.inf))
+    )
+    builder.Connect(fsr_forces, clip.get_input_port())
+    wrenches = builder.AddNamedSystem(
+        "operator_foot_wrenches", MatrixGain(operator_foot_wrench_map(machine))
+    )
+    builder.Connect(clip.get_output_port(), wrenches.get_input_port())
+    return wrenches.get_output_port()
