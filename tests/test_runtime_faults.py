@@ -84,7 +84,7 @@ def test_a_singular_task_map_holds_instead_of_raising():
     _fix(controller, context, g_inv=np.zeros((12, 12)))  # finite, singular
     held = _tick(controller, context)
     assert held[NA + 36] == SbcStatus.HOLD_AND_DECAY
-    target = good[NA + 40 :]  # the last good tick's gravity compensation
+    target = good[NA + 40 : 2 * NA + 40]  # the last good tick's gravity compensation
     np.testing.assert_allclose(
         held[:NA], target + math.exp(-0.001 / 0.2) * (good[:NA] - target), rtol=1e-12
     )
@@ -142,9 +142,11 @@ def test_property_the_fallback_never_overshoots(held, target, bad, where, fallba
     target and never past it (decay_to_zero: never grows the command)."""
     controller = _controller(decay_time=0.05, fallback=fallback)
     context = controller.CreateDefaultContext()
-    values = np.zeros(2 * NA + 40)
+    values = controller.held_values(context.get_discrete_state())  # the defaults
     values[:NA] = held
-    values[NA + 40 :] = target if fallback == "gravity_compensation" else 0.0
+    values[NA + 40 : 2 * NA + 40] = (
+        target if fallback == "gravity_compensation" else 0.0
+    )
     controller.set_held_values(context, values)
     state, wrench, g_inv = STATE.copy(), np.zeros(6), TASK.G_inv.copy()
     {"plant_state": state, "wrench": wrench, "g_inv": g_inv.reshape(-1)}[where][3] = bad
@@ -157,7 +159,7 @@ def test_property_the_fallback_never_overshoots(held, target, bad, where, fallba
         assert np.all(np.abs(new[:NA]) <= limits)
         return
     assert new[NA + 36] == SbcStatus.HOLD_AND_DECAY
-    last, goal = values[:NA], values[NA + 40 :]
+    last, goal = values[:NA], values[NA + 40 : 2 * NA + 40]
     assert np.all(new[:NA] >= np.minimum(last, goal))
     assert np.all(new[:NA] <= np.maximum(last, goal))
     if fallback == "decay_to_zero":

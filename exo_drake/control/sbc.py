@@ -63,11 +63,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
-from exo_drake.control.sbc_kernel import (
-    affine_maps,
-    contact_rows_both_feet,
-    scaled_rows,
-)
+from exo_drake.control.sbc_kernel import basis_at, certified_vertex, tick_rows
 from exo_drake.control.sbc_lexicographic import PRIORITIES, LexicographicLP
 from exo_drake.math.validation import require_in_range
 
@@ -182,6 +178,12 @@ class LPSolution:
     # The lexicographic optimum (priorities "lexicographic" and every level
     # solved); False for the weighted LP's, also when it is the fallback.
     lexicographic: bool = False
+    # The weighted LP's optimal basis (n_columns constraint indices, see
+    # sbc_kernel._constraint), for the next tick's warm start; None when
+    # not known (failure, lexicographic, or no vertex found).
+    basis: np.ndarray = None
+    # Whether the optimum is the warm start's certified vertex (no Clp solve).
+    warm: bool = False
 
 
 def contact_rows(limits, sole):
@@ -286,14 +288,16 @@ class SharedBodyLP:
         self.component_costs = component_costs()
         prog = MathematicalProgram()
         self.x = prog.NewContinuousVariables(NUM_COLUMNS, "x")
-        prog.AddLinearCost(self.weights @ self.component_costs, 0.0, self.x)
-        self._torque = prog.AddLinearConstraint(
-            np.zeros((n, NUM_COLUMNS)), -np.ones(n), np.ones(n), self.x
-        )
-        m = 2 * CONTACT_ROWS
-        self._contact = prog.AddLinearConstraint(
+        self._cost_vector = self.weights @ self.component_costs
+        prog.AddLinearCost(self._cost_vector, 0.0, self.x)
+        # The n torque-bound rows, then each foot's contact rows: one binding
+        # (one coefficient update a tick; Drake converts each binding for
+        # Clp on every solve).
+        m = n + 2 * CONTACT_ROWS
+        self._rows = prog.AddLinearConstraint(
             np.zeros((m, NUM_COLUMNS)), np.full(m, -np.inf), np.full(m, np.inf), self.x
         )
+        self._no_operator = np.zeros(12)  # count_operator_weight false
         # The compatibility rows of a machine of fewer than 12 joints.
         k = 12 - n
         self._compatibility = (
@@ -345,18 +349,24 @@ class SharedBodyLP:
         if not np.isfinite(dead_zone).all():
             return
         try:  # the compiled solve refuses non-finite maps and targets
-            maps_finite = self._affine_maps(reaction, G_inv, target_a)
+            maps_finite, rows, lower, upper = self._tick_rows(
+                reaction, G_inv, target_a, loaded, contacts, operator_foot_wrenches
+            )
         except np.linalg.LinAlgError:
             return
-        limit = self.torque_limits
-        rows, lower, upper = scaled_rows(
-            self._tau_x, -limit - self._tau_0, limit - self._tau_0
-        )
-        self._torque.evaluator().UpdateCoefficients(rows, lower, upper)
-        self._torque_rows = (rows, lower, upper)
+        self._rows.evaluator().UpdateCoefficients(rows, lower, upper)
+        n = self.num_joints
+        self._torque_rows = (rows[:n], lower[:n], upper[:n])
+        self._contact_bounds = (rows[n:], lower[n:])
+        self._lp_rows = (rows, lower, upper)
         if self._compatibility is not None:
             self._update_compatibility(reaction)
-        self._update_contact_rows(loaded, contacts, operator_foot_wrenches)
+            equal, rhs = self._compatibility_rows
+            self._lp_rows = (
+                np.vstack([rows, equal]),
+                np.concatenate([lower, rhs]),
+                np.concatenate([upper, rhs]),
+            )
         self._finite = maps_finite  # every map and bound finite
         upper = np.full(NUM_COLUMNS, np.inf)
         upper[_P1] = upper[_N1] = dead_zone
@@ -364,18 +374,25 @@ class SharedBodyLP:
         self._upper = upper
         self._dead_zone = dead_zone
 
-    def _affine_maps(self, reaction, G_inv, target_a):
-        """f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42): the foot forces
-        from [G^-1 rows of f_d; base equilibrium],
+    def _tick_rows(self, reaction, G_inv, target_a, loaded, contacts, operator):
+        """The affine maps f = f_0 + F x and tau = tau_0 + T x (eqs. 39, 42:
+        the foot forces from [G^-1 rows of f_d; base equilibrium],
             G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a,
         for f_a = target + D_a x and e_d = D_d x; then the joint rows of eq.
-        39, tau = S^T (g_e - J^T f) (S^T selects each joint's row). Returns
-        whether they are all finite."""
+        39, tau = S^T (g_e - J^T f), S^T selecting each joint's row), kept
+        for outputs(); and the LP's rows from them (sbc_kernel.tick_rows):
+        the torque bounds, then the contact rows of each loaded foot with
+        the operator's foot wrenches added when limits.count_operator_weight
+        (contact rows unbound when `contacts` is False). Returns (whether
+        the maps are all finite, rows, lower, upper)."""
         joints = reaction.joint_rows
         if joints is None:
             joints = np.argmax(reaction.S, axis=0)
+        shared = self._no_operator
+        if self.limits.count_operator_weight and operator is not None:
+            shared = np.asarray(operator, float)
         G_inv = np.ascontiguousarray(G_inv, float)
-        self._f_0, self._f_x, self._tau_0, self._tau_x, finite = affine_maps(
+        self._f_0, self._f_x, self._tau_0, self._tau_x, finite, *rows = tick_rows(
             np.ascontiguousarray(reaction.J.T),
             reaction.g_e,
             reaction.base,
@@ -384,11 +401,16 @@ class SharedBodyLP:
             target_a,
             self._D_a,
             self._D_d,
+            self.torque_limits,
+            self._C,
+            self._c,
+            shared,
+            np.asarray(loaded, bool) & bool(contacts),
         )
         self._G_d = G_inv[6:12, :]
         self._target = target_a
         self._reaction = reaction
-        return bool(finite)
+        return (bool(finite), *rows)
 
     def _update_compatibility(self, reaction):
         """Z^T C (f_0 + F x) = 0 (see the module docstring)."""
@@ -396,23 +418,6 @@ class SharedBodyLP:
         rows, rhs = scale_rows(ZC @ self._f_x, -ZC @ self._f_0)
         self._compatibility.evaluator().UpdateCoefficients(rows, rhs)
         self._compatibility_rows = (rows, rhs)
-
-    def _update_contact_rows(self, loaded, contacts, operator_foot_wrenches):
-        shared = np.zeros(12)
-        if self.limits.count_operator_weight and operator_foot_wrenches is not None:
-            shared = np.asarray(operator_foot_wrenches, float)
-        rows, lower = contact_rows_both_feet(
-            self._C,
-            self._c,
-            self._f_0,
-            self._f_x,
-            shared,
-            np.asarray(loaded, bool) & bool(contacts),
-        )
-        self._contact.evaluator().UpdateCoefficients(
-            rows, lower, np.full(2 * CONTACT_ROWS, np.inf)
-        )
-        self._contact_bounds = (rows, lower)
 
     def constraint_rows(self):
         """Every constraint of the current LP as G x >= h."""
@@ -436,28 +441,65 @@ class SharedBodyLP:
         )
         return G, h
 
-    def solve(self):
+    def solve(self, basis=None):
         """The optimum for the data of the last update(), by `priorities`
-        (unusable data: solve_weighted's failure)."""
+        (unusable data: solve_weighted's failure). `basis`: a warm start
+        for the weighted LP (solve_weighted)."""
         if self.priorities == "lexicographic" and self._finite:
             lex = self.lexicographic.solve()
             if lex.success:
                 cost = float(self.weights @ (self.component_costs @ lex.x))
                 return self._solution(lex.x, cost, lex.solves, lexicographic=True)
-            weighted = self.solve_weighted()
+            weighted = self.solve_weighted(basis)
             return replace(weighted, lp_solves=weighted.lp_solves + lex.solves)
-        return self.solve_weighted()
+        return self.solve_weighted(basis)
 
-    def solve_weighted(self):
-        """The weighted LP of eq. 40 (one solve)."""
+    def solve_weighted(self, basis=None):
+        """The weighted LP of eq. 40 (one solve). With `basis` (the last
+        tick's LPSolution.basis) its vertex for this tick's data, when
+        sbc_kernel.certified_vertex proves it optimal (primal and dual
+        feasible: the same optimum, no pivot); else Clp, cold, whose
+        optimum and multipliers give the basis for the next tick."""
         if not self._finite:  # non-finite data: Clp would "solve" it
             return self._failure()
+        A, lower, upper = self._lp_rows
+        if basis is not None:
+            try:
+                certified, x = certified_vertex(
+                    A, lower, upper, self._upper, self._cost_vector, basis
+                )
+            except (ZeroDivisionError, np.linalg.LinAlgError):  # a singular basis
+                certified = False
+            if certified:
+                cost = float(self._cost_vector @ x)
+                return self._solution(x, cost, 1, basis=basis, warm=True)
         result = self._solver.Solve(self.prog)
         if not result.is_success():
             return self._failure()
         # get_x_val: GetSolution(x) costs 20x as much.
         x = result.get_x_val()[self._x_index]
-        return self._solution(x, result.get_optimal_cost(), 1)
+        basis = self._optimal_basis(result, x)
+        return self._solution(x, result.get_optimal_cost(), 1, basis=basis)
+
+    def _optimal_basis(self, result, x):
+        """The basis of Clp's optimum x: the active constraints, those of
+        the largest multipliers first (sbc_kernel.basis_at), or None."""
+        duals = [result.GetDualSolution(self._rows)]
+        if self._compatibility is not None:
+            duals.append(result.GetDualSolution(self._compatibility))
+        rows, bounds = np.concatenate(duals), result.GetDualSolution(self._bounds)
+        # Drake's sign: > 0 where the lower bound binds, < 0 the upper.
+        multipliers = np.concatenate(
+            [
+                np.maximum(rows, 0.0),
+                np.maximum(-rows, 0.0),
+                np.maximum(bounds, 0.0),
+                np.maximum(-bounds, 0.0),
+            ]
+        )
+        A, lower, upper = self._lp_rows
+        basis = basis_at(A, lower, upper, self._upper, x, multipliers)
+        return None if basis[0] < 0 else basis
 
     def _failure(self):
         nan = np.full(18, np.nan)
@@ -470,9 +512,11 @@ class SharedBodyLP:
             np.full(NUM_COLUMNS, np.nan),
         )
 
-    def _solution(self, x, cost, lp_solves, lexicographic=False):
+    def _solution(self, x, cost, lp_solves, lexicographic=False, **basis):
         tau, forces, errors = self.outputs(x)
-        return LPSolution(True, tau, cost, errors, forces, x, lp_solves, lexicographic)
+        return LPSolution(
+            True, tau, cost, errors, forces, x, lp_solves, lexicographic, **basis
+        )
 
     def gravity_compensation_torques(self, solution):
         """The torques (n) that would make the backpack force zero with the

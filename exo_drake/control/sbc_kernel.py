@@ -12,7 +12,14 @@ the two.
 import numpy as np
 from numba import njit
 
-__all__ = ["affine_maps", "scaled_rows", "contact_rows_both_feet"]
+__all__ = [
+    "affine_maps",
+    "scaled_rows",
+    "contact_rows_both_feet",
+    "tick_rows",
+    "certified_vertex",
+    "basis_at",
+]
 
 
 @njit(cache=True)
@@ -85,3 +92,150 @@ def contact_rows_both_feet(C, c, f_0, f_x, shared, loaded):
             rows[n * i + r] = block[r] / scale
             lower[n * i + r] = bound[r] / scale
     return rows, lower
+
+
+@njit(cache=True)
+def tick_rows(
+    JT, g_e, base, joints, G_inv, target, D_a, D_d, limit, C, c, shared, loaded
+):
+    """One tick's LP data in one call (the three kernels above, in order):
+    (f_0, F, tau_0, T, all finite, rows, lower, upper), the rows being the
+    n torque bounds -limit <= tau_0 + T x <= limit, then the 11 contact rows
+    of each foot (loaded: per foot, whether its rows bind), all scaled."""
+    f_0, f_x, tau_0, tau_x, finite = affine_maps(
+        JT, g_e, base, joints, G_inv, target, D_a, D_d
+    )
+    torque, torque_lower, torque_upper = scaled_rows(
+        tau_x, -limit - tau_0, limit - tau_0
+    )
+    contact, contact_lower = contact_rows_both_feet(C, c, f_0, f_x, shared, loaded)
+    n, m = torque.shape[0], contact.shape[0]
+    rows = np.empty((n + m, torque.shape[1]))
+    rows[:n], rows[n:] = torque, contact
+    lower, upper = np.empty(n + m), np.full(n + m, np.inf)
+    lower[:n], lower[n:] = torque_lower, contact_lower
+    upper[:n] = torque_upper
+    return f_0, f_x, tau_0, tau_x, finite, rows, lower, upper
+
+
+#: The warm start's tolerances: primal feasibility (relative to 1 + |bound|,
+#: on rows scaled to a largest coefficient of 1) and the multipliers'
+#: sign (absolute; Table V's smallest weight is 1e-6). With 1e-9 the
+#: certified vertices of the closed-loop runs matched Clp's to 1e-13.
+PRIMAL_TOLERANCE = 1e-9
+DUAL_TOLERANCE = 1e-9
+
+
+@njit(cache=True)
+def _constraint(A, lower, upper, col_upper, k):
+    """(a, b) of constraint k, a x >= b: k indexes [rows >= lower (m);
+    -rows >= -upper (m); x >= 0 (n); -x >= -col_upper (n)]."""
+    m, n = A.shape
+    a = np.zeros(n)
+    if k < m:
+        a[:] = A[k]
+        return a, lower[k]
+    if k < 2 * m:
+        a[:] = -A[k - m]
+        return a, -upper[k - m]
+    if k < 2 * m + n:
+        a[k - 2 * m] = 1.0
+        return a, 0.0
+    a[k - 2 * m - n] = -1.0
+    return a, -col_upper[k - 2 * m - n]
+
+
+@njit(cache=True)
+def _basis_rows(A, lower, upper, col_upper, basis):
+    """(M, b, whether every bound is finite): the constraints `basis`
+    (indices as in _constraint) as M x >= b."""
+    n = A.shape[1]
+    M, b = np.zeros((n, n)), np.zeros(n)
+    for i in range(n):
+        M[i], b[i] = _constraint(A, lower, upper, col_upper, basis[i])
+    return M, b, np.isfinite(b).all()
+
+
+@njit(cache=True)
+def certified_vertex(A, lower, upper, col_upper, cost, basis):
+    """(certified, x): the vertex of `basis` (n constraint indices, see
+    _constraint) for min cost x s.t. lower <= A x <= upper, 0 <= x <=
+    col_upper, and whether it is an optimum: x meets every constraint
+    (PRIMAL_TOLERANCE), and cost = M^T y with y >= -DUAL_TOLERANCE, except
+    on an equality row (lower = upper), whose multiplier is free. Then
+    cost x = y b <= cost x' for every feasible x' (weak duality): the
+    LP's optimum, with no simplex pivot. Raises LinAlgError for a
+    singular basis."""
+    m, n = A.shape
+    x = np.zeros(n)
+    for i in range(n):
+        if basis[i] < 0 or basis[i] >= 2 * (m + n):
+            return False, x
+    M, b, finite = _basis_rows(A, lower, upper, col_upper, basis)
+    if not finite:
+        return False, x
+    MT = np.ascontiguousarray(M.T)
+    x = np.linalg.solve(M, b)
+    y = np.linalg.solve(MT, cost)
+    for i in range(n):  # the solves' own accuracy (a near-singular M)
+        if abs(M[i] @ x - b[i]) > PRIMAL_TOLERANCE * (1.0 + abs(b[i])):
+            return False, x
+        if abs(MT[i] @ y - cost[i]) > DUAL_TOLERANCE * (1.0 + abs(cost[i])):
+            return False, x
+        k = basis[i]
+        row = k if k < m else k - m
+        free = k < 2 * m and lower[row] == upper[row]
+        if y[i] < -DUAL_TOLERANCE and not free:
+            return False, x
+    ax = A @ x
+    for r in range(m):
+        if ax[r] < lower[r] - PRIMAL_TOLERANCE * (1.0 + abs(lower[r])):
+            return False, x
+        if ax[r] > upper[r] + PRIMAL_TOLERANCE * (1.0 + abs(upper[r])):
+            return False, x
+    for j in range(n):
+        if x[j] < -PRIMAL_TOLERANCE:
+            return False, x
+        if x[j] > col_upper[j] + PRIMAL_TOLERANCE * (1.0 + abs(col_upper[j])):
+            return False, x
+    return True, x
+
+
+@njit(cache=True)
+def basis_at(A, lower, upper, col_upper, x, multipliers):
+    """n linearly independent constraints active at x (indices as in
+    _constraint), those of the largest multipliers first (an optimal basis
+    when x and the multipliers are an optimum's), or all -1 when fewer are
+    active. `multipliers`: one per constraint index, >= 0."""
+    m, n = A.shape
+    ax = A @ x
+    K = 2 * (m + n)
+    slack = np.full(K, np.inf)
+    for r in range(m):
+        if np.isfinite(lower[r]):
+            slack[r] = abs(ax[r] - lower[r]) / (1.0 + abs(lower[r]))
+        if np.isfinite(upper[r]):
+            slack[m + r] = abs(ax[r] - upper[r]) / (1.0 + abs(upper[r]))
+    for j in range(n):
+        slack[2 * m + j] = abs(x[j])
+        if np.isfinite(col_upper[j]):
+            slack[2 * m + n + j] = abs(x[j] - col_upper[j]) / (1.0 + col_upper[j])
+    order = np.argsort(-multipliers, kind="mergesort")
+    chosen = np.full(n, -1)
+    Q = np.zeros((n, n))  # orthonormal rows spanning the chosen normals
+    count = 0
+    for k in order:
+        if slack[k] > 1e-7 or count == n:
+            continue
+        a, _ = _constraint(A, lower, upper, col_upper, k)
+        norm = np.sqrt(a @ a)
+        for i in range(count):
+            a -= (Q[i] @ a) * Q[i]
+        rest = np.sqrt(a @ a)
+        if rest > 1e-9 * norm:
+            Q[count] = a / rest
+            chosen[count] = k
+            count += 1
+    if count < n:
+        return np.full(n, -1)
+    return chosen

@@ -7,7 +7,7 @@ from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoD
 from pydrake.systems.framework import DiscreteStateIndex, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake.control.sbc import SharedBodyLP
+from exo_drake.control.sbc import NUM_COLUMNS, SharedBodyLP
 from exo_drake.control.sbc_jacobian import (
     active_basis,
     central_difference_jacobian,
@@ -51,11 +51,13 @@ FALLBACKS = ("gravity_compensation", "decay_to_zero")
 
 # The tick's values as they are computed (held command of the machine's
 # n_a actuated joints, predicted forces, task errors, status, priority
-# diagnostics, fallback target; 40 + 2 n_a, 56 on the paper's machine); they
-# are held in five discrete-state groups: the command (fed back to the
-# plant), the predictions (logged only, so a linearization leaves them out),
-# the status, the diagnostics (logged only) and the fallback target (read
-# only on a hold).
+# diagnostics, fallback target, the LP's optimal basis; 76 + 2 n_a, 92 on
+# the paper's machine); they are held in six discrete-state groups: the
+# command (fed back to the plant), the predictions (logged only, so a
+# linearization leaves them out), the status, the diagnostics (logged
+# only), the fallback target (read only on a hold) and the basis (the warm
+# start of the next tick's LP: it picks no optimum, only skips Clp when
+# the last basis is still optimal, so a linearization leaves it out too).
 def _layout(na):
     """(the tick's entries, the state groups, the output ports: port, its
     group and its entries within the group) for n_a actuated joints."""
@@ -68,6 +70,7 @@ def _layout(na):
         "lexicographic_fallbacks": slice(na + 38, na + 39),
         "lp_solves": slice(na + 39, na + 40),
         "fallback_target": slice(na + 40, 2 * na + 40),
+        "lp_basis": slice(2 * na + 40, 2 * na + 40 + NUM_COLUMNS),
     }
     groups = (
         ("command", layout["command"]),
@@ -75,6 +78,7 @@ def _layout(na):
         ("status", layout["status"]),
         ("diagnostics", slice(na + 37, na + 40)),
         ("fallback", layout["fallback_target"]),
+        ("basis", layout["lp_basis"]),
     )
     outputs = (
         ("actuator_torque_command", "command", slice(0, na)),
@@ -145,16 +149,17 @@ class _ControllerCore:
         )
         return reaction, target
 
-    def solve(self, x, wrench, g_inv, dead_zone, loaded, operator):
+    def solve(self, x, wrench, g_inv, dead_zone, loaded, operator, basis=None):
         """(status, outputs (36 + n_a) or None, the LP's columns or None,
         this tick's diagnostics [priority inversion 0/1, lexicographic
-        fallback 0/1, LPs solved], the fallback target (n_a) or None): the
-        LP, then the relaxed LP. `operator`: the operator's foot wrenches
-        (12) or None."""
+        fallback 0/1, LPs solved], the fallback target (n_a) or None, the
+        LP's optimal basis or None): the LP, then the relaxed LP.
+        `operator`: the operator's foot wrenches (12) or None; `basis`: the
+        last tick's, the warm start (SharedBodyLP.solve_weighted)."""
         solves = 0
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
             self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
-            solution = self.lp.solve()
+            solution = self.lp.solve(basis)
             solves += solution.lp_solves
             if solution.success:
                 # The limits are LP bounds, met to Clp's tolerance on the
@@ -177,8 +182,8 @@ class _ControllerCore:
                     gravity = self.lp.gravity_compensation_torques(solution)
                     target = gravity[self.active]
                 diagnostics = [inversion, fallback, solves]
-                return level, out, solution.columns, diagnostics, target
-        return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, 0.0, solves], None
+                return level, out, solution.columns, diagnostics, target, solution.basis
+        return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, 0.0, solves], None, None
 
     def _inversion(self, solution):
         """1.0 when the weighted optimum gives up a higher priority level for
@@ -318,8 +323,16 @@ def SharedBodyController_(T):
             self._operator_port = self.DeclareVectorInputPort(
                 "operator_foot_wrenches", 12
             )
+            # The basis starts unknown (-1: the first tick solves with Clp).
             self._groups = {
-                name: int(self.DeclareDiscreteState(entries.stop - entries.start))
+                name: int(
+                    self.DeclareDiscreteState(
+                        np.full(
+                            entries.stop - entries.start,
+                            -1.0 if name == "basis" else 0.0,
+                        )
+                    )
+                )
                 for name, entries in self._core.groups
             }
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
@@ -368,11 +381,20 @@ def SharedBodyController_(T):
             about a solved tick leaves it out."""
             return self._groups["fallback"]
 
+        @property
+        def basis_state_group(self):
+            """Index of the group of the LP's last optimal basis (36
+            constraint indices, -1 unknown): the next tick's warm start. A
+            certified warm start returns the optimum Clp would (see
+            SharedBodyLP.solve_weighted), so nothing a linearization
+            differentiates depends on it."""
+            return self._groups["basis"]
+
         def held_values(self, discrete_values):
-            """The 40 + 2 n_a held values of a DiscreteValues (a context's,
+            """The 76 + 2 n_a held values of a DiscreteValues (a context's,
             or an update's): command (n_a), predicted forces (18), task
             errors (18), status, inversions, fallbacks, LPs solved, the
-            fallback target (n_a)."""
+            fallback target (n_a), the LP's basis (36)."""
             return np.concatenate(
                 [
                     discrete_values.get_vector(i).CopyToVector()
@@ -409,11 +431,16 @@ def SharedBodyController_(T):
             status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
             diagnostics = [0.0, 0.0, 0.0]
             inputs, degraded = self._core.degraded_inputs(inputs)
+            held_basis = held[layout["lp_basis"]]
+            basis = held_basis.astype(np.int64) if held_basis[0] >= 0 else None
+            new_basis = None
             if np.isfinite(np.concatenate(inputs)).all():
                 x, wrench, g_inv, dead_zone, loaded = inputs
                 try:
-                    status, out, columns, diagnostics, target = self._core.solve(
-                        x, wrench, g_inv, dead_zone, loaded > 0.5, operator
+                    status, out, columns, diagnostics, target, new_basis = (
+                        self._core.solve(
+                            x, wrench, g_inv, dead_zone, loaded > 0.5, operator, basis
+                        )
                     )
                 except (np.linalg.LinAlgError, ZeroDivisionError, RuntimeError):
                     # A singular map or a degenerate state (Drake refuses a
@@ -435,6 +462,8 @@ def SharedBodyController_(T):
             counts = layout["priority_inversions"].start
             new[counts : counts + 2] = held[counts : counts + 2] + diagnostics[:2]
             new[layout["lp_solves"]] = diagnostics[2]
+            if new_basis is not None:
+                new[layout["lp_basis"]] = new_basis
             return new, status, columns, degraded
 
         def _operator_wrenches(self, context):

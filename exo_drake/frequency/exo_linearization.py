@@ -69,14 +69,17 @@ def observer_states(diagram):
     """The state that feeds nothing back, for LinearizeByDifferences'
     `exclude`: the safety monitor, and the Shared-Body Controller's held
     predicted forces and task errors and its priority diagnostics (its
-    prediction and diagnostics groups: logged only), and its fallback
-    target (read only on a hold, which a linearization does not take)."""
+    prediction and diagnostics groups: logged only), its fallback target
+    (read only on a hold, which a linearization does not take) and its
+    LP's basis (a warm start: it changes which solver finds the optimum,
+    not the optimum)."""
     sbc = diagram.GetSubsystemByName("shared_body_controller")
     return [
         "safety_monitor",
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
         ("shared_body_controller", sbc.fallback_state_group),
+        ("shared_body_controller", sbc.basis_state_group),
     ]
 
 
