@@ -1,0 +1,139 @@
+"""The weighted LP's warm start: a certified vertex of the last basis is
+Clp's optimum, a basis that is not optimal is refused, and the basis lives
+in the Context (the same context gives the same tick)."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from exo_drake.control.sbc import NUM_COLUMNS, SharedBodyLP
+from exo_drake.control.sbc_kernel import basis_at, certified_vertex
+from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.diagrams.scenario import LoadScenario
+
+# The slow weight shift from 1.0 s: the transfer to one foot, where the
+# active set changes (standing, it does not).
+SCENARIO, START, DURATION = "weight_shift_slow.yaml", 1.0, 0.4
+
+
+def _cold(lp):
+    """Clp's optimum (x, cost) for the LP's current data, no warm start."""
+    result = lp._solver.Solve(lp.prog)
+    assert result.is_success()
+    return result.get_x_val()[lp._x_index], result.get_optimal_cost()
+
+
+@pytest.fixture(scope="module")
+def closed_loop_ticks():
+    """Per tick of the closed loop: (warm solution, Clp's cold x and cost)."""
+    ticks = []
+    solve = SharedBodyLP.solve_weighted
+
+    def recorded(self, basis=None):
+        solution = solve(self, basis)
+        if solution.success:
+            ticks.append((solution, *_cold(self)))
+        return solution
+
+    SharedBodyLP.solve_weighted = recorded
+    try:
+        exo = MakeExoskeletonDiagram(LoadScenario(SCENARIO))
+        simulator = Simulator(exo.diagram, exo.create_context())
+        simulator.AdvanceTo(START)
+        ticks.clear()
+        simulator.AdvanceTo(START + DURATION)
+    finally:
+        SharedBodyLP.solve_weighted = solve
+    return ticks
+
+
+def test_each_certified_vertex_is_clps_optimum(closed_loop_ticks):
+    warm = [t for t in closed_loop_ticks if t[0].warm]
+    assert len(closed_loop_ticks) == 400
+    # Acceptance: the warm start spares Clp on most ticks (measured: 99.7 %
+    # of 3000 ticks of this run; here 0.4 s of it).
+    assert len(warm) >= 0.9 * len(closed_loop_ticks)
+    for solution, x, cost in warm:
+        np.testing.assert_allclose(solution.cost, cost, rtol=1e-9, atol=1e-9)
+        # The optimum is unique in these states: the same columns.
+        np.testing.assert_allclose(solution.columns, x, rtol=0, atol=1e-9)
+
+
+def _standing_lp():
+    """The LP and its controller after 0.3 s of the VI-D.4 variant."""
+    exo = MakeExoskeletonDiagram(LoadScenario("vi_d4_shared_slow.yaml"))
+    context = exo.create_context()
+    Simulator(exo.diagram, context).AdvanceTo(0.3)
+    sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
+    return sbc, sbc.GetMyContextFromRoot(context)
+
+
+def test_a_basis_that_is_not_optimal_is_refused_and_clp_answers():
+    sbc, context = _standing_lp()
+    sbc.EvalUniquePeriodicDiscreteUpdate(context)  # loads the LP's data
+    lp = sbc.lp
+    x, cost = _cold(lp)
+    A, lower, upper = lp._lp_rows
+    optimal = lp.solve_weighted().basis
+    assert optimal is not None
+    certified, vertex = certified_vertex(
+        A, lower, upper, lp._upper, lp._cost_vector, optimal
+    )
+    assert certified
+    np.testing.assert_allclose(vertex, x, atol=1e-9)
+    # Swap one basic constraint for an inactive one: not optimal (or not a
+    # vertex at all), and the solve falls back to Clp's optimum.
+    residual = np.concatenate([A @ x - lower, upper - A @ x, x, lp._upper - x])
+    inactive = [k for k in np.argsort(-residual) if k not in optimal][:5]
+    for k in inactive:
+        wrong = optimal.copy()
+        wrong[0] = k
+        try:
+            certified, _ = certified_vertex(
+                A, lower, upper, lp._upper, lp._cost_vector, wrong
+            )
+        except np.linalg.LinAlgError:
+            certified = False
+        assert not certified
+        solution = lp.solve_weighted(wrong)
+        assert not solution.warm
+        np.testing.assert_allclose(solution.cost, cost, rtol=1e-12)
+    for bad in (np.full(NUM_COLUMNS, -1), np.zeros(NUM_COLUMNS, int)):
+        solution = lp.solve_weighted(bad)  # unknown; singular (one row 36 times)
+        assert not solution.warm and solution.success
+        np.testing.assert_allclose(solution.cost, cost, rtol=1e-12)
+
+
+def test_the_basis_is_active_and_independent_at_clps_optimum():
+    sbc, context = _standing_lp()
+    sbc.EvalUniquePeriodicDiscreteUpdate(context)
+    lp = sbc.lp
+    x, _ = _cold(lp)
+    A, lower, upper = lp._lp_rows
+    m = A.shape[0]
+    multipliers = np.zeros(2 * (m + NUM_COLUMNS))
+    basis = basis_at(A, lower, upper, lp._upper, x, multipliers)
+    assert np.unique(basis).size == NUM_COLUMNS
+    G = np.vstack([A, -A, np.eye(NUM_COLUMNS), -np.eye(NUM_COLUMNS)])
+    h = np.concatenate([lower, -upper, np.zeros(NUM_COLUMNS), -lp._upper])
+    np.testing.assert_allclose(G[basis] @ x, h[basis], atol=1e-7)  # active
+    assert np.linalg.matrix_rank(G[basis]) == NUM_COLUMNS  # a vertex
+
+
+def test_the_basis_is_state_the_same_context_gives_the_same_tick():
+    sbc, context = _standing_lp()
+    group = sbc.basis_state_group
+    basis = context.get_discrete_state(group).value().copy()
+    assert basis[0] >= 0  # a basis is held after the first ticks
+    first = sbc.held_values(sbc.EvalUniquePeriodicDiscreteUpdate(context))
+    # (A mutable reference invalidates the update's cache only when taken.)
+    unknown = np.full(NUM_COLUMNS, -1.0)  # Clp solves
+    context.get_mutable_discrete_state(group).SetFromVector(unknown)
+    from_clp = sbc.held_values(sbc.EvalUniquePeriodicDiscreteUpdate(context))
+    context.get_mutable_discrete_state(group).SetFromVector(basis)
+    # The LP's workspace changed in between: the tick reads only the Context.
+    again = sbc.held_values(sbc.EvalUniquePeriodicDiscreteUpdate(context))
+    np.testing.assert_array_equal(first, again)
+    # With or without the warm start, the same command, forces, errors,
+    # status and fallback target (to rounding); only the basis may differ.
+    np.testing.assert_allclose(from_clp[:56], first[:56], rtol=0, atol=1e-9)
