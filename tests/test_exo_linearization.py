@@ -130,8 +130,8 @@ def test_refuses_what_it_cannot_linearize():
 @pytest.mark.slow
 def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     """The SBC's held command feeds the plant: excluding its group is refused;
-    its predictions and diagnostics (logged only) and the monitor are left
-    out."""
+    its predictions and diagnostics (logged only), its fallback target and
+    LP basis (a warm start), and the monitor are left out."""
     from exo_drake.frequency.exo_linearization import observer_states
 
     exo = standing_linearizer.exo
@@ -141,6 +141,7 @@ def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
         ("shared_body_controller", sbc.fallback_state_group),
+        ("shared_body_controller", sbc.basis_state_group),
     ]
     context = standing_linearizer.context
     with pytest.raises(ValueError, match="feed the kept states"):

@@ -134,6 +134,14 @@ def test_the_basis_is_state_the_same_context_gives_the_same_tick():
     # The LP's workspace changed in between: the tick reads only the Context.
     again = sbc.held_values(sbc.EvalUniquePeriodicDiscreteUpdate(context))
     np.testing.assert_array_equal(first, again)
+    # A linearization's differences perturb the held indices (1e-4 and
+    # less): they round to the same basis, still certified (Clp's would be
+    # another order of the indices).
+    for step in (1e-4, -1e-4):
+        context.get_mutable_discrete_state(group).SetFromVector(basis + step)
+        perturbed = sbc.EvalUniquePeriodicDiscreteUpdate(context)
+        np.testing.assert_array_equal(sbc.held_values(perturbed), first)
+    context.get_mutable_discrete_state(group).SetFromVector(basis)
     # With or without the warm start, the same command, forces, errors,
     # status and fallback target (to rounding); only the basis may differ.
     np.testing.assert_allclose(from_clp[:56], first[:56], rtol=0, atol=1e-9)

@@ -432,7 +432,10 @@ def SharedBodyController_(T):
             diagnostics = [0.0, 0.0, 0.0]
             inputs, degraded = self._core.degraded_inputs(inputs)
             held_basis = held[layout["lp_basis"]]
-            basis = held_basis.astype(np.int64) if held_basis[0] >= 0 else None
+            # Indices held as floats (rounded: a linearization perturbs them).
+            basis = (
+                np.rint(held_basis).astype(np.int64) if held_basis[0] > -0.5 else None
+            )
             new_basis = None
             if np.isfinite(np.concatenate(inputs)).all():
                 x, wrench, g_inv, dead_zone, loaded = inputs
