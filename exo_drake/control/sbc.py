@@ -63,7 +63,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
-from exo_drake.control.sbc_kernel import basis_at, certified_vertex, tick_rows
+from exo_drake.control.sbc_kernel import certified_vertex, optimal_basis, tick_rows
 from exo_drake.control.sbc_lexicographic import PRIORITIES, LexicographicLP
 from exo_drake.math.validation import require_in_range
 
@@ -178,12 +178,22 @@ class LPSolution:
     # The lexicographic optimum (priorities "lexicographic" and every level
     # solved); False for the weighted LP's, also when it is the fallback.
     lexicographic: bool = False
-    # The weighted LP's optimal basis (n_columns constraint indices, see
-    # sbc_kernel._constraint), for the next tick's warm start; None when
-    # not known (failure, lexicographic, or no vertex found).
+    # The optimal basis (NUM_COLUMNS constraint indices, see
+    # sbc_kernel._constraint) for the next tick's warm start: the weighted
+    # LP's, None when not known (failure, no vertex found); with priorities
+    # "lexicographic", SharedBodyLP.solve's num_bases of them, flat, -1 for
+    # unknown.
     basis: np.ndarray = None
     # Whether the optimum is the warm start's certified vertex (no Clp solve).
     warm: bool = False
+
+
+def _packed(bases):
+    """Bases (each NUM_COLUMNS indices, or None) as one flat array, -1 for
+    None (LPSolution.basis of the lexicographic mode)."""
+    return np.concatenate(
+        [np.full(NUM_COLUMNS, -1) if b is None else np.asarray(b) for b in bases]
+    )
 
 
 def contact_rows(limits, sole):
@@ -441,18 +451,41 @@ class SharedBodyLP:
         )
         return G, h
 
-    def solve(self, basis=None):
+    @property
+    def num_bases(self):
+        """How many bases a warm start holds: the weighted LP's, and with
+        priorities "lexicographic" one per level after it."""
+        if self.priorities == "lexicographic":
+            return 1 + len(self.lexicographic.levels)
+        return 1
+
+    def solve(self, bases=None):
         """The optimum for the data of the last update(), by `priorities`
-        (unusable data: solve_weighted's failure). `basis`: a warm start
-        for the weighted LP (solve_weighted)."""
+        (unusable data: solve_weighted's failure). `bases`: the last tick's
+        LPSolution.basis (num_bases x NUM_COLUMNS indices, -1 for none;
+        flat), the warm start; the solution's basis is the next tick's."""
+        known = [None] * self.num_bases
+        if bases is not None:
+            rows = np.asarray(bases).reshape(self.num_bases, NUM_COLUMNS)
+            known = [row if row[0] >= 0 else None for row in rows]
         if self.priorities == "lexicographic" and self._finite:
-            lex = self.lexicographic.solve()
+            lex = self.lexicographic.solve(known[1:])
             if lex.success:
                 cost = float(self.weights @ (self.component_costs @ lex.x))
-                return self._solution(lex.x, cost, lex.solves, lexicographic=True)
-            weighted = self.solve_weighted(basis)
-            return replace(weighted, lp_solves=weighted.lp_solves + lex.solves)
-        return self.solve_weighted(basis)
+                basis = _packed([known[0], *lex.bases])
+                return self._solution(
+                    lex.x, cost, lex.solves, lexicographic=True, basis=basis
+                )
+            weighted = self.solve_weighted(known[0])
+            return replace(
+                weighted,
+                lp_solves=weighted.lp_solves + lex.solves,
+                basis=_packed([weighted.basis, *lex.bases]),
+            )
+        solution = self.solve_weighted(known[0])
+        if self.priorities == "lexicographic":  # unusable data: keep them
+            return replace(solution, basis=_packed(known))
+        return solution
 
     def solve_weighted(self, basis=None):
         """The weighted LP of eq. 40 (one solve). With `basis` (the last
@@ -482,24 +515,14 @@ class SharedBodyLP:
         return self._solution(x, result.get_optimal_cost(), 1, basis=basis)
 
     def _optimal_basis(self, result, x):
-        """The basis of Clp's optimum x: the active constraints, those of
-        the largest multipliers first (sbc_kernel.basis_at), or None."""
+        """The basis of Clp's optimum x (sbc_kernel.optimal_basis) or None."""
         duals = [result.GetDualSolution(self._rows)]
         if self._compatibility is not None:
             duals.append(result.GetDualSolution(self._compatibility))
-        rows, bounds = np.concatenate(duals), result.GetDualSolution(self._bounds)
-        # Drake's sign: > 0 where the lower bound binds, < 0 the upper.
-        multipliers = np.concatenate(
-            [
-                np.maximum(rows, 0.0),
-                np.maximum(-rows, 0.0),
-                np.maximum(bounds, 0.0),
-                np.maximum(-bounds, 0.0),
-            ]
+        bounds = result.GetDualSolution(self._bounds)
+        return optimal_basis(
+            self._lp_rows, self._upper, x, np.concatenate(duals), bounds
         )
-        A, lower, upper = self._lp_rows
-        basis = basis_at(A, lower, upper, self._upper, x, multipliers)
-        return None if basis[0] < 0 else basis
 
     def _failure(self):
         nan = np.full(18, np.nan)

@@ -239,3 +239,20 @@ def basis_at(A, lower, upper, col_upper, x, multipliers):
     if count < n:
         return np.full(n, -1)
     return chosen
+
+
+def optimal_basis(rows, col_upper, x, row_duals, bound_duals):
+    """A solver's optimum x as a basis (basis_at) or None: `rows` (A,
+    lower, upper); the duals of the rows and of the column bounds as Drake
+    gives them (> 0 where a lower bound binds, < 0 an upper) order the
+    active constraints, so the basis is the optimum's."""
+    multipliers = np.concatenate(
+        [
+            np.maximum(row_duals, 0.0),
+            np.maximum(-row_duals, 0.0),
+            np.maximum(bound_duals, 0.0),
+            np.maximum(-bound_duals, 0.0),
+        ]
+    )
+    basis = basis_at(*rows, col_upper, x, multipliers)
+    return None if basis[0] < 0 else basis

@@ -14,6 +14,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from pydrake.solvers import ClpSolver
 
+from exo_drake.control.sbc_kernel import certified_vertex, optimal_basis
+
 __all__ = [
     "PRIORITIES",
     "priority_levels",
@@ -44,6 +46,9 @@ class LexicographicResult:
     x: np.ndarray  # (36,) the LP's columns at the last level (None on failure)
     level_costs: np.ndarray  # each level's optimum, those solved so far
     solves: int  # LPs solved (levels already at their lower bound 0 need none)
+    # Per level, its optimal basis (the warm start of the next tick's), or
+    # None (not solved this tick and none given, or no vertex found).
+    bases: tuple = ()
 
 
 class LexicographicLP:
@@ -74,13 +79,18 @@ class LexicographicLP:
         # One binding for every hold row (Drake converts each binding anew
         # for Clp on every solve).
         held = len(self.levels) - 1
+        self._hold_rows = np.array(self.levels[:-1])
         self._holds = prog.AddLinearConstraint(
-            np.array(self.levels[:-1]),
+            self._hold_rows,
             np.full(held, -np.inf),
             np.full(held, np.inf),
             lp.x,
         )
         self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in lp.x])
+        self._lp = lp
+        # The clone's own bindings of the LP's rows and bounds (their duals).
+        self._rows = prog.linear_constraints()[0]
+        self._bounds = prog.bounding_box_constraints()[0]
         self._solver = ClpSolver()
         # The rows come scaled (sbc.scale_rows; the holds' are 0/1): Clp's
         # own scaling off, which on bench_sbc's states cut the failed
@@ -88,39 +98,88 @@ class LexicographicLP:
         prog.SetSolverOption(self._solver.solver_id(), "scaling", 0)
         self.prog = prog
 
-    def solve(self):
+    def solve(self, bases=None):
         """The lexicographic optimum for the LP's current data. Clp can call
         a held level infeasible at its 1e-7 feasibility tolerance (these
         problems are degenerate); the sequence is then run again with the
-        next, looser hold."""
+        next, looser hold. `bases`: per level, the last tick's optimal basis
+        (LexicographicResult.bases) or None: a level whose basis is still
+        optimal (sbc_kernel.certified_vertex) is not solved by Clp."""
+        bases = tuple(bases) if bases is not None else (None,) * len(self.levels)
         solves = 0
         for hold in self._holds_tried:
-            result = self._solve(hold)
+            result = self._solve(hold, bases)
             solves += result.solves
             if result.success:
                 break
         return replace(result, solves=solves)
 
-    def _solve(self, hold):
+    def _level_rows(self, bounds):
+        """(A, lower, upper) of the LP's rows and the hold rows (their upper
+        bounds `bounds`; unsolved levels' inf)."""
+        A, lower, upper = self._lp._lp_rows
+        held = bounds.size
+        return (
+            np.vstack([A, self._hold_rows]),
+            np.concatenate([lower, np.full(held, -np.inf)]),
+            np.concatenate([upper, bounds]),
+        )
+
+    def _solve_level(self, c, bounds, basis):
+        """(x, optimum, basis) of one level's LP, or None when Clp fails:
+        the vertex of `basis` when certified optimal, else Clp's."""
+        rows = self._level_rows(bounds)
+        col_upper = self._lp._upper
+        if basis is not None:
+            try:
+                certified, x = certified_vertex(*rows, col_upper, c, basis)
+            except (ZeroDivisionError, np.linalg.LinAlgError):
+                certified = False
+            if certified:
+                return x, float(c @ x), basis
+        self._cost.evaluator().UpdateCoefficients(c, 0.0)
+        result = self._solver.Solve(self.prog)
+        if not result.is_success():
+            return None
+        x = result.get_x_val()[self._x_index]
+        duals = [
+            result.GetDualSolution(self._rows),
+            result.GetDualSolution(self._holds),
+        ]
+        compatibility = self._lp._compatibility
+        if compatibility is not None:  # the clone's is the last equality
+            duals.insert(
+                1, result.GetDualSolution(self.prog.linear_equality_constraints()[-1])
+            )
+        basis = optimal_basis(
+            rows,
+            col_upper,
+            x,
+            np.concatenate(duals),
+            result.GetDualSolution(self._bounds),
+        )
+        return x, result.get_optimal_cost(), basis
+
+    def _solve(self, hold, bases):
         bounds = np.full(len(self.levels) - 1, np.inf)
         self._holds.evaluator().UpdateUpperBound(bounds)
-        x, optima, solves = None, [], 0
+        x, optima, solves, found = None, [], 0, list(bases)
         for k, c in enumerate(self.levels):
             if x is not None and c @ x <= hold:
                 optimum = max(float(c @ x), 0.0)
             else:
-                self._cost.evaluator().UpdateCoefficients(c, 0.0)
-                result = self._solver.Solve(self.prog)
+                level = self._solve_level(c, bounds, bases[k])
                 solves += 1
-                if not result.is_success():
-                    return LexicographicResult(False, None, np.array(optima), solves)
-                x = result.get_x_val()[self._x_index]
-                optimum = result.get_optimal_cost()
+                if level is None:
+                    return LexicographicResult(
+                        False, None, np.array(optima), solves, tuple(found)
+                    )
+                x, optimum, found[k] = level
             optima.append(optimum)
             if k < bounds.size:
                 bounds[k] = optimum + 1e-9 * abs(optimum) + hold
                 self._holds.evaluator().UpdateUpperBound(bounds)
-        return LexicographicResult(True, x, np.array(optima), solves)
+        return LexicographicResult(True, x, np.array(optima), solves, tuple(found))
 
     def level_costs(self, x):
         """Each level's unweighted cost at columns x (a weighted optimum's)."""

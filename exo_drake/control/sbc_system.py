@@ -51,16 +51,18 @@ FALLBACKS = ("gravity_compensation", "decay_to_zero")
 
 # The tick's values as they are computed (held command of the machine's
 # n_a actuated joints, predicted forces, task errors, status, priority
-# diagnostics, fallback target, the LP's optimal basis; 76 + 2 n_a, 92 on
-# the paper's machine); they are held in six discrete-state groups: the
-# command (fed back to the plant), the predictions (logged only, so a
-# linearization leaves them out), the status, the diagnostics (logged
-# only), the fallback target (read only on a hold) and the basis (the warm
-# start of the next tick's LP: it picks no optimum, only skips Clp when
-# the last basis is still optimal, so a linearization leaves it out too).
-def _layout(na):
+# diagnostics, fallback target, the LP's optimal basis or bases; 76 + 2 n_a
+# with one basis, 92 on the paper's machine); they are held in six
+# discrete-state groups: the command (fed back to the plant), the
+# predictions (logged only, so a linearization leaves them out), the
+# status, the diagnostics (logged only), the fallback target (read only on
+# a hold) and the bases (the warm start of the next tick's LP: they pick
+# no optimum, only skip Clp while the last basis stays optimal, so a
+# linearization leaves them out too).
+def _layout(na, bases=1):
     """(the tick's entries, the state groups, the output ports: port, its
-    group and its entries within the group) for n_a actuated joints."""
+    group and its entries within the group) for n_a actuated joints and
+    the LP's warm start of `bases` bases (SharedBodyLP.num_bases)."""
     layout = {
         "command": slice(0, na),
         "forces": slice(na, na + 18),
@@ -70,7 +72,7 @@ def _layout(na):
         "lexicographic_fallbacks": slice(na + 38, na + 39),
         "lp_solves": slice(na + 39, na + 40),
         "fallback_target": slice(na + 40, 2 * na + 40),
-        "lp_basis": slice(2 * na + 40, 2 * na + 40 + NUM_COLUMNS),
+        "lp_basis": slice(2 * na + 40, 2 * na + 40 + bases * NUM_COLUMNS),
     }
     groups = (
         ("command", layout["command"]),
@@ -110,7 +112,7 @@ class _ControllerCore:
         # The LP's torques are every leg joint's; the command, the actuated.
         self.active = np.array(machine.actuated_indices())
         self.na = len(self.active)
-        self.layout, self.groups, self.outputs = _layout(self.na)
+        self.layout, self.groups, self.outputs = _layout(self.na, self.lp.num_bases)
         self.nq = nq
         # The hold fallback shrinks the command every tick (never grows it).
         period = require_in_range("period", period, low=0.0, low_inclusive=False)
@@ -384,17 +386,18 @@ def SharedBodyController_(T):
         @property
         def basis_state_group(self):
             """Index of the group of the LP's last optimal basis (36
-            constraint indices, -1 unknown): the next tick's warm start. A
+            constraint indices, -1 unknown; the lexicographic mode holds one
+            more per level): the next tick's warm start. A
             certified warm start returns the optimum Clp would (see
             SharedBodyLP.solve_weighted), so nothing a linearization
             differentiates depends on it."""
             return self._groups["basis"]
 
         def held_values(self, discrete_values):
-            """The 76 + 2 n_a held values of a DiscreteValues (a context's,
-            or an update's): command (n_a), predicted forces (18), task
-            errors (18), status, inversions, fallbacks, LPs solved, the
-            fallback target (n_a), the LP's basis (36)."""
+            """The 40 + 2 n_a + 36 n_b held values of a DiscreteValues (a
+            context's, or an update's): command (n_a), predicted forces (18),
+            task errors (18), status, inversions, fallbacks, LPs solved, the
+            fallback target (n_a), the LP's n_b bases (36 each)."""
             return np.concatenate(
                 [
                     discrete_values.get_vector(i).CopyToVector()
@@ -433,9 +436,7 @@ def SharedBodyController_(T):
             inputs, degraded = self._core.degraded_inputs(inputs)
             held_basis = held[layout["lp_basis"]]
             # Indices held as floats (rounded: a linearization perturbs them).
-            basis = (
-                np.rint(held_basis).astype(np.int64) if held_basis[0] > -0.5 else None
-            )
+            basis = np.rint(held_basis).astype(np.int64)
             new_basis = None
             if np.isfinite(np.concatenate(inputs)).all():
                 x, wrench, g_inv, dead_zone, loaded = inputs
