@@ -519,9 +519,8 @@ class SharedBodyLP:
         duals = [result.GetDualSolution(self._rows)]
         if self._compatibility is not None:
             duals.append(result.GetDualSolution(self._compatibility))
-        bounds = result.GetDualSolution(self._bounds)
         return optimal_basis(
-            self._lp_rows, self._upper, x, np.concatenate(duals), bounds
+            self._lp_rows, self._upper, x, np.concatenate(duals), self._cost_vector
         )
 
     def _failure(self):

@@ -174,9 +174,11 @@ def certified_vertex(A, lower, upper, col_upper, cost, basis):
     M, b, finite = _basis_rows(A, lower, upper, col_upper, basis)
     if not finite:
         return False, x
+    # One factorization for both solves: M x = b, M^T y = cost.
+    M_inv = np.linalg.inv(M)
     MT = np.ascontiguousarray(M.T)
-    x = np.linalg.solve(M, b)
-    y = np.linalg.solve(MT, cost)
+    x = M_inv @ b
+    y = np.ascontiguousarray(M_inv.T) @ cost
     for i in range(n):  # the solves' own accuracy (a near-singular M)
         if abs(M[i] @ x - b[i]) > PRIMAL_TOLERANCE * (1.0 + abs(b[i])):
             return False, x
@@ -229,8 +231,10 @@ def basis_at(A, lower, upper, col_upper, x, multipliers):
             continue
         a, _ = _constraint(A, lower, upper, col_upper, k)
         norm = np.sqrt(a @ a)
-        for i in range(count):
-            a -= (Q[i] @ a) * Q[i]
+        if count:  # Gram-Schmidt, twice (its second pass keeps it orthogonal)
+            basis_rows = Q[:count]
+            a -= basis_rows.T @ (basis_rows @ a)
+            a -= basis_rows.T @ (basis_rows @ a)
         rest = np.sqrt(a @ a)
         if rest > 1e-9 * norm:
             Q[count] = a / rest
@@ -241,11 +245,13 @@ def basis_at(A, lower, upper, col_upper, x, multipliers):
     return chosen
 
 
-def optimal_basis(rows, col_upper, x, row_duals, bound_duals):
+def optimal_basis(rows, col_upper, x, row_duals, cost):
     """A solver's optimum x as a basis (basis_at) or None: `rows` (A,
-    lower, upper); the duals of the rows and of the column bounds as Drake
-    gives them (> 0 where a lower bound binds, < 0 an upper) order the
-    active constraints, so the basis is the optimum's."""
+    lower, upper), the rows' duals as Drake gives them (> 0 where a lower
+    bound binds, < 0 an upper) and the LP's cost, whose reduced costs
+    cost - A^T y are the column bounds' duals (one Drake call fewer). The
+    duals order the active constraints, so the basis is the optimum's."""
+    bound_duals = cost - rows[0].T @ row_duals
     multipliers = np.concatenate(
         [
             np.maximum(row_duals, 0.0),

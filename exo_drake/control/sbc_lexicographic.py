@@ -88,9 +88,8 @@ class LexicographicLP:
         )
         self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in lp.x])
         self._lp = lp
-        # The clone's own bindings of the LP's rows and bounds (their duals).
+        # The clone's own binding of the LP's rows (its duals).
         self._rows = prog.linear_constraints()[0]
-        self._bounds = prog.bounding_box_constraints()[0]
         self._solver = ClpSolver()
         # The rows come scaled (sbc.scale_rows; the holds' are 0/1): Clp's
         # own scaling off, which on bench_sbc's states cut the failed
@@ -142,22 +141,11 @@ class LexicographicLP:
         if not result.is_success():
             return None
         x = result.get_x_val()[self._x_index]
-        duals = [
-            result.GetDualSolution(self._rows),
-            result.GetDualSolution(self._holds),
-        ]
-        compatibility = self._lp._compatibility
-        if compatibility is not None:  # the clone's is the last equality
-            duals.insert(
-                1, result.GetDualSolution(self.prog.linear_equality_constraints()[-1])
-            )
-        basis = optimal_basis(
-            rows,
-            col_upper,
-            x,
-            np.concatenate(duals),
-            result.GetDualSolution(self._bounds),
-        )
+        bindings = [self._rows, self._holds]
+        if self._lp._compatibility is not None:  # the clone's is the last one
+            bindings.insert(1, self.prog.linear_equality_constraints()[-1])
+        duals = np.concatenate([result.GetDualSolution(b) for b in bindings])
+        basis = optimal_basis(rows, col_upper, x, duals, c)
         return x, result.get_optimal_cost(), basis
 
     def _solve(self, hold, bases):
