@@ -63,7 +63,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
-from exo_drake.control.sbc_kernel import certified_vertex, optimal_basis, tick_rows
+from exo_drake.control.sbc_kernel import (
+    certified_vertex,
+    optimal_basis,
+    tick_rows,
+)
 from exo_drake.control.sbc_lexicographic import PRIORITIES, LexicographicLP
 from exo_drake.math.validation import require_in_range
 
@@ -186,6 +190,9 @@ class LPSolution:
     basis: np.ndarray = None
     # Whether the optimum is the warm start's certified vertex (no Clp solve).
     warm: bool = False
+
+
+_NO_COMPLIANCE = np.zeros(0)  # a machine of twelve joints: no compatibility rows
 
 
 def _packed(bases):
@@ -364,19 +371,15 @@ class SharedBodyLP:
             )
         except np.linalg.LinAlgError:
             return
-        self._rows.evaluator().UpdateCoefficients(rows, lower, upper)
-        n = self.num_joints
+        # The rows: torque bounds (n), contact (22), compatibility (12 - n).
+        n, m = self.num_joints, self.num_joints + 2 * CONTACT_ROWS
+        self._rows.evaluator().UpdateCoefficients(rows[:m], lower[:m], upper[:m])
         self._torque_rows = (rows[:n], lower[:n], upper[:n])
-        self._contact_bounds = (rows[n:], lower[n:])
-        self._lp_rows = (rows, lower, upper)
+        self._contact_bounds = (rows[n:m], lower[n:m])
         if self._compatibility is not None:
-            self._update_compatibility(reaction)
-            equal, rhs = self._compatibility_rows
-            self._lp_rows = (
-                np.vstack([rows, equal]),
-                np.concatenate([lower, rhs]),
-                np.concatenate([upper, rhs]),
-            )
+            self._compatibility_rows = (rows[m:], lower[m:])
+            self._compatibility.evaluator().UpdateCoefficients(rows[m:], lower[m:])
+        self._lp_rows = (rows, lower, upper)
         self._finite = maps_finite  # every map and bound finite
         upper = np.full(NUM_COLUMNS, np.inf)
         upper[_P1] = upper[_N1] = dead_zone
@@ -393,8 +396,10 @@ class SharedBodyLP:
         for outputs(); and the LP's rows from them (sbc_kernel.tick_rows):
         the torque bounds, then the contact rows of each loaded foot with
         the operator's foot wrenches added when limits.count_operator_weight
-        (contact rows unbound when `contacts` is False). Returns (whether
-        the maps are all finite, rows, lower, upper)."""
+        (contact rows unbound when `contacts` is False), then for a machine
+        of fewer than twelve joints the compatibility rows Z^T C (f_0 + F x)
+        = 0 (see the module docstring). Returns (whether the maps are all
+        finite, rows, lower, upper)."""
         joints = reaction.joint_rows
         if joints is None:
             joints = np.argmax(reaction.S, axis=0)
@@ -416,18 +421,12 @@ class SharedBodyLP:
             self._c,
             shared,
             np.asarray(loaded, bool) & bool(contacts),
+            reaction.compliance if self._compatibility is not None else _NO_COMPLIANCE,
         )
         self._G_d = G_inv[6:12, :]
         self._target = target_a
         self._reaction = reaction
         return (bool(finite), *rows)
-
-    def _update_compatibility(self, reaction):
-        """Z^T C (f_0 + F x) = 0 (see the module docstring)."""
-        ZC = reaction.internal_forces.T * reaction.compliance  # Z^T C
-        rows, rhs = scale_rows(ZC @ self._f_x, -ZC @ self._f_0)
-        self._compatibility.evaluator().UpdateCoefficients(rows, rhs)
-        self._compatibility_rows = (rows, rhs)
 
     def constraint_rows(self):
         """Every constraint of the current LP as G x >= h."""

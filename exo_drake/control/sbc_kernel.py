@@ -96,12 +96,14 @@ def contact_rows_both_feet(C, c, f_0, f_x, shared, loaded):
 
 @njit(cache=True)
 def tick_rows(
-    JT, g_e, base, joints, G_inv, target, D_a, D_d, limit, C, c, shared, loaded
+    JT, g_e, base, joints, G_inv, target, D_a, D_d, limit, C, c, shared, loaded, C_g
 ):
-    """One tick's LP data in one call (the three kernels above, in order):
+    """One tick's LP data in one call (the kernels above, in order):
     (f_0, F, tau_0, T, all finite, rows, lower, upper), the rows being the
-    n torque bounds -limit <= tau_0 + T x <= limit, then the 11 contact rows
-    of each foot (loaded: per foot, whether its rows bind), all scaled."""
+    n torque bounds -limit <= tau_0 + T x <= limit, the 11 contact rows of
+    each foot (loaded: per foot, whether its rows bind), and for a machine
+    of fewer than twelve joints (`C_g`: its groundings' compliance, else
+    empty) the 12 - n compatibility rows as equalities, all scaled."""
     f_0, f_x, tau_0, tau_x, finite = affine_maps(
         JT, g_e, base, joints, G_inv, target, D_a, D_d
     )
@@ -110,11 +112,15 @@ def tick_rows(
     )
     contact, contact_lower = contact_rows_both_feet(C, c, f_0, f_x, shared, loaded)
     n, m = torque.shape[0], contact.shape[0]
-    rows = np.empty((n + m, torque.shape[1]))
-    rows[:n], rows[n:] = torque, contact
-    lower, upper = np.empty(n + m), np.full(n + m, np.inf)
-    lower[:n], lower[n:] = torque_lower, contact_lower
+    k = JT.shape[1] - JT.shape[0] if C_g.size else 0
+    rows = np.empty((n + m + k, torque.shape[1]))
+    rows[:n], rows[n : n + m] = torque, contact
+    lower, upper = np.empty(n + m + k), np.full(n + m + k, np.inf)
+    lower[:n], lower[n : n + m] = torque_lower, contact_lower
     upper[:n] = torque_upper
+    if k:
+        equal, rhs = compatibility_rows(JT, C_g, f_0, f_x)
+        rows[n + m :], lower[n + m :], upper[n + m :] = equal, rhs, rhs
     return f_0, f_x, tau_0, tau_x, finite, rows, lower, upper
 
 
@@ -262,3 +268,20 @@ def optimal_basis(rows, col_upper, x, row_duals, cost):
     )
     basis = basis_at(*rows, col_upper, x, multipliers)
     return None if basis[0] < 0 else basis
+
+
+@njit(cache=True)
+def compatibility_rows(JT, compliance, f_0, f_x):
+    """(rows, rhs) of Z^T C (f_0 + F x) = 0, scaled (scale_rows): Z an
+    orthonormal basis of null(J^T) (the last right singular vectors of
+    J^T, as ReactionMap.internal_forces), C the groundings' compliance."""
+    _, _, Vt = np.linalg.svd(JT)
+    ZC = Vt[JT.shape[0] :] * compliance  # Z^T C, row by row
+    rows, rhs = ZC @ f_x, -(ZC @ f_0)
+    for i in range(rows.shape[0]):
+        scale = np.max(np.abs(rows[i]))
+        if scale == 0.0:
+            scale = 1.0
+        rows[i] /= scale
+        rhs[i] /= scale
+    return rows, rhs
