@@ -133,3 +133,27 @@ def test_the_lp_affine_maps_are_the_statics_of_eq_43():
         e_d = x[12:18] - x[18:24] + x[24:30] - x[30:36]
         np.testing.assert_allclose(errors[:6], e_d, atol=1e-8)
         np.testing.assert_allclose(forces[:6], target + x[:6] - x[6:12], atol=1e-12)
+
+
+def test_the_compiled_compatibility_rows_are_z_transpose_c_of_the_statics():
+    """Z^T C (f_0 + F x) = 0 with Z spanning null(J^T) (ReactionMap's
+    internal forces), scaled as scale_rows scales: the compiled rows of a
+    machine of fewer than twelve joints against the numpy form."""
+    from exo_drake.control.sbc import scale_rows
+    from exo_drake.control.sbc_kernel import compatibility_rows
+    from exo_drake.control.sbc_model import ReactionMap
+
+    J = RNG.normal(size=(18, 14))
+    compliance = RNG.uniform(1e-6, 1e-3, 18)
+    f_0, f_x = RNG.normal(size=18), RNG.normal(size=(18, 36))
+    reaction = ReactionMap(J, np.zeros(14), np.zeros((14, 8)), np.arange(6), compliance)
+    ZC = reaction.internal_forces.T * compliance
+    expected = scale_rows(ZC @ f_x, -ZC @ f_0)
+    rows, rhs = compatibility_rows(np.ascontiguousarray(J.T), compliance, f_0, f_x)
+    np.testing.assert_allclose(rows, expected[0], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(rhs, expected[1], rtol=0, atol=1e-14)
+    for _ in range(3):  # a column vector meets the rows iff it is compatible
+        x = RNG.normal(size=36)
+        residual = ZC @ (f_0 + f_x @ x)
+        scale = np.abs(ZC @ f_x).max(axis=1)
+        np.testing.assert_allclose(rows @ x - rhs, residual / scale, atol=1e-12)

@@ -277,11 +277,6 @@ def compatibility_rows(JT, compliance, f_0, f_x):
     J^T, as ReactionMap.internal_forces), C the groundings' compliance."""
     _, _, Vt = np.linalg.svd(JT)
     ZC = Vt[JT.shape[0] :] * compliance  # Z^T C, row by row
-    rows, rhs = ZC @ f_x, -(ZC @ f_0)
-    for i in range(rows.shape[0]):
-        scale = np.max(np.abs(rows[i]))
-        if scale == 0.0:
-            scale = 1.0
-        rows[i] /= scale
-        rhs[i] /= scale
+    rhs = -(ZC @ f_0)
+    rows, rhs, _ = scaled_rows(ZC @ f_x, rhs, rhs)
     return rows, rhs
