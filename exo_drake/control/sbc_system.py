@@ -398,11 +398,10 @@ def SharedBodyController_(T):
             context's, or an update's): command (n_a), predicted forces (18),
             task errors (18), status, inversions, fallbacks, LPs solved, the
             fallback target (n_a), the LP's n_b bases (36 each)."""
+            # value(i), set_value(i, ...): half the cost of the vectors'
+            # CopyToVector and SetFromVector, once a tick.
             return np.concatenate(
-                [
-                    discrete_values.get_vector(i).CopyToVector()
-                    for i in self._groups.values()
-                ]
+                [discrete_values.value(i) for i in self._groups.values()]
             )
 
         def set_held_values(self, context, values):
@@ -414,9 +413,7 @@ def SharedBodyController_(T):
 
         def _store(self, discrete_state, values):
             for name, entries in self._core.groups:
-                discrete_state.get_mutable_vector(self._groups[name]).SetFromVector(
-                    values[entries]
-                )
+                discrete_state.set_value(self._groups[name], values[entries])
 
         def _inputs(self, context):
             return [
