@@ -81,13 +81,16 @@ def test_a_basis_that_is_not_optimal_is_refused_and_clp_answers():
     )
     assert certified
     np.testing.assert_allclose(vertex, x, atol=1e-9)
-    # Swap one basic constraint for an inactive one: not optimal (or not a
-    # vertex at all), and the solve falls back to Clp's optimum.
+    # Swap a basic constraint for an inactive one of finite bound (so the
+    # primal and dual checks run, not the finiteness one): not optimal, or
+    # not a vertex at all, and the solve falls back to Clp's optimum.
     residual = np.concatenate([A @ x - lower, upper - A @ x, x, lp._upper - x])
-    inactive = [k for k in np.argsort(-residual) if k not in optimal][:5]
-    for k in inactive:
+    finite = np.flatnonzero(np.isfinite(residual) & (residual > 1e-6))
+    inactive = [k for k in finite[np.argsort(-residual[finite])] if k not in optimal]
+    assert len(inactive) >= 10
+    for position, k in enumerate(inactive[:10]):
         wrong = optimal.copy()
-        wrong[0] = k
+        wrong[(7 * position) % NUM_COLUMNS] = k
         try:
             certified, _ = certified_vertex(
                 A, lower, upper, lp._upper, lp._cost_vector, wrong
@@ -150,26 +153,29 @@ def test_the_basis_is_state_the_same_context_gives_the_same_tick():
 def _kkt_holds(A, lower, upper, col_upper, c, basis, x):
     """The optimality conditions of a vertex, checked with numpy (the
     compiled check's second implementation): x feasible, at its basis, and
-    cost = M^T y with y >= 0 over the basis' constraints."""
+    cost = M^T y with y >= 0 over the basis' constraints (free on an
+    equality row, lower = upper)."""
     n = NUM_COLUMNS
     G = np.vstack([A, -A, np.eye(n), -np.eye(n)])
     h = np.concatenate([lower, -upper, np.zeros(n), -col_upper])
+    equality = np.concatenate([lower == upper, lower == upper, np.zeros(2 * n, bool)])
     finite = np.isfinite(h)
     assert np.all(G[finite] @ x - h[finite] >= -1e-8 * (1 + np.abs(h[finite])))
     np.testing.assert_allclose(G[basis] @ x, h[basis], rtol=1e-8, atol=1e-8)
     y = np.linalg.solve(G[basis].T, c)
-    assert y.min() >= -1e-8
+    assert np.all((y >= -1e-8) | equality[basis])
     return True
 
 
 def test_each_certified_level_of_the_lexicographic_sequence_is_optimal(monkeypatch):
     from exo_drake.control.sbc_lexicographic import LexicographicLP
 
-    checked = []
+    checked, given = [], []
     solve_level = LexicographicLP._solve_level
 
     def recorded(self, c, bounds, basis):
         level = solve_level(self, c, bounds, basis)
+        given.append(basis is not None)
         if level is not None and basis is not None and level[2] is basis:
             rows = self._level_rows(bounds)
             checked.append(_kkt_holds(*rows, self._lp._upper, c, basis, level[0]))
@@ -179,7 +185,13 @@ def test_each_certified_level_of_the_lexicographic_sequence_is_optimal(monkeypat
     scenario = LoadScenario(SCENARIO, data="{controller: {priorities: lexicographic}}")
     exo = MakeExoskeletonDiagram(scenario)
     simulator = Simulator(exo.diagram, exo.create_context())
-    simulator.AdvanceTo(START + 0.2)
-    # Acceptance: levels spared by the warm start (measured: 47 % of the
-    # 5251 level LPs of 1-2 s of this run).
-    assert len(checked) >= 200
+    simulator.AdvanceTo(START)
+    checked.clear()
+    given.clear()
+    simulator.AdvanceTo(START + DURATION)
+    # Acceptance: of the levels that had a basis from the last tick, most
+    # keep it, because the bases that Clp's multipliers order
+    # (optimal_basis) are the optimum's: 549 of 558 in this window. With
+    # the duals' signs flipped it was 418, which fails here.
+    assert sum(given) >= 500
+    assert len(checked) >= 0.9 * sum(given)

@@ -490,8 +490,9 @@ class SharedBodyLP:
         """The weighted LP of eq. 40 (one solve). With `basis` (the last
         tick's LPSolution.basis) its vertex for this tick's data, when
         sbc_kernel.certified_vertex proves it optimal (primal and dual
-        feasible: the same optimum, no pivot); else Clp, cold, whose
-        optimum and multipliers give the basis for the next tick."""
+        feasible to 1e-9: an exact optimum, no pivot); else Clp, cold, whose
+        optimum (within Clp's own tolerances, 1e-7 on its scaled model)
+        and multipliers give the basis for the next tick."""
         if not self._finite:  # non-finite data: Clp would "solve" it
             return self._failure()
         A, lower, upper = self._lp_rows

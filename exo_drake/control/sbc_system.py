@@ -56,9 +56,9 @@ FALLBACKS = ("gravity_compensation", "decay_to_zero")
 # discrete-state groups: the command (fed back to the plant), the
 # predictions (logged only, so a linearization leaves them out), the
 # status, the diagnostics (logged only), the fallback target (read only on
-# a hold) and the bases (the warm start of the next tick's LP: they pick
-# no optimum, only skip Clp while the last basis stays optimal, so a
-# linearization leaves them out too).
+# a hold) and the bases (the warm start of the next tick's LP, which skips
+# Clp while the last basis stays optimal; a linearization leaves them out
+# too, see basis_state_group).
 def _layout(na, bases=1):
     """(the tick's entries, the state groups, the output ports: port, its
     group and its entries within the group) for n_a actuated joints and
@@ -387,10 +387,15 @@ def SharedBodyController_(T):
         def basis_state_group(self):
             """Index of the group of the LP's last optimal basis (36
             constraint indices, -1 unknown; the lexicographic mode holds one
-            more per level): the next tick's warm start. A
-            certified warm start returns the optimum Clp would (see
-            SharedBodyLP.solve_weighted), so nothing a linearization
-            differentiates depends on it."""
+            more per level): the next tick's warm start. A certified warm
+            start returns an exact optimum (SharedBodyLP.solve_weighted);
+            Clp's cold optimum is one within Clp's tolerances, which on a
+            degenerate or ill-conditioned LP can differ (exo_s8: up to 4.4
+            N m where Clp sat 9e-6 outside a column bound), so the command
+            can depend on this group. A linearization leaves it out: its
+            differences round back to the settled basis (np.rint), so every
+            perturbed step is solved on the same basis while it stays
+            optimal."""
             return self._groups["basis"]
 
         def held_values(self, discrete_values):

@@ -71,8 +71,9 @@ def observer_states(diagram):
     predicted forces and task errors and its priority diagnostics (its
     prediction and diagnostics groups: logged only), its fallback target
     (read only on a hold, which a linearization does not take) and its
-    LP's basis (a warm start: it changes which solver finds the optimum,
-    not the optimum)."""
+    LP's basis (a warm start; the differences round back to the settled
+    basis, so every perturbed step solves on it while it stays optimal,
+    see SharedBodyController.basis_state_group)."""
     sbc = diagram.GetSubsystemByName("shared_body_controller")
     return [
         "safety_monitor",
