@@ -324,7 +324,6 @@ class SharedBodyLP:
             if k
             else None
         )
-        self._compatibility_rows = (np.zeros((0, NUM_COLUMNS)), np.zeros(0))
         self._bounds = prog.AddBoundingBoxConstraint(
             np.zeros(NUM_COLUMNS), np.full(NUM_COLUMNS, np.inf), self.x
         )
@@ -372,12 +371,9 @@ class SharedBodyLP:
         except np.linalg.LinAlgError:
             return
         # The rows: torque bounds (n), contact (22), compatibility (12 - n).
-        n, m = self.num_joints, self.num_joints + 2 * CONTACT_ROWS
+        m = self.num_joints + 2 * CONTACT_ROWS
         self._rows.evaluator().UpdateCoefficients(rows[:m], lower[:m], upper[:m])
-        self._torque_rows = (rows[:n], lower[:n], upper[:n])
-        self._contact_bounds = (rows[n:m], lower[n:m])
         if self._compatibility is not None:
-            self._compatibility_rows = (rows[m:], lower[m:])
             self._compatibility.evaluator().UpdateCoefficients(rows[m:], lower[m:])
         self._lp_rows = (rows, lower, upper)
         self._finite = maps_finite  # every map and bound finite
@@ -430,11 +426,13 @@ class SharedBodyLP:
 
     def constraint_rows(self):
         """Every constraint of the current LP as G x >= h."""
-        rows, lower, upper = self._torque_rows
-        contact, contact_lower = self._contact_bounds
+        A, lower_all, upper_all = self._lp_rows
+        n, m = self.num_joints, self.num_joints + 2 * CONTACT_ROWS
+        rows, lower, upper = A[:n], lower_all[:n], upper_all[:n]
+        contact, contact_lower = A[n:m], lower_all[n:m]
+        equal, rhs = A[m:], lower_all[m:]  # the compatibility rows (or none)
         finite = np.isfinite(contact_lower)
         bounded = np.isfinite(self._upper)
-        equal, rhs = self._compatibility_rows
         eye = np.eye(NUM_COLUMNS)
         G = np.vstack([rows, -rows, contact[finite], equal, -equal, eye, -eye[bounded]])
         h = np.concatenate(

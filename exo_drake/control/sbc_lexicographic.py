@@ -113,21 +113,22 @@ class LexicographicLP:
                 break
         return replace(result, solves=solves)
 
-    def _level_rows(self, bounds):
-        """(A, lower, upper) of the LP's rows and the hold rows (their upper
-        bounds `bounds`; unsolved levels' inf)."""
+    def _level_rows(self):
+        """(A, lower, upper) of the LP's rows and the hold rows, for this
+        tick; `upper`'s last entries are the holds' bounds, which each
+        solved level sets (unsolved: inf)."""
         A, lower, upper = self._lp._lp_rows
-        held = bounds.size
+        held = len(self.levels) - 1
         return (
             np.vstack([A, self._hold_rows]),
             np.concatenate([lower, np.full(held, -np.inf)]),
-            np.concatenate([upper, bounds]),
+            np.concatenate([upper, np.full(held, np.inf)]),
         )
 
-    def _solve_level(self, c, bounds, basis):
-        """(x, optimum, basis) of one level's LP, or None when Clp fails:
-        the vertex of `basis` when certified optimal, else Clp's."""
-        rows = self._level_rows(bounds)
+    def _solve_level(self, c, rows, basis):
+        """(x, optimum, basis) of one level's LP on `rows` (_level_rows,
+        holds set), or None when Clp fails: the vertex of `basis` when
+        certified optimal, else Clp's."""
         col_upper = self._lp._upper
         if basis is not None:
             try:
@@ -149,14 +150,16 @@ class LexicographicLP:
         return x, result.get_optimal_cost(), basis
 
     def _solve(self, hold, bases):
-        bounds = np.full(len(self.levels) - 1, np.inf)
+        rows = self._level_rows()
+        upper = rows[2]
+        bounds = upper[upper.size - (len(self.levels) - 1) :]  # the holds' (a view)
         self._holds.evaluator().UpdateUpperBound(bounds)
         x, optima, solves, found = None, [], 0, list(bases)
         for k, c in enumerate(self.levels):
             if x is not None and c @ x <= hold:
                 optimum = max(float(c @ x), 0.0)
             else:
-                level = self._solve_level(c, bounds, bases[k])
+                level = self._solve_level(c, rows, bases[k])
                 solves += 1
                 if level is None:
                     return LexicographicResult(
