@@ -49,25 +49,26 @@ def _machine(scenario):
     return Path(scenario.plant.exoskeleton).stem
 
 
+def _built_rtf(make, scenario, duration, repeat):
+    """The real-time factor of simulating what `make(scenario)` builds (an
+    object with `diagram` and `create_context()`), building included."""
+
+    def simulate():
+        built = make(scenario)
+        Simulator(built.diagram, built.create_context()).AdvanceTo(duration)
+
+    return _rtf(simulate, duration, repeat)
+
+
 def _bare_rtf(scenario, duration, repeat):
     """The diagram alone: no output is read, so no sensor is computed."""
-
-    def bare():
-        exo = MakeExoskeletonDiagram(scenario)
-        Simulator(exo.diagram, exo.create_context()).AdvanceTo(duration)
-
-    return _rtf(bare, duration, repeat)
+    return _built_rtf(MakeExoskeletonDiagram, scenario, duration, repeat)
 
 
 def _sampled_rtf(scenario, duration, repeat):
     """The plant with the operator and its sensors read every control
     period, as the controller reads them (MakeSampledPlantDiagram)."""
-
-    def sampled():
-        plant = MakeSampledPlantDiagram(scenario)
-        Simulator(plant.diagram, plant.create_context()).AdvanceTo(duration)
-
-    return _rtf(sampled, duration, repeat)
+    return _built_rtf(MakeSampledPlantDiagram, scenario, duration, repeat)
 
 
 def run(*, duration=5.0, repeat=3):
