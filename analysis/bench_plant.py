@@ -51,13 +51,17 @@ def _machine(scenario):
 
 def _built_rtf(make, scenario, duration, repeat):
     """The real-time factor of simulating what `make(scenario)` builds (an
-    object with `diagram` and `create_context()`), building included."""
-
-    def simulate():
-        built = make(scenario)
-        Simulator(built.diagram, built.create_context()).AdvanceTo(duration)
-
-    return _rtf(simulate, duration, repeat)
+    object with `diagram` and `create_context()`): the median of `repeat`
+    runs from its initial context, building excluded (as the closed loop's
+    `_advance_rtf`)."""
+    built = make(scenario)
+    rates = []
+    for _ in range(repeat):
+        simulator = Simulator(built.diagram, built.create_context())
+        begin = time.perf_counter()
+        simulator.AdvanceTo(duration)
+        rates.append(duration / (time.perf_counter() - begin))
+    return statistics.median(rates)
 
 
 def _bare_rtf(scenario, duration, repeat):
