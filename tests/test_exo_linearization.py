@@ -347,3 +347,72 @@ def test_the_linearized_scenario_is_loaded_with_its_overrides_and_checked():
         require_linearizable(LoadScenario("vi_d4_shared_slow.yaml"), point, 10.0)
     with pytest.raises(ValueError, match="controller.bandwidth"):
         require_linearizable(good, point, 5.0)
+
+
+def _filter_loop(rng, filter_dynamics, n_other=5, nu=3):
+    """A loop whose last states are a filter x_f+ = A_d x_f + B_d u_f, with
+    u_f = Jx x + Jw w (closed form), the rest random: its [A B]."""
+    A_d, B_d = filter_dynamics
+    nf = A_d.shape[0]
+    n = n_other + nf
+    J = rng.normal(size=(B_d.shape[1], n + nu))
+    M = rng.normal(size=(n, n + nu))
+    rows = np.arange(n_other, n)
+    E = np.zeros((nf, n + nu))
+    E[np.arange(nf), rows] = 1.0
+    M[rows] = A_d @ E + B_d @ J
+    import control
+
+    states = [f"s/{k}" for k in range(n)]
+    loop = control.ss(M[:, :n], M[:, n:], np.eye(n), 0.0, 0.001, states=states)
+    return loop, rows
+
+
+def test_filter_rows_follow_a_new_bandwidth_exactly():
+    """with_filter_dynamics against the loop assembled in closed form at the
+    new dynamics; an axis without state (a zero column of B_d) is allowed,
+    and rows that are not the filter's are refused."""
+    from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
+    from exo_drake.frequency.exo_linearization import with_filter_dynamics
+
+    shape = AmplificationShape(alpha0=3.0, bandwidth=10.0, zeta=0.7)
+    bank = AmplificationFilter([shape, None, shape], period=0.001)
+    base, new = bank.scaled_dynamics(1.0), bank.scaled_dynamics(0.31)
+    assert base[1].shape == (4, 3) and not base[1][:, 1].any()
+    rng = np.random.default_rng(7)
+    loop, rows = _filter_loop(rng, base)
+    # The same loop, u_f the same, at the new dynamics (same seed).
+    expected, _ = _filter_loop(np.random.default_rng(7), new)
+    changed = with_filter_dynamics(loop, rows, base, new)
+    np.testing.assert_allclose(changed.A, expected.A, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(changed.B, expected.B, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(changed.C, loop.C)
+    assert list(changed.state_labels) == list(loop.state_labels)
+    with pytest.raises(ValueError, match="not A_d x"):
+        with_filter_dynamics(loop, rows - 1, base, new)  # other states' rows
+
+
+@pytest.mark.slow
+def test_a_bandwidth_from_the_ceilings_differences_is_its_own(standing_linearizer):
+    """linearize(b) (the loop differenced once, at the ceiling, the
+    filter's rows changed to b) against linearize_directly(b) (differenced
+    at b): the same model to difference accuracy, so the same poles and
+    margins, at a stable and an unstable bandwidth."""
+    for bandwidth in (0.8, 3.63):
+        fast = standing_linearizer.linearize(bandwidth)
+        direct = standing_linearizer.linearize_directly(bandwidth)
+        scale = np.abs(direct.loop.A).max()
+        np.testing.assert_allclose(
+            fast.loop.A, direct.loop.A, rtol=0, atol=1e-8 * scale
+        )
+        np.testing.assert_allclose(fast.loop.B, direct.loop.B, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(
+            fast.growth_rate(1.0), direct.growth_rate(1.0), rtol=0, atol=1e-6
+        )
+        for axis in LINEARIZED_AXES:
+            np.testing.assert_allclose(
+                fast.margin(axis).margin_deg,
+                direct.margin(axis).margin_deg,
+                rtol=0,
+                atol=1e-4,
+            )

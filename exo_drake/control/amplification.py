@@ -235,8 +235,19 @@ def AmplificationFilter_(T):
             return scaled.A, scaled.B
 
         def _state_space_dynamics(self, context):
-            scale = self._scale(context)
+            scale = self._scale(context)  # validated: None when refused
             if scale is None or scale == 1.0:
+                return self._ss.A, self._ss.B
+            return self._scaled_dynamics(scale)
+
+        def scaled_dynamics(self, scale):
+            """(A, B) of the state update at bandwidth scale sigma in (0, 1]
+            (C and D do not change with it): what a step at that
+            `bandwidth_scale` uses."""
+            scale = require_in_range(
+                "scale", scale, low=0.0, high=1.0, low_inclusive=False
+            )
+            if scale == 1.0:
                 return self._ss.A, self._ss.B
             return self._scaled_dynamics(scale)
 

@@ -23,7 +23,8 @@ The bandwidth enters through the amplification filter's bandwidth_scale
 input (K(s; sigma lambda) = K(s / sigma; lambda)): the filter's equilibrium
 state is the same at every scale, so one settled context serves a whole
 bandwidth search. The diagram is built at `bandwidth_ceiling` and scaled
-down.
+down; it is differenced once, there, and each bandwidth changes only the
+filter's own rows of the linear model (with_filter_dynamics).
 """
 
 from dataclasses import dataclass, field
@@ -58,6 +59,7 @@ __all__ = [
     "resolve_operating_point",
     "DEFAULT_BANDWIDTH_CEILING",
     "require_linearizable",
+    "with_filter_dynamics",
 ]
 
 #: The amplified backpack axes a linearization reports (torque first).
@@ -181,6 +183,10 @@ class ExoLoopLinearization:
     # C_H responses already computed, by (axis, the frequency grid's bytes):
     # margins against many operators share one response.
     _responses: dict = field(default_factory=dict, repr=False)
+    # The springs' stiffness responses, by (axis, the grid's bytes): the same
+    # at every bandwidth, so a linearizer shares one dict between its
+    # linearizations.
+    spring_responses: dict = field(default_factory=dict, repr=False)
 
     @property
     def period(self):
@@ -222,7 +228,11 @@ class ExoLoopLinearization:
         i = BACKPACK_AXES.index(axis)
         z = np.exp(1j * np.asarray(omega, float) * self.period)
         G = self._loop_response(i, z)
-        K = DiscreteSpring(self.springs[i]).stiffness_response(omega)
+        key = (i, omega.tobytes())
+        if key not in self.spring_responses:
+            spring = DiscreteSpring(self.springs[i])
+            self.spring_responses[key] = spring.stiffness_response(omega)
+        K = self.spring_responses[key]
         return compliance_from_closed_loop(G, K)
 
     def _loop_response(self, i, z):
@@ -263,6 +273,46 @@ class ExoLoopLinearization:
         other way and the margin meaningless.)"""
         poles = self.open_loop_unstable_poles(axis)
         return not np.any(np.abs(poles.imag) >= min_frequency)
+
+
+def with_filter_dynamics(loop, rows, base, new, *, name="amplification filter"):
+    """`loop` (a discrete ss from LinearizeByDifferences) with the update
+    rows of one linear filter's states changed from `base` = (A_d, B_d), the
+    filter's dynamics it was linearized with, to `new` = (A_d', B_d').
+
+    The filter's update is x_f+ = A_d x_f + B_d u_f, its input u_f a
+    function of the loop's state and input, and its output C x_f + D u_f
+    does not change with (A_d, B_d). So only its own rows of [A B] change:
+    they are A_d E + B_d J with E the selector of its states and J the
+    Jacobian of u_f, which follows from the base rows by least squares on
+    B_d (exact where B_d has full column rank; a zero column, an axis the
+    filter does not amplify, has no state and no effect). Rows that do not
+    have this form are refused (ValueError): they would not be the filter's.
+    `rows`: the indices of the filter's states in `loop`'s state."""
+    rows = np.asarray(rows, int)
+    A_base, B_base = (np.asarray(m, float) for m in base)
+    A_new, B_new = (np.asarray(m, float) for m in new)
+    n, nu = loop.A.shape[0], loop.B.shape[1]
+    if A_base.shape != (rows.size, rows.size) or A_new.shape != A_base.shape:
+        raise ValueError(f"{name}: {rows.size} states, A_d of shape {A_base.shape}")
+    M = np.hstack([loop.A[rows], loop.B[rows]])
+    E = np.zeros((rows.size, n + nu))
+    E[np.arange(rows.size), rows] = 1.0
+    J = np.linalg.lstsq(B_base, M - A_base @ E, rcond=None)[0]
+    residual = np.abs(M - A_base @ E - B_base @ J).max()
+    if residual > 1e-9 * max(1.0, np.abs(M).max()):
+        raise ValueError(
+            f"{name}: the rows of its states are not A_d x + B_d u (residual "
+            f"{residual:.3g}); was the loop linearized with these dynamics?"
+        )
+    changed = A_new @ E + B_new @ J
+    A, B = loop.A.copy(), loop.B.copy()
+    A[rows], B[rows] = changed[:, :n], changed[:, n:]
+    out = control.ss(A, B, loop.C, loop.D, loop.dt, states=loop.state_labels)
+    for attribute in ("difference_steps", "nonsmooth_columns"):
+        if hasattr(loop, attribute):
+            setattr(out, attribute, getattr(loop, attribute))
+    return out
 
 
 def _grid(period, points_per_decade=200):
@@ -320,6 +370,8 @@ class ExoLoopLinearizer:
         self.context = self.exo.create_context()
         self._filter = diagram.GetSubsystemByName("amplification_filter")
         self._filter_context = self._filter.GetMyMutableContextFromRoot(self.context)
+        self._at_ceiling = None  # the loop differenced at the ceiling, once
+        self._spring_responses = {}  # shared by its linearizations
         self._set_bandwidth(settle_bandwidth)
         simulator = Simulator(diagram, self.context)
         simulator.AdvanceTo(point.settle_time)
@@ -340,9 +392,38 @@ class ExoLoopLinearizer:
         port.FixValue(self._filter_context, [bandwidth / self.ceiling])
 
     def linearize(self, bandwidth):
-        """ExoLoopLinearization at `bandwidth` rad/s (the settled state)."""
+        """ExoLoopLinearization at `bandwidth` rad/s (the settled state).
+
+        The whole loop is differenced once, at the ceiling; each bandwidth
+        then changes only the amplification filter's own update rows
+        (with_filter_dynamics): the bandwidth enters the loop nowhere else
+        (the filter's output, C x + D u, does not depend on it). So a
+        bandwidth search or grid costs one linearization, not one per
+        bandwidth; linearize_directly differences the loop at the bandwidth
+        itself (the reference the tests compare this with)."""
         self._set_bandwidth(bandwidth)
-        loop = LinearizeByDifferences(
+        if self._at_ceiling is None:
+            self._set_bandwidth(self.ceiling)
+            self._at_ceiling = self._differences()
+            self._set_bandwidth(bandwidth)
+        scale = bandwidth / self.ceiling
+        loop = with_filter_dynamics(
+            self._at_ceiling,
+            self._filter_rows,
+            self._filter.scaled_dynamics(1.0),
+            self._filter.scaled_dynamics(scale),
+        )
+        return self._linearization(loop, bandwidth)
+
+    def linearize_directly(self, bandwidth):
+        """ExoLoopLinearization at `bandwidth` rad/s, the whole loop
+        differenced at that bandwidth (as linearize, at one linearization
+        per call)."""
+        self._set_bandwidth(bandwidth)
+        return self._linearization(self._differences(), bandwidth)
+
+    def _differences(self):
+        return LinearizeByDifferences(
             self.exo.diagram,
             self.context,
             _INPUT,
@@ -351,8 +432,22 @@ class ExoLoopLinearizer:
             step=self.step,
             one_sided_tolerance=self.one_sided_tolerance,
         )
+
+    @property
+    def _filter_rows(self):
+        labels = list(self._at_ceiling.state_labels)
+        name = self._filter.get_name()
+        n = self._filter.state_space().num_states
+        return [labels.index(f"{name}/{k}") for k in range(n)]
+
+    def _linearization(self, loop, bandwidth):
         return ExoLoopLinearization(
-            loop, self.springs, self.humans, bandwidth, self.operating_point.name
+            loop,
+            self.springs,
+            self.humans,
+            bandwidth,
+            self.operating_point.name,
+            spring_responses=self._spring_responses,
         )
 
     def max_stable_bandwidth(
