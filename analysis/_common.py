@@ -14,12 +14,38 @@ from pathlib import Path
 SETTLED_FZ_P2P_N = 10.0
 
 
+#: The local process pool that shared_pool opened, while it is open.
+_SHARED_POOL = []
+
+
+@contextmanager
+def shared_pool():
+    """One local process pool for every program run inside the block (a
+    composite command: `exo-drake demo` runs seven), so each worker starts
+    (imports pydrake, loads the compiled kernels: ~3 s) once, not once per
+    program. Jobs must not rely on a fresh process (they do not: a pool's
+    worker already runs many jobs of a program in turn)."""
+    if _SHARED_POOL:  # already inside one
+        yield _SHARED_POOL[0]
+        return
+    with ProcessPoolExecutor() as pool:
+        _SHARED_POOL.append(pool)
+        try:
+            yield pool
+        finally:
+            _SHARED_POOL.clear()
+
+
 @contextmanager
 def parallel_executor(scheduler=None):
     """A concurrent.futures executor for a program's jobs: a Dask cluster's
     (`Client(scheduler).get_executor()`) for a scheduler address, else a
-    local process pool; closed on exit."""
+    local process pool (shared_pool's inside one); closed on exit (a
+    shared pool when its block ends)."""
     if scheduler is None:
+        if _SHARED_POOL:
+            yield _SHARED_POOL[0]
+            return
         with ProcessPoolExecutor() as pool:
             yield pool
         return

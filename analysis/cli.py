@@ -42,6 +42,7 @@ from exo_drake.analysis import (
 from exo_drake.analysis._common import (
     add_figure_arguments,
     add_testbed_scenario_argument,
+    shared_pool,
 )
 from exo_drake.diagrams.linearized_limits import BandwidthWarning
 
@@ -79,8 +80,9 @@ def _run_demo(args):
     )
     _run_figures(args)
     interfoot_report.run(json_out=str(out / "interfoot.json"))
-    reproduce.run(out_dir=out / "reproduce")
-    machine_runs.run(out_dir=out / "machine")  # the second machine, exo_s8
+    with shared_pool():  # one set of workers for all the programs below
+        reproduce.run(out_dir=out / "reproduce")
+        machine_runs.run(out_dir=out / "machine")  # the second machine, exo_s8
 
 
 BENCH_SUITES = (

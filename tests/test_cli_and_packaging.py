@@ -343,3 +343,28 @@ def test_make_mutation_mutates_the_modules_of_the_core_math():
         "monitor",
     }
     assert all((ROOT / m).is_file() for m in modules)
+
+
+def _worker_pid(_):
+    import os
+
+    return os.getpid()
+
+
+def test_a_shared_pool_serves_every_program_inside_it():
+    """Inside shared_pool, each program's parallel_executor is that one pool
+    (its workers started once), and it stays open across programs; outside,
+    each program has a pool of its own, closed when it ends."""
+    from exo_drake.analysis._common import parallel_executor, shared_pool
+
+    with shared_pool() as pool:
+        with parallel_executor() as first:
+            pids = set(first.map(_worker_pid, range(4)))
+        with parallel_executor() as second, shared_pool() as nested:
+            assert first is pool and second is pool and nested is pool
+            pids_after = set(second.map(_worker_pid, range(4)))
+        assert pids_after & pids  # the same workers, not started again
+    with parallel_executor() as own:
+        assert own is not pool
+    with pytest.raises(RuntimeError):  # closed with its block
+        pool.submit(_worker_pid, 0)
