@@ -97,27 +97,92 @@ def fault_names():
     return [*FAULTS, "lp_infeasible", *compared]
 
 
+#: The runs of a scenario that share its first FAULT_TIME s (the same
+#: diagram and controller until the fault): one simulation to FAULT_TIME,
+#: then each from a clone of its context (SimulateBranches).
+SHARED = ("none", *FAULTS)
+
+
 def jobs(out):
-    names = ["none", *fault_names()]
-    return [
-        (str(out / f"{scenario}__{name}"), f"{scenario}.yaml", _text(name))
+    """Per scenario, the SHARED runs as one job (its run directories), then
+    each other run (another machine or fallback: a diagram of its own)."""
+    shared = [
+        ([str(out / f"{scenario}__{name}") for name in SHARED], f"{scenario}.yaml")
         for scenario in SCENARIOS
-        for name in names
     ]
+    others = [
+        ([str(out / f"{scenario}__{name}")], f"{scenario}.yaml")
+        for scenario in SCENARIOS
+        for name in fault_names()
+        if name not in SHARED
+    ]
+    return shared + others
+
+
+def _run_name(directory):
+    return Path(directory).name.partition("__")[2]
 
 
 def _simulate(job):
-    from pydrake.common.yaml import yaml_dump_typed
-
+    """Simulates a job's runs; each run directory complete or absent."""
     from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SimulateScenario
 
-    out, scenario_file, texts = job
-    scenario = LoadScenario(scenario_file, data=texts)
-    with output_folder(out) as partial:
-        (partial / "scenario.yaml").write_text(yaml_dump_typed(scenario))
-        SimulateScenario(scenario, out_dir=partial)
-    return Path(out).name
+    directories, scenario_file = job
+    scenarios = {
+        d: LoadScenario(scenario_file, data=_text(_run_name(d))) for d in directories
+    }
+    if len(directories) == 1:
+        logs = {}
+        (directory,) = directories
+        with output_folder(directory) as partial:
+            _write_scenario(partial, scenarios[directory])
+            SimulateScenario(scenarios[directory], out_dir=partial)
+    else:
+        faults = {d: s.faults[0] if s.faults else None for d, s in scenarios.items()}
+        logs = simulate_shared(scenario_file, _text("none"), faults)
+    for directory, log in logs.items():
+        with output_folder(directory) as partial:
+            _write_scenario(partial, scenarios[directory])
+            log.save(partial)
+    return [Path(d).name for d in directories]
+
+
+def simulate_shared(scenario_file, texts, faults):
+    """{key: log} of the runs of a scenario (with the `texts` merged) that
+    differ only in a fault (faults[key], a FaultConfig or None) from one
+    time on: one diagram with an injector on each of their signals, all off
+    until half a step before that time, where each run, from a clone of
+    the context, switches its own on (SimulateBranches). Each log is, to
+    the bit, the run's own: the scenario with `faults: [faults[key]]`
+    simulated alone (tests/test_faults.py compares them)."""
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.simulate_exo import SetFaults, SimulateBranches
+
+    times = {f.time for f in faults.values() if f is not None}
+    if len(times) != 1:
+        raise ValueError(f"faults must all start at one time, got {sorted(times)}")
+    (fault_time,) = times
+    signals = sorted({f.signal for f in faults.values() if f is not None})
+    off = dict.fromkeys(signals)
+    placeholders = [dict(signal=signal, time=fault_time) for signal in signals]
+    campaign = LoadScenario(
+        scenario_file, data=[*texts, json.dumps({"faults": placeholders})]
+    )
+
+    def switch_on(fault):
+        changes = off if fault is None else {**off, fault.signal: fault}
+        return lambda diagram, context: SetFaults(diagram, context, changes)
+
+    branches = {key: switch_on(fault) for key, fault in faults.items()}
+    branch_time = fault_time - 0.5 * campaign.plant.time_step
+    return SimulateBranches(campaign, branch_time, branches, shared=switch_on(None))
+
+
+def _write_scenario(out, scenario):
+    from pydrake.common.yaml import yaml_dump_typed
+
+    (out / "scenario.yaml").write_text(yaml_dump_typed(scenario))
 
 
 def fault_figures(log, baseline, start, period):
@@ -226,8 +291,8 @@ def run(*, out_dir="out/faults"):
 
 def _run(out):
     with parallel_executor() as executor:
-        for name in executor.map(_simulate, jobs(out)):
-            print(name, flush=True)
+        for names in executor.map(_simulate, jobs(out)):
+            print(*names, sep="\n", flush=True)
     results = campaign_results(out)
     text, _ = finite_json(results)
     (out / "faults.json").write_text(json.dumps(text, indent=2))

@@ -14,6 +14,7 @@ from exo_drake.control.monitor import MONITOR_FIGURES
 from exo_drake.control.watchdog import WATCHDOG_FIGURES
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
 from exo_drake.machine.exoskeleton import SIDES
+from exo_drake.machine.faults import FaultInjector
 
 __all__ = [
     "SimulationLog",
@@ -21,6 +22,8 @@ __all__ = [
     "CONTROLLER_SIGNALS",
     "WATCHDOG_SIGNALS",
     "SimulateScenario",
+    "SimulateBranches",
+    "SetFaults",
 ]
 
 
@@ -158,12 +161,9 @@ def _progress(k, steps):
     sys.stderr.flush()
 
 
-def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
-    """Simulates `scenario`; returns (SimulationLog, ExoDiagram).
-
-    With `out_dir`, also writes log.npz, log.csv and, when the scenario asks
-    for it and `meshcat` is given, replay.html (self-contained, offline).
-    """
+def _logged_diagram(scenario, meshcat):
+    """(ExoDiagram, the diagram with a VectorLogSink per logged signal, its
+    initial context, {signal: sink}, {signal: columns})."""
     exo_diagram = MakeExoskeletonDiagram(scenario, meshcat=meshcat)
     builder = DiagramBuilder()
     inner = builder.AddNamedSystem("exoskeleton", exo_diagram.diagram)
@@ -194,27 +194,49 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
     exo_diagram.plant.SetPositions(plant_context, exo_diagram.initial_positions)
     if open_loop:
         diagram.GetInputPort("actuator_torque_command").FixValue(context, np.zeros(8))
+    return exo_diagram, diagram, context, sinks, signals
 
-    visualizer = exo_diagram.visualizer if scenario.simulation.meshcat_replay else None
-    if visualizer is not None:
-        visualizer.StartRecording(set_transforms_while_recording=False)
+
+def _simulator(scenario, diagram, context):
+    """An initialized Simulator of the scenario's settings, from the
+    context's time (its config's start_time, 0, would reset a branch's)."""
+    time = context.get_time()
     simulator = Simulator(diagram, context)
     ApplySimulatorConfig(scenario.simulation.simulator, simulator)
+    if time > 0.0:
+        context.SetTime(time)
     simulator.Initialize()
-    duration = scenario.simulation.duration
-    steps = 50
-    for k in range(1, steps + 1):
-        simulator.AdvanceTo(duration * k / steps)
-        if progress:
-            _progress(k, steps)
+    return simulator
 
+
+def _log(sinks, signals, context):
     columns, time = {}, None
     for name, sink in sinks.items():
         log = sink.FindLog(context)
         time = log.sample_times()
         for i, column in enumerate(signals[name]):
             columns[column] = log.data()[i].copy()
-    result = SimulationLog(time.copy(), columns)
+    return SimulationLog(time.copy(), columns)
+
+
+def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
+    """Simulates `scenario`; returns (SimulationLog, ExoDiagram).
+
+    With `out_dir`, also writes log.npz, log.csv and, when the scenario asks
+    for it and `meshcat` is given, replay.html (self-contained, offline).
+    """
+    exo_diagram, diagram, context, sinks, signals = _logged_diagram(scenario, meshcat)
+    visualizer = exo_diagram.visualizer if scenario.simulation.meshcat_replay else None
+    if visualizer is not None:
+        visualizer.StartRecording(set_transforms_while_recording=False)
+    simulator = _simulator(scenario, diagram, context)
+    duration = scenario.simulation.duration
+    steps = 50
+    for k in range(1, steps + 1):
+        simulator.AdvanceTo(duration * k / steps)
+        if progress:
+            _progress(k, steps)
+    result = _log(sinks, signals, context)
     if out_dir is not None:
         result.save(out_dir)
         if visualizer is not None:
@@ -222,3 +244,56 @@ def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
             visualizer.PublishRecording()
             (Path(out_dir) / "replay.html").write_text(meshcat.StaticHtml())
     return result, exo_diagram
+
+
+def SimulateBranches(scenario, branch_time, branches, *, shared=None):
+    """Simulates `scenario` to `branch_time` s once, then each branch on to
+    its duration from a clone of that context: {name: SimulationLog}, each
+    log the whole run (the shared part and the branch's).
+
+    `branches`: {name: edit}, edit(diagram, context) changing the clone
+    before it goes on (SetFaults, say); `shared`, an edit of the initial
+    context for the shared part. A branch is the run of the scenario that
+    its edits describe from the start, to the bit, when the edit changes
+    nothing before branch_time (a fault from a later time) and branch_time
+    is no event time (between two steps): the shared part is then that
+    run's, and the logs so far are in the context. (No replay.)
+    """
+    duration = scenario.simulation.duration
+    if not 0.0 < branch_time < duration:
+        raise ValueError(
+            f"branch_time must be in (0, {duration:g}) s (the scenario's "
+            f"duration), got {branch_time}"
+        )
+    _, diagram, context, sinks, signals = _logged_diagram(scenario, None)
+    if shared is not None:
+        shared(diagram, context)
+    _simulator(scenario, diagram, context).AdvanceTo(branch_time)
+    logs = {}
+    for name, edit in branches.items():
+        branch = context.Clone()
+        edit(diagram, branch)
+        _simulator(scenario, diagram, branch).AdvanceTo(duration)
+        logs[name] = _log(sinks, signals, branch)
+    return logs
+
+
+def SetFaults(diagram, context, faults):
+    """Sets the fault of every FaultInjector of `diagram` (at any depth) in
+    its `context`: faults[injector.signal], a FaultConfig or None (none).
+    Every injector's signal must be a key (ValueError otherwise)."""
+    injectors = [s for s in _leaf_systems(diagram) if isinstance(s, FaultInjector)]
+    missing = sorted({i.signal for i in injectors} - set(faults))
+    if missing:
+        raise ValueError(f"faults: no entry for the injected signals {missing}")
+    for injector in injectors:
+        sub = injector.GetMyMutableContextFromRoot(context)
+        injector.set_fault(sub, faults[injector.signal])
+
+
+def _leaf_systems(system):
+    for child in system.GetSystems():
+        if hasattr(child, "GetSystems"):
+            yield from _leaf_systems(child)
+        else:
+            yield child

@@ -128,3 +128,57 @@ def test_the_campaign_figures_of_a_synthetic_run():
     assert figures["non_finite_commands"] == 1 and not figures["fell"]
     unflagged = fault_figures(_log(n), _log(n), start, STEP)
     assert unflagged["ticks_to_status"] is None
+
+
+def test_the_fault_is_a_parameter_of_the_context():
+    """set_fault changes one context only (a clone keeps its own), None
+    passes the input through, and a fault of another signal or with
+    entries out of range is refused."""
+    injector = FaultInjector(3, FaultConfig(kind="zero", time=0.0), STEP)
+    context = injector.CreateDefaultContext()
+    injector.get_input_port().FixValue(context, [1.0, 2.0, 3.0])
+    clone = context.Clone()
+    injector.set_fault(clone, None)
+    np.testing.assert_array_equal(injector.get_output_port().Eval(context), 0.0)
+    np.testing.assert_array_equal(
+        injector.get_output_port().Eval(clone), [1.0, 2.0, 3.0]
+    )
+    assert injector.fault(clone) is None and injector.fault(context).kind == "zero"
+    with pytest.raises(ValueError, match="fault.signal must be 'backpack'"):
+        injector.set_fault(context, FaultConfig(signal="fsr"))
+    with pytest.raises(ValueError, match=r"entries must be in \[0, 3\)"):
+        injector.set_fault(context, FaultConfig(entries=[3]))
+
+
+@pytest.mark.slow
+def test_shared_runs_are_each_faults_own_run_to_the_bit():
+    """The campaign's shared simulation (one run to the fault time, each
+    fault from a clone) against each fault's scenario simulated alone:
+    every logged column identical, for faults on four signals with a latch
+    (stuck), a one-step spike, NaN and none, and the branch refused outside
+    the run."""
+    import json
+
+    from exo_drake.analysis.faults import FAULTS, simulate_shared
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.simulate_exo import SimulateBranches, SimulateScenario
+
+    fault_time, texts = 0.2, ["{simulation: {duration: 0.35, log_period: 0.001}}"]
+    names = ("ft_stuck", "encoder_nan", "actuator_stuck", "ft_spike_10x", "cop_outside")
+    faults = {name: dict(FAULTS[name][0], time=fault_time) for name in names}
+    configs = {name: FaultConfig(**fault) for name, fault in faults.items()}
+    logs = simulate_shared("weight_shift_slow.yaml", texts, {"none": None, **configs})
+    for name in ("none", *names):
+        alone = [json.dumps({"faults": [faults[name]]})] if name != "none" else []
+        scenario = LoadScenario("weight_shift_slow.yaml", data=[*texts, *alone])
+        reference, _ = SimulateScenario(scenario)
+        np.testing.assert_array_equal(logs[name].time, reference.time)
+        assert set(logs[name].columns) == set(reference.columns)
+        for column in reference.columns:
+            np.testing.assert_array_equal(logs[name][column], reference[column])
+    # The faults changed the runs: the encoder's NaN is flagged a tick on.
+    after = logs["none"].time >= fault_time + 0.0015
+    assert np.all(logs["none"]["sbc_status"][after] == 0.0)
+    assert np.all(logs["encoder_nan"]["sbc_status"][after] != 0.0)
+    with pytest.raises(ValueError, match="branch_time must be in"):
+        SimulateBranches(scenario, 0.35, {})

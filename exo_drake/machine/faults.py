@@ -9,6 +9,7 @@ value before the fault ("stuck"), value x the reading for one step
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from exo_drake.math.validation import require_in_range
@@ -59,18 +60,20 @@ class FaultInjector(LeafSystem):
         - y
 
     `size`: the signal's length; `step`: the simulation step, s (a spike
-    lasts one, and the stuck value is latched at each).
+    lasts one, and the stuck value is latched at each). The fault is a
+    parameter of the Context (set_fault; None: no fault, the input passes),
+    so one simulated context can be cloned and go on with another fault
+    (analysis.faults' campaign branches so at the fault time).
     """
 
     def __init__(self, size, fault, step):
         super().__init__()
-        self._fault = fault.validate()
+        self._size = int(size)
+        self._signal = fault.signal  # where the diagram put it
         self._step = require_in_range("step", step, low=0.0, low_inclusive=False)
-        entries = np.asarray(fault.entries, int)
-        if entries.size and (entries.min() < 0 or entries.max() >= size):
-            raise ValueError(f"faults.entries must be in [0, {size}), got {entries}")
-        self._mask = np.zeros(size, bool)
-        self._mask[entries if entries.size else slice(None)] = True
+        self._fault = self.DeclareAbstractParameter(
+            AbstractValue.Make(self._active(fault))
+        )
         self._u = self.DeclareVectorInputPort("u", size)
         self._latched = self.DeclareDiscreteState(size)  # the last good input
         self.DeclarePeriodicDiscreteUpdateEvent(step, 0.0, self._Latch)
@@ -78,15 +81,53 @@ class FaultInjector(LeafSystem):
             "y", BasicVector(size), self._CalcOutput, {self.all_sources_ticket()}
         )
 
+    def _active(self, fault):
+        """(fault, mask of the entries it hits), or None for no fault."""
+        if fault is None:
+            return None
+        fault.validate()
+        entries = np.asarray(fault.entries, int)
+        if entries.size and (entries.min() < 0 or entries.max() >= self._size):
+            raise ValueError(
+                f"faults.entries must be in [0, {self._size}), got {entries}"
+            )
+        mask = np.zeros(self._size, bool)
+        mask[entries if entries.size else slice(None)] = True
+        return fault, mask
+
+    def fault(self, context):
+        """The context's FaultConfig, or None."""
+        active = context.get_abstract_parameter(self._fault).get_value()
+        return None if active is None else active[0]
+
+    @property
+    def signal(self):
+        """The signal (of FAULT_SIGNALS) this injector sits on."""
+        return self._signal
+
+    def set_fault(self, context, fault):
+        """Sets the context's fault (a FaultConfig on this injector's signal,
+        checked; None: none)."""
+        if fault is not None and fault.signal != self._signal:
+            raise ValueError(
+                f"fault.signal must be {self._signal!r} (this injector's), "
+                f"got {fault.signal!r}"
+            )
+        value = self._active(fault)
+        context.get_mutable_abstract_parameter(self._fault).set_value(value)
+
     def _Latch(self, context, discrete_state):
-        if context.get_time() < self._fault.time:
+        active = context.get_abstract_parameter(self._fault).get_value()
+        if active is None or context.get_time() < active[0].time:
             discrete_state.set_value(self._u.Eval(context))
 
     def _CalcOutput(self, context, output):
         u = np.array(self._u.Eval(context), float)
-        t, fault = context.get_time(), self._fault
-        if t >= fault.time:
-            hit, kind = self._mask, fault.kind
+        active = context.get_abstract_parameter(self._fault).get_value()
+        t = context.get_time()
+        if active is not None and t >= active[0].time:
+            fault, hit = active
+            kind = fault.kind
             if kind == "nan":
                 u[hit] = np.nan
             elif kind == "zero":
