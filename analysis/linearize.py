@@ -81,12 +81,12 @@ def bandwidth_grid(points=GRID_POINTS):
     return np.geomspace(0.1, 4.0, points)
 
 
-def _linearizer(scenario_file, text, axes, point, payload=None):
+def _linearizer(scenario_file, text, axes, point, payload=None, **options):
     overrides = dict(controller=dict(amplified_axes=list(axes)))
     if payload is not None:
         overrides["plant"] = dict(payload_attached=bool(payload))
     return MakeExoLoopLinearizer(
-        scenario_file, point, data=[text, ScenarioOverrides(**overrides)]
+        scenario_file, point, data=[text, ScenarioOverrides(**overrides)], **options
     )
 
 
@@ -122,9 +122,17 @@ def point_job(args):
     from exo_drake.frequency.exo_linearization import LINEARIZED_AXES, DiscreteSpring
 
     scenario_file, text, point, payload, grid, target, omega = args
-    linearizer = _linearizer(scenario_file, text, LINEARIZED_AXES, point, payload)
-    # The scenario's own bandwidth (the linearizer's copy is built at its ceiling).
+    # The scenario's own bandwidth (the linearizer's copy is built at its
+    # ceiling), where the margins are reported: differenced there.
     nominal = LoadScenario(scenario_file, data=text).controller.bandwidth
+    linearizer = _linearizer(
+        scenario_file,
+        text,
+        LINEARIZED_AXES,
+        point,
+        payload,
+        differenced_bandwidth=nominal,
+    )
     out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
     lin = linearizer.linearize(nominal)
     out["growth_rate"] = lin.growth_rate(1.0)

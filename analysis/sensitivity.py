@@ -146,9 +146,15 @@ def job(args):
     """(label, value, lambda_max rad/s, {axis: margin deg at the scenario's
     bandwidth (NaN: not applicable)}) of one parameter value."""
     from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.frequency.exo_linearization import DEFAULT_BANDWIDTH_CEILING
 
     scenario_file, text, label, value_text, bandwidth = args
-    linearizer = MakeExoLoopLinearizer(scenario_file, data=[text, value_text])
+    # Differenced at the bandwidth the margins are taken at.
+    linearizer = MakeExoLoopLinearizer(
+        scenario_file,
+        data=[text, value_text],
+        differenced_bandwidth=min(bandwidth, DEFAULT_BANDWIDTH_CEILING),
+    )
     lambda_max, _ = linearizer.max_stable_bandwidth(LOWEST, rel_tol=0.02)
     lin = linearizer.linearize(min(bandwidth, linearizer.ceiling))
     margins = {}

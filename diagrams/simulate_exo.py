@@ -15,6 +15,7 @@ from exo_drake.control.watchdog import WATCHDOG_FIGURES
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
 from exo_drake.machine.exoskeleton import SIDES
 from exo_drake.machine.faults import FaultInjector
+from exo_drake.math.system_tree import leaf_systems
 
 __all__ = [
     "SimulationLog",
@@ -282,18 +283,10 @@ def SetFaults(diagram, context, faults):
     """Sets the fault of every FaultInjector of `diagram` (at any depth) in
     its `context`: faults[injector.signal], a FaultConfig or None (none).
     Every injector's signal must be a key (ValueError otherwise)."""
-    injectors = [s for s in _leaf_systems(diagram) if isinstance(s, FaultInjector)]
+    injectors = [s for s in leaf_systems(diagram) if isinstance(s, FaultInjector)]
     missing = sorted({i.signal for i in injectors} - set(faults))
     if missing:
         raise ValueError(f"faults: no entry for the injected signals {missing}")
     for injector in injectors:
         sub = injector.GetMyMutableContextFromRoot(context)
         injector.set_fault(sub, faults[injector.signal])
-
-
-def _leaf_systems(system):
-    for child in system.GetSystems():
-        if hasattr(child, "GetSystems"):
-            yield from _leaf_systems(child)
-        else:
-            yield child

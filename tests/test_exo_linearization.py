@@ -398,6 +398,11 @@ def test_a_bandwidth_from_the_ceilings_differences_is_its_own(standing_linearize
     filter's rows changed to b) against linearize_directly(b) (differenced
     at b): the same model to difference accuracy, so the same poles and
     margins, at a stable and an unstable bandwidth."""
+    ceiling = standing_linearizer.differenced_bandwidth  # the default
+    np.testing.assert_array_equal(
+        standing_linearizer.linearize(ceiling).loop.A,
+        standing_linearizer.linearize_directly(ceiling).loop.A,
+    )  # where it is differenced, the differences themselves
     for bandwidth in (0.8, 3.63):
         fast = standing_linearizer.linearize(bandwidth)
         direct = standing_linearizer.linearize_directly(bandwidth)
@@ -416,3 +421,10 @@ def test_a_bandwidth_from_the_ceilings_differences_is_its_own(standing_linearize
                 rtol=0,
                 atol=1e-4,
             )
+
+
+def test_the_differenced_bandwidth_is_checked_before_the_loop_is_built():
+    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+
+    with pytest.raises(ValueError, match=r"differenced_bandwidth must be in \(0, "):
+        MakeExoLoopLinearizer("vi_d4_shared_slow.yaml", differenced_bandwidth=20.0)

@@ -23,8 +23,9 @@ The bandwidth enters through the amplification filter's bandwidth_scale
 input (K(s; sigma lambda) = K(s / sigma; lambda)): the filter's equilibrium
 state is the same at every scale, so one settled context serves a whole
 bandwidth search. The diagram is built at `bandwidth_ceiling` and scaled
-down; it is differenced once, there, and each bandwidth changes only the
-filter's own rows of the linear model (with_filter_dynamics).
+down; it is differenced once (at the ceiling, or at a bandwidth given) and
+each other bandwidth changes only the filter's own rows of the linear model
+(with_filter_dynamics).
 """
 
 from dataclasses import dataclass, field
@@ -340,6 +341,12 @@ class ExoLoopLinearizer:
     change give a wrong margin). Where the operating point sits on a kink
     itself (columns that never agree down to 1e-8), `kinks` lists them: the
     linearization there is one piece's, not a small-signal model.
+
+    `differenced_bandwidth` (rad/s, default the ceiling): where the loop is
+    differenced, once (linearize). The differences' steps depend a little
+    on the filter's rows (a column's agreement is relative to all of it),
+    so a bandwidth whose numbers matter most (the scenario's, where its
+    margins are reported) is best differenced itself.
     """
 
     def __init__(
@@ -352,6 +359,7 @@ class ExoLoopLinearizer:
         settle_bandwidth=0.8,
         step=1e-4,
         one_sided_tolerance=1e-3,
+        differenced_bandwidth=None,
     ):
         point = resolve_operating_point(operating_point)
         if not 0.0 < settle_bandwidth <= bandwidth_ceiling:
@@ -363,6 +371,14 @@ class ExoLoopLinearizer:
         self.scenario = scenario
         self.operating_point = point
         self.ceiling = float(bandwidth_ceiling)
+        if differenced_bandwidth is None:
+            differenced_bandwidth = self.ceiling
+        if not 0.0 < differenced_bandwidth <= self.ceiling:
+            raise ValueError(
+                "differenced_bandwidth must be in (0, bandwidth_ceiling], got "
+                f"{differenced_bandwidth}"
+            )
+        self.differenced_bandwidth = float(differenced_bandwidth)
         self.step = step
         self.one_sided_tolerance = one_sided_tolerance
         self.exo = make_diagram(self.scenario, operator_wrench_input=True)
@@ -370,7 +386,7 @@ class ExoLoopLinearizer:
         self.context = self.exo.create_context()
         self._filter = diagram.GetSubsystemByName("amplification_filter")
         self._filter_context = self._filter.GetMyMutableContextFromRoot(self.context)
-        self._at_ceiling = None  # the loop differenced at the ceiling, once
+        self._differenced = None  # the loop differenced once
         self._spring_responses = {}  # shared by its linearizations
         self._set_bandwidth(settle_bandwidth)
         simulator = Simulator(diagram, self.context)
@@ -394,24 +410,27 @@ class ExoLoopLinearizer:
     def linearize(self, bandwidth):
         """ExoLoopLinearization at `bandwidth` rad/s (the settled state).
 
-        The whole loop is differenced once, at the ceiling; each bandwidth
-        then changes only the amplification filter's own update rows
+        The whole loop is differenced once, at `differenced_bandwidth` (by
+        default the ceiling); each other bandwidth then changes only the
+        amplification filter's own update rows
         (with_filter_dynamics): the bandwidth enters the loop nowhere else
         (the filter's output, C x + D u, does not depend on it). So a
         bandwidth search or grid costs one linearization, not one per
         bandwidth; linearize_directly differences the loop at the bandwidth
         itself (the reference the tests compare this with)."""
         self._set_bandwidth(bandwidth)
-        if self._at_ceiling is None:
-            self._set_bandwidth(self.ceiling)
-            self._at_ceiling = self._differences()
+        base = self.differenced_bandwidth
+        if self._differenced is None:
+            self._set_bandwidth(base)
+            self._differenced = self._differences()
             self._set_bandwidth(bandwidth)
-        scale = bandwidth / self.ceiling
+        if bandwidth == base:
+            return self._linearization(self._differenced, bandwidth)
         loop = with_filter_dynamics(
-            self._at_ceiling,
+            self._differenced,
             self._filter_rows,
-            self._filter.scaled_dynamics(1.0),
-            self._filter.scaled_dynamics(scale),
+            self._filter.scaled_dynamics(base / self.ceiling),
+            self._filter.scaled_dynamics(bandwidth / self.ceiling),
         )
         return self._linearization(loop, bandwidth)
 
@@ -435,7 +454,7 @@ class ExoLoopLinearizer:
 
     @property
     def _filter_rows(self):
-        labels = list(self._at_ceiling.state_labels)
+        labels = list(self._differenced.state_labels)
         name = self._filter.get_name()
         n = self._filter.state_space().num_states
         return [labels.index(f"{name}/{k}") for k in range(n)]

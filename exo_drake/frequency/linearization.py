@@ -5,6 +5,8 @@ import numpy as np
 from pydrake.multibody.tree import JointIndex
 from pydrake.systems.primitives import Linearize
 
+from exo_drake.math.system_tree import leaf_systems
+
 __all__ = ["LinearizePorts", "LinearizeDiscretePorts", "LinearizeByDifferences"]
 
 
@@ -186,14 +188,6 @@ def LinearizeByDifferences(
     return linear
 
 
-def _leaves(system):
-    for child in system.GetSystems():
-        if hasattr(child, "GetSystems"):
-            yield from _leaves(child)
-        else:
-            yield child
-
-
 class _StepMap:
     """The whole state of a diagram's context as one vector, where each
     leaf's entries sit in it, and one step (derivatives or the update)."""
@@ -227,7 +221,7 @@ class _StepMap:
         }
         unknown = set(wanted)
         self.groups = []  # (subsystem name, its group index or None) per entry
-        for leaf in _leaves(system):
+        for leaf in leaf_systems(system):
             sub = leaf.GetMyContextFromRoot(context)
             start = len(self.groups)
             if discrete:
