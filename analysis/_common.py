@@ -18,6 +18,21 @@ SETTLED_FZ_P2P_N = 10.0
 _SHARED_POOL = []
 
 
+def single_threaded_blas():
+    """Limits the BLAS libraries of this process to one thread each: a
+    pool's worker (its initializer) or a test worker. The pool already
+    runs one worker per core; OpenBLAS's own threads on top of them
+    oversubscribe the cores (exo_s8's linearize: 64 s with them, 30 s
+    without, on 2 cores)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1, user_api="blas")
+
+
+def _local_pool():
+    return ProcessPoolExecutor(initializer=single_threaded_blas)
+
+
 @contextmanager
 def shared_pool():
     """One local process pool for every program run inside the block (a
@@ -28,7 +43,7 @@ def shared_pool():
     if _SHARED_POOL:  # already inside one
         yield _SHARED_POOL[0]
         return
-    with ProcessPoolExecutor() as pool:
+    with _local_pool() as pool:
         _SHARED_POOL.append(pool)
         try:
             yield pool
@@ -46,7 +61,7 @@ def parallel_executor(scheduler=None):
         if _SHARED_POOL:
             yield _SHARED_POOL[0]
             return
-        with ProcessPoolExecutor() as pool:
+        with _local_pool() as pool:
             yield pool
         return
     from dask.distributed import Client

@@ -11,6 +11,12 @@ from hypothesis import settings  # noqa: E402
 settings.register_profile("exo_drake", derandomize=True, database=None)
 settings.load_profile("exo_drake")
 
+# One BLAS thread per test worker: `make test` runs one worker per core
+# (analysis._common.single_threaded_blas has the measurement).
+from exo_drake.analysis._common import single_threaded_blas  # noqa: E402
+
+single_threaded_blas()
+
 
 @pytest.fixture(scope="session")
 def standing_linearizer():

@@ -368,3 +368,26 @@ def test_a_shared_pool_serves_every_program_inside_it():
         assert own is not pool
     with pytest.raises(RuntimeError):  # closed with its block
         pool.submit(_worker_pid, 0)
+
+
+def _blas_threads(_):
+    from threadpoolctl import threadpool_info
+
+    return sorted(
+        {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+    )
+
+
+def test_pool_workers_run_single_threaded_blas():
+    """Each worker of a local pool limits its BLAS libraries to one thread
+    (a pool of one worker per core must not oversubscribe the cores)."""
+    from threadpoolctl import threadpool_limits
+
+    from exo_drake.analysis._common import parallel_executor
+
+    # Two threads in this process first (the tests run with one), which a
+    # forked worker inherits unless its initializer limits them.
+    with threadpool_limits(limits=2, user_api="blas"):
+        assert _blas_threads(0) == [2]
+        with parallel_executor() as pool:
+            assert list(pool.map(_blas_threads, range(2))) == [[1], [1]]
