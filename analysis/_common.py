@@ -14,7 +14,7 @@ from pathlib import Path
 SETTLED_FZ_P2P_N = 10.0
 
 
-#: The local process pool that shared_pool opened, while it is open.
+#: (pid of the process that opened it, the pool) while shared_pool is open.
 _SHARED_POOL = []
 
 
@@ -40,15 +40,23 @@ def shared_pool():
     (imports pydrake, loads the compiled kernels: ~3 s) once, not once per
     program. Jobs must not rely on a fresh process (they do not: a pool's
     worker already runs many jobs of a program in turn)."""
-    if _SHARED_POOL:  # already inside one
-        yield _SHARED_POOL[0]
+    if _shared() is not None:  # already inside one
+        yield _shared()
         return
     with _local_pool() as pool:
-        _SHARED_POOL.append(pool)
+        _SHARED_POOL.append((os.getpid(), pool))
         try:
             yield pool
         finally:
             _SHARED_POOL.clear()
+
+
+def _shared():
+    """The open shared pool, if this process opened it (a forked worker
+    inherits the list, not a live pool)."""
+    if _SHARED_POOL and _SHARED_POOL[0][0] == os.getpid():
+        return _SHARED_POOL[0][1]
+    return None
 
 
 @contextmanager
@@ -58,8 +66,8 @@ def parallel_executor(scheduler=None):
     local process pool (shared_pool's inside one); closed on exit (a
     shared pool when its block ends)."""
     if scheduler is None:
-        if _SHARED_POOL:
-            yield _SHARED_POOL[0]
+        if _shared() is not None:
+            yield _shared()
             return
         with _local_pool() as pool:
             yield pool

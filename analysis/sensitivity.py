@@ -156,7 +156,7 @@ def job(args):
         differenced_bandwidth=min(bandwidth, DEFAULT_BANDWIDTH_CEILING),
     )
     lambda_max, _ = linearizer.max_stable_bandwidth(LOWEST, rel_tol=0.02)
-    lin = linearizer.linearize(min(bandwidth, linearizer.ceiling))
+    lin = linearizer.linearize(linearizer.differenced_bandwidth)
     margins = {}
     for axis in SAGITTAL:
         applicable = lin.margin_applicable(axis)

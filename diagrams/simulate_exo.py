@@ -256,9 +256,12 @@ def SimulateBranches(scenario, branch_time, branches, *, shared=None):
     before it goes on (SetFaults, say); `shared`, an edit of the initial
     context for the shared part. A branch is the run of the scenario that
     its edits describe from the start, to the bit, when the edit changes
-    nothing before branch_time (a fault from a later time) and branch_time
-    is no event time (between two steps): the shared part is then that
-    run's, and the logs so far are in the context. (No replay.)
+    nothing before branch_time (a fault from a later time), every state is
+    discrete, the simulator does not publish every step, and branch_time
+    is no event time (between two steps, off the log grid): the shared part
+    is then that run's, and the logs so far are in the context. (No
+    replay.) The exoskeleton scenarios meet these; tests/test_faults.py
+    compares branches with runs of their own.
     """
     duration = scenario.simulation.duration
     if not 0.0 < branch_time < duration:
@@ -282,11 +285,16 @@ def SimulateBranches(scenario, branch_time, branches, *, shared=None):
 def SetFaults(diagram, context, faults):
     """Sets the fault of every FaultInjector of `diagram` (at any depth) in
     its `context`: faults[injector.signal], a FaultConfig or None (none).
-    Every injector's signal must be a key (ValueError otherwise)."""
+    Every injector's signal must be a key and carry one injector only
+    (ValueError otherwise)."""
     injectors = [s for s in leaf_systems(diagram) if isinstance(s, FaultInjector)]
-    missing = sorted({i.signal for i in injectors} - set(faults))
+    signals = [i.signal for i in injectors]
+    missing = sorted(set(signals) - set(faults))
     if missing:
         raise ValueError(f"faults: no entry for the injected signals {missing}")
+    doubled = sorted({signal for signal in signals if signals.count(signal) > 1})
+    if doubled:  # one entry would set both: a fault applied twice
+        raise ValueError(f"faults: more than one injector on the signals {doubled}")
     for injector in injectors:
         sub = injector.GetMyMutableContextFromRoot(context)
         injector.set_fault(sub, faults[injector.signal])

@@ -182,3 +182,28 @@ def test_shared_runs_are_each_faults_own_run_to_the_bit():
     assert np.all(logs["encoder_nan"]["sbc_status"][after] != 0.0)
     with pytest.raises(ValueError, match="branch_time must be in"):
         SimulateBranches(scenario, 0.35, {})
+
+
+def test_set_faults_names_what_it_cannot_set():
+    """SetFaults refuses a diagram whose injected signal has no entry, and
+    one with two injectors on one signal (one entry would set both)."""
+    import json
+
+    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.simulate_exo import SetFaults
+
+    def exo(faults):
+        text = json.dumps({"faults": faults})
+        return MakeExoskeletonDiagram(LoadScenario("vi_d2.yaml", data=text))
+
+    one = exo([dict(signal="backpack", kind="zero")])
+    with pytest.raises(
+        ValueError, match=r"no entry for the injected signals \['backpack'\]"
+    ):
+        SetFaults(one.diagram, one.diagram.CreateDefaultContext(), {"fsr": None})
+    two = exo([dict(signal="fsr", kind="zero"), dict(signal="fsr", kind="nan")])
+    with pytest.raises(
+        ValueError, match=r"more than one injector on the signals \['fsr'\]"
+    ):
+        SetFaults(two.diagram, two.diagram.CreateDefaultContext(), {"fsr": None})

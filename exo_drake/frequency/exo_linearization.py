@@ -294,8 +294,17 @@ def with_filter_dynamics(loop, rows, base, new, *, name="amplification filter"):
     A_base, B_base = (np.asarray(m, float) for m in base)
     A_new, B_new = (np.asarray(m, float) for m in new)
     n, nu = loop.A.shape[0], loop.B.shape[1]
-    if A_base.shape != (rows.size, rows.size) or A_new.shape != A_base.shape:
-        raise ValueError(f"{name}: {rows.size} states, A_d of shape {A_base.shape}")
+    square = (rows.size, rows.size)
+    if A_base.shape != square or A_new.shape != square:
+        raise ValueError(
+            f"{name}: A_d must be {square} (its {rows.size} states), got "
+            f"{A_base.shape} and {A_new.shape}"
+        )
+    if B_base.shape[0] != rows.size or B_new.shape != B_base.shape:
+        raise ValueError(
+            f"{name}: B_d must have {rows.size} rows, both the same shape, got "
+            f"{B_base.shape} and {B_new.shape}"
+        )
     M = np.hstack([loop.A[rows], loop.B[rows]])
     E = np.zeros((rows.size, n + nu))
     E[np.arange(rows.size), rows] = 1.0
@@ -375,8 +384,8 @@ class ExoLoopLinearizer:
             differenced_bandwidth = self.ceiling
         if not 0.0 < differenced_bandwidth <= self.ceiling:
             raise ValueError(
-                "differenced_bandwidth must be in (0, bandwidth_ceiling], got "
-                f"{differenced_bandwidth}"
+                f"differenced_bandwidth must be in (0, {self.ceiling:g}] rad/s "
+                f"(the bandwidth_ceiling), got {differenced_bandwidth}"
             )
         self.differenced_bandwidth = float(differenced_bandwidth)
         self.step = step
