@@ -49,17 +49,19 @@ def _machine(scenario):
     return Path(scenario.plant.exoskeleton).stem
 
 
-def _built_rtf(make, scenario, duration, repeat):
+def _built_rtf(make, scenario, duration, repeat, start=0.0):
     """The real-time factor of simulating what `make(scenario)` builds (an
-    object with `diagram` and `create_context()`): the median of `repeat`
-    runs from its initial context, building excluded (as the closed loop's
-    `_advance_rtf`)."""
+    object with `diagram` and `create_context()`) for `duration` s after
+    `start` s (untimed): the median of `repeat` runs from its initial
+    context, building excluded."""
     built = make(scenario)
     rates = []
     for _ in range(repeat):
         simulator = Simulator(built.diagram, built.create_context())
+        if start > 0.0:
+            simulator.AdvanceTo(start)
         begin = time.perf_counter()
-        simulator.AdvanceTo(duration)
+        simulator.AdvanceTo(start + duration)
         rates.append(duration / (time.perf_counter() - begin))
     return statistics.median(rates)
 
@@ -112,18 +114,6 @@ def closed_loop_scenarios():
     return found
 
 
-def _advance_rtf(scenario, start, duration, repeat):
-    exo = MakeExoskeletonDiagram(scenario)
-    rates = []
-    for _ in range(repeat):
-        simulator = Simulator(exo.diagram, exo.create_context())
-        simulator.AdvanceTo(start)
-        begin = time.perf_counter()
-        simulator.AdvanceTo(start + duration)
-        rates.append(duration / (time.perf_counter() - begin))
-    return statistics.median(rates)
-
-
 def run_closed_loop(*, duration=1.0, repeat=3):
     """closed_loop_rtf per closed-loop scenario and, beside it, its
     machine's plant_operator_rtf (the same run: ratios hold across
@@ -142,7 +132,9 @@ def run_closed_loop(*, duration=1.0, repeat=3):
     for name, scenario in closed_loop_scenarios().items():
         key = name.removesuffix(".yaml")
         start = STARTS.get(name, DEFAULT_START)
-        rtf[key] = _advance_rtf(scenario, start, duration, repeat)
+        rtf[key] = _built_rtf(
+            MakeExoskeletonDiagram, scenario, duration, repeat, start=start
+        )
         over[key] = rtf[key] / plant[_machine(scenario)]
         over_unread[key] = rtf[key] / unread[_machine(scenario)]
     results["closed_loop_rtf"] = min(rtf.values())

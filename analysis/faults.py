@@ -132,20 +132,20 @@ def _simulate(job):
     scenarios = {
         d: LoadScenario(scenario_file, data=_text(_run_name(d))) for d in directories
     }
+    names = [Path(d).name for d in directories]
     if len(directories) == 1:
-        logs = {}
         (directory,) = directories
         with output_folder(directory) as partial:
             _write_scenario(partial, scenarios[directory])
             SimulateScenario(scenarios[directory], out_dir=partial)
-    else:
-        faults = {d: s.faults[0] if s.faults else None for d, s in scenarios.items()}
-        logs = simulate_shared(scenario_file, _text("none"), faults)
+        return names
+    faults = {d: s.faults[0] if s.faults else None for d, s in scenarios.items()}
+    logs = simulate_shared(scenario_file, _text("none"), faults)
     for directory, log in logs.items():
         with output_folder(directory) as partial:
             _write_scenario(partial, scenarios[directory])
             log.save(partial)
-    return [Path(d).name for d in directories]
+    return names
 
 
 def simulate_shared(scenario_file, texts, faults):
