@@ -6,7 +6,9 @@ import pytest
 
 from exo_drake.analysis.bench_sbc import sample_states
 from exo_drake.control.sbc import SharedBodyLP
+from exo_drake.control.sbc_kernel import certified_vertex
 from exo_drake.control.sbc_lexicographic import (
+    SolveLexicographic,
     _solve_lexicographic_highs,
     compare_levels,
     priority_levels,
@@ -56,6 +58,70 @@ def test_each_level_matches_highs_held_in_sequence():
     assert compared >= 38
 
 
+def test_the_warm_sequence_matches_clp_solving_each_level_cold():
+    """WarmClp (one Clp model, each level from the last one's basis) against
+    the reference, Drake's ClpSolver solving every level from scratch with
+    the levels above held (SolveLexicographic): the same optimum per level
+    on the bench's states, within the holds' propagation as above."""
+    lp = _lp()
+    compared = 0
+    for state in STATES:
+        _load(lp, state)
+        ours = lp.lexicographic.solve()
+        theirs = SolveLexicographic(lp)
+        if not (ours.success and theirs.success):
+            continue
+        compared += 1
+        np.testing.assert_allclose(
+            ours.level_costs, theirs.level_costs, rtol=1e-3, atol=2e-3
+        )
+    assert compared >= 39
+
+
+def test_the_warm_sequences_bases_are_its_optima():
+    """The bases read from Clp's optimum (its row duals in Drake's sign
+    convention, sbc_kernel.optimal_basis) are the optimum's: each, with the
+    holds its level was solved under, is certified optimal
+    (sbc_kernel.certified_vertex, the next tick's warm start) at the level's
+    optimum, on most solved levels (the LPs are degenerate; Drake's
+    ClpSolver's duals gave 143 of 157 here)."""
+    lp = _lp()
+    lexicographic = lp.lexicographic
+    solved = certified = 0
+    for state in STATES:
+        _load(lp, state)
+        result = lexicographic.solve()
+        A, lower, upper = lexicographic._level_rows()
+        first_hold = upper.size - len(result.level_costs) + 1
+        for k, basis in enumerate(result.bases):
+            if basis is None:
+                continue
+            held = upper.copy()  # the levels above k held, as when k was solved
+            optima = result.level_costs[:k]
+            held[first_hold : first_hold + k] = optima + 1e-9 * abs(optima) + 1e-7
+            ok, x = certified_vertex(
+                A, lower, held, lp._upper, lexicographic.levels[k], basis
+            )
+            solved += 1
+            if ok:
+                certified += 1
+                np.testing.assert_allclose(
+                    lexicographic.levels[k] @ x,
+                    result.level_costs[k],
+                    rtol=1e-9,
+                    atol=1e-9,
+                )
+    assert solved >= 120 and certified >= 0.85 * solved
+
+
+class FailingSolver:  # Clp finding no optimum at any level
+    def load(self, *rows):
+        pass
+
+    def solve(self, cost):
+        return None
+
+
 def test_a_lexicographic_solution_is_never_worse_first_than_the_weighted():
     """At the first level where they differ the weighted optimum is the
     worse one (else the sequence would not be lexicographically optimal),
@@ -99,14 +165,6 @@ def test_widely_separated_weights_make_the_weighted_lp_lexicographic():
 def test_a_failed_level_falls_back_to_the_weighted_lp():
     lp = _lp()
     _load(lp, STATES[0])
-
-    class FailingSolver:
-        def Solve(self, prog):
-            class Result:
-                def is_success(self):
-                    return False
-
-            return Result()
 
     lp.lexicographic._solver = FailingSolver()
     solution = lp.solve()

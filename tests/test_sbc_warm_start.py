@@ -173,10 +173,10 @@ def test_each_certified_level_of_the_lexicographic_sequence_is_optimal(monkeypat
     checked, given = [], []
     solve_level = LexicographicLP._solve_level
 
-    def recorded(self, c, rows, basis):
-        level = solve_level(self, c, rows, basis)
+    def recorded(self, c, rows, basis, loaded):
+        level = solve_level(self, c, rows, basis, loaded)
         given.append(basis is not None)
-        if level is not None and basis is not None and level[2] is basis:
+        if level is not None and basis is not None and not level[3]:
             checked.append(_kkt_holds(*rows, self._lp._upper, c, basis, level[0]))
         return level
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from pydrake.solvers import ClpSolver
 
+from exo_drake.control.clp_warm import WarmClp
 from exo_drake.control.sbc_kernel import certified_vertex, optimal_basis
 
 __all__ = [
@@ -55,47 +56,26 @@ class LexicographicLP:
     """Strict priorities in real time: Table V's levels as a sequence of LPs
     on a SharedBodyLP's rows (beyond the paper, which weights them).
 
-    Built once beside the LP: a clone of its program (the clone shares the
-    rows' evaluators, so SharedBodyLP.update() updates both), with one cost
-    whose coefficients each level sets and one hold row per level but the
-    last, c_k x <= optimum_k (1 + 1e-9) + hold, off (unbounded) until level k is
-    solved. The level costs c_k are constant (the unweighted component
-    costs, U's rows summed per level), so a tick changes only the cost's
-    coefficients and the holds' bounds. A level whose cost is already within
-    the hold of its lower bound 0 at the previous level's optimum is at its
-    optimum there, and is not solved.
+    Each level is the LP's rows plus one hold row per level above, c_j x <=
+    optimum_j (1 + 1e-9) + hold, with the unweighted cost c_k of its
+    components (U's rows summed per level: constant, so a tick changes only
+    the rows and the holds' bounds). One Clp model (WarmClp) takes a
+    tick's rows once; each level after the first Clp solves starts from
+    the optimal basis of the one before. A level whose cost is already
+    within the hold of its lower bound 0 at the previous level's optimum is
+    at its optimum there, and is not solved; nor is one whose last-tick
+    basis is still optimal (sbc_kernel.certified_vertex).
     """
 
     def __init__(self, lp, *, holds=(1e-7, 1e-6)):
         self._holds_tried = tuple(map(float, holds))
-        prog = lp.prog.Clone()
-        for cost in list(prog.linear_costs()):
-            prog.RemoveCost(cost)
         self.levels = [
             lp.component_costs[level].sum(axis=0)
             for level in priority_levels(lp.weights)
         ]
-        self._cost = prog.AddLinearCost(np.zeros(lp.x.size), 0.0, lp.x)
-        # One binding for every hold row (Drake converts each binding anew
-        # for Clp on every solve).
-        held = len(self.levels) - 1
         self._hold_rows = np.array(self.levels[:-1])
-        self._holds = prog.AddLinearConstraint(
-            self._hold_rows,
-            np.full(held, -np.inf),
-            np.full(held, np.inf),
-            lp.x,
-        )
-        self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in lp.x])
         self._lp = lp
-        # The clone's own binding of the LP's rows (its duals).
-        self._rows = prog.linear_constraints()[0]
-        self._solver = ClpSolver()
-        # The rows come scaled (sbc.scale_rows; the holds' are 0/1): Clp's
-        # own scaling off, which on bench_sbc's states cut the failed
-        # sequences (4 in 300 to 0) and the time (8 %).
-        prog.SetSolverOption(self._solver.solver_id(), "scaling", 0)
-        self.prog = prog
+        self._solver = WarmClp()
 
     def solve(self, bases=None):
         """The lexicographic optimum for the LP's current data. Clp can call
@@ -125,10 +105,11 @@ class LexicographicLP:
             np.concatenate([upper, np.full(held, np.inf)]),
         )
 
-    def _solve_level(self, c, rows, basis):
-        """(x, optimum, basis) of one level's LP on `rows` (_level_rows,
-        holds set), or None when Clp fails: the vertex of `basis` when
-        certified optimal, else Clp's."""
+    def _solve_level(self, c, rows, basis, loaded):
+        """(x, optimum, basis, whether Clp solved it) of one level's LP on
+        `rows` (_level_rows, holds set), or None when Clp fails: the vertex
+        of `basis` when certified optimal, else Clp's (WarmClp, loaded with
+        `rows` unless `loaded`)."""
         col_upper = self._lp._upper
         if basis is not None:
             try:
@@ -136,40 +117,38 @@ class LexicographicLP:
             except (ZeroDivisionError, np.linalg.LinAlgError):
                 certified = False
             if certified:
-                return x, float(c @ x), basis
-        self._cost.evaluator().UpdateCoefficients(c, 0.0)
-        result = self._solver.Solve(self.prog)
-        if not result.is_success():
+                return x, float(c @ x), basis, False
+        if not loaded:
+            self._solver.load(*rows, col_upper)
+        solution = self._solver.solve(c)
+        if solution is None:
             return None
-        x = result.get_x_val()[self._x_index]
-        bindings = [self._rows, self._holds]
-        if self._lp._compatibility is not None:  # the clone's is the last one
-            bindings.insert(1, self.prog.linear_equality_constraints()[-1])
-        duals = np.concatenate([result.GetDualSolution(b) for b in bindings])
-        basis = optimal_basis(rows, col_upper, x, duals, c)
-        return x, result.get_optimal_cost(), basis
+        x, duals = solution
+        return x, float(c @ x), optimal_basis(rows, col_upper, x, duals, c), True
 
     def _solve(self, hold, bases):
         rows = self._level_rows()
         upper = rows[2]
-        bounds = upper[upper.size - (len(self.levels) - 1) :]  # the holds' (a view)
-        self._holds.evaluator().UpdateUpperBound(bounds)
+        first_hold = upper.size - (len(self.levels) - 1)
         x, optima, solves, found = None, [], 0, list(bases)
+        loaded = False  # the rows reach Clp with the first level it solves
         for k, c in enumerate(self.levels):
             if x is not None and c @ x <= hold:
                 optimum = max(float(c @ x), 0.0)
             else:
-                level = self._solve_level(c, rows, bases[k])
+                level = self._solve_level(c, rows, bases[k], loaded)
                 solves += 1
                 if level is None:
                     return LexicographicResult(
                         False, None, np.array(optima), solves, tuple(found)
                     )
-                x, optimum, found[k] = level
+                x, optimum, found[k], by_clp = level
+                loaded = loaded or by_clp
             optima.append(optimum)
-            if k < bounds.size:
-                bounds[k] = optimum + 1e-9 * abs(optimum) + hold
-                self._holds.evaluator().UpdateUpperBound(bounds)
+            if first_hold + k < upper.size:
+                upper[first_hold + k] = optimum + 1e-9 * abs(optimum) + hold
+                if loaded:
+                    self._solver.set_row_upper(first_hold + k, upper[first_hold + k])
         return LexicographicResult(True, x, np.array(optima), solves, tuple(found))
 
     def level_costs(self, x):
