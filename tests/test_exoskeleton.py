@@ -374,3 +374,24 @@ def test_shipped_scenarios_load_and_run(name):
     scenario.simulation.duration = 0.2
     log, _ = SimulateScenario(scenario)
     assert all(np.all(np.isfinite(column)) for column in log.columns.values())
+
+
+def test_foot_contact_sums_by_hand():
+    """Each contact's force acts on body B and minus on body A (Drake's
+    contact_force()); a foot's sums are its forces and sum p f_z, a body
+    that is no foot adds nothing."""
+    from exo_drake.machine.exoskeleton import foot_contact_sums
+
+    foot_of_body = np.array([-1, 0, -1, 1])  # bodies 1 and 3 are the feet
+    bodies = np.array([[0, 1], [3, 0], [0, 1], [2, 0]])  # [A, B] per contact
+    forces = np.array(
+        [[1.0, 2.0, 10.0], [0.5, 0.0, -20.0], [0.0, -1.0, 30.0], [9, 9, 9]]
+    )
+    points = np.array([[0.1, 0.2, 0.0], [0.3, -0.1, 0.0], [-0.1, 0.0, 0.0], [5, 5, 5]])
+    sums, moments = foot_contact_sums(foot_of_body, bodies, forces, points)
+    np.testing.assert_allclose(sums, [[1.0, 1.0, 40.0], [-0.5, 0.0, 20.0]], atol=1e-15)
+    np.testing.assert_allclose(
+        moments,
+        [[10 * 0.1 + 30 * -0.1, 10 * 0.2, 0.0], [20 * 0.3, 20 * -0.1, 0.0]],
+        atol=1e-15,
+    )

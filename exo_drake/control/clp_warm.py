@@ -6,7 +6,7 @@ and another cost. The level above's optimal basis stays primal feasible
 a few pivots. Drake's ClpSolver builds a Clp model and starts from the
 slack basis on every Solve; cylp (COIN-OR's own Cython interface to the
 same Clp) keeps one model, its basis and work areas between solves. On
-bench_sbc's states a level costs 35-40 us so against 150-200 us cold.
+bench_sbc's states a level costs 35-40 us warm.
 """
 
 import numpy as np

@@ -11,6 +11,7 @@ twelve joints, six per leg, Sec. VI-A).
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform
@@ -215,6 +216,24 @@ def AddExoskeleton(builder, config=None):
     return ExoskeletonPlant(plant, scene_graph, instance, payload, machine)
 
 
+@njit(cache=True)
+def foot_contact_sums(foot_of_body, bodies, forces, points):
+    """(forces (2, 3), sum of p * f_z (2, 3)) over each foot's contacts, in
+    contact order: contact k's force (on body B, minus on body A: Drake's
+    contact_force()) at its point, bodies[k] = [A, B]."""
+    sums, moments = np.zeros((2, 3)), np.zeros((2, 3))
+    for k in range(bodies.shape[0]):
+        for body, sign in ((bodies[k, 1], 1.0), (bodies[k, 0], -1.0)):
+            i = foot_of_body[body]
+            if i < 0:
+                continue
+            force_z = sign * forces[k, 2]
+            for j in range(3):
+                sums[i, j] += sign * forces[k, j]
+                moments[i, j] += force_z * points[k, j]
+    return sums, moments
+
+
 class FootContactForces(LeafSystem):
     """Ground reaction force on each foot, summed over its contact points.
 
@@ -234,10 +253,10 @@ class FootContactForces(LeafSystem):
 
     def __init__(self, plant, machine):
         super().__init__()
-        self._feet = {
-            plant.GetBodyByName(foot.body).index(): i
-            for i, foot in enumerate(machine.feet)
-        }
+        # The foot (0, 1) of each body index, -1 for the others.
+        self._foot_of_body = np.full(plant.num_bodies(), -1, dtype=np.int64)
+        for i, foot in enumerate(machine.feet):
+            self._foot_of_body[int(plant.GetBodyByName(foot.body).index())] = i
         self._contacts = self.DeclareAbstractInputPort(
             "contact_results", plant.get_contact_results_output_port().Allocate()
         )
@@ -261,17 +280,17 @@ class FootContactForces(LeafSystem):
 
     def _CalcSums(self, context, abstract_value):
         results = self._contacts.Eval(context)
-        forces, moments = np.zeros((2, 3)), np.zeros((2, 3))
-        for k in range(results.num_point_pair_contacts()):
+        n = results.num_point_pair_contacts()
+        bodies = np.empty((n, 2), dtype=np.int64)  # [A, B] per contact
+        forces, points = np.empty((n, 3)), np.empty((n, 3))
+        for k in range(n):
             info = results.point_pair_contact_info(k)
-            # contact_force() acts on body B, minus on body A.
-            for body, sign in ((info.bodyB_index(), 1.0), (info.bodyA_index(), -1.0)):
-                if body in self._feet:
-                    i = self._feet[body]
-                    force = sign * info.contact_force()
-                    forces[i] += force
-                    moments[i] += force[2] * info.contact_point()
-        abstract_value.set_value((forces, moments))
+            bodies[k] = int(info.bodyA_index()), int(info.bodyB_index())
+            forces[k] = info.contact_force()
+            points[k] = info.contact_point()
+        abstract_value.set_value(
+            foot_contact_sums(self._foot_of_body, bodies, forces, points)
+        )
 
     def _Calc(self, context, output):
         output.SetFromVector(self._per_foot(context)[0].ravel())
