@@ -11,11 +11,11 @@ logging, every installed closed-loop scenario (the 1 kHz controller:
 amplification filter, watchdog, inter-foot task, Shared-Body Controller
 LP) over one second of its run, beside its machine's plant with the
 operator and sensors alone (each machine's zero-torque standing scenario,
-sensors read) in the same run, and prints
-each `closed_loop_rtf_<scenario>` and `closed_loop_over_plant_<scenario>`
-= closed_loop_rtf / plant_operator_rtf, and the smallest of each. Each
-figure is the median of `repeat` runs; simulated time excludes building
-the diagram.
+sensors read), the two alternating run by run, and prints each
+`closed_loop_rtf_<scenario>`, the plant's `plant_operator_rtf_beside_<scenario>`
+and `closed_loop_over_plant_<scenario>` = their ratio, and the smallest of
+each. Each figure is the median of `repeat` runs; simulated time excludes
+building the diagram.
 """
 
 import statistics
@@ -49,21 +49,35 @@ def _machine(scenario):
     return Path(scenario.plant.exoskeleton).stem
 
 
+def _timed_run(built, duration, start=0.0):
+    """The real-time factor of one run of what was built (an object with
+    `diagram` and `create_context()`) for `duration` s after `start` s
+    (untimed), from its initial context."""
+    simulator = Simulator(built.diagram, built.create_context())
+    if start > 0.0:
+        simulator.AdvanceTo(start)
+    begin = time.perf_counter()
+    simulator.AdvanceTo(start + duration)
+    return duration / (time.perf_counter() - begin)
+
+
 def _built_rtf(make, scenario, duration, repeat, start=0.0):
-    """The real-time factor of simulating what `make(scenario)` builds (an
-    object with `diagram` and `create_context()`) for `duration` s after
-    `start` s (untimed): the median of `repeat` runs from its initial
-    context, building excluded."""
+    """The median real-time factor of `repeat` runs of what `make(scenario)`
+    builds (building excluded; see _timed_run)."""
     built = make(scenario)
-    rates = []
+    return statistics.median(_timed_run(built, duration, start) for _ in range(repeat))
+
+
+def _paired_rtf(closed_loop, plant, duration, repeat, start):
+    """(closed-loop rtf, plant rtf): medians of `repeat` runs of each, the
+    two alternating (plant, closed loop, plant, ...), so that a drift of
+    the machine's speed during the benchmark (this shared machine's drifts
+    by 10-20 % within minutes) reaches both figures of a ratio alike."""
+    closed, alone = [], []
     for _ in range(repeat):
-        simulator = Simulator(built.diagram, built.create_context())
-        if start > 0.0:
-            simulator.AdvanceTo(start)
-        begin = time.perf_counter()
-        simulator.AdvanceTo(start + duration)
-        rates.append(duration / (time.perf_counter() - begin))
-    return statistics.median(rates)
+        alone.append(_timed_run(plant, duration))
+        closed.append(_timed_run(closed_loop, duration, start))
+    return statistics.median(closed), statistics.median(alone)
 
 
 def _bare_rtf(scenario, duration, repeat):
@@ -116,27 +130,31 @@ def closed_loop_scenarios():
 
 def run_closed_loop(*, duration=1.0, repeat=3):
     """closed_loop_rtf per closed-loop scenario and, beside it, its
-    machine's plant_operator_rtf (the same run: ratios hold across
-    machines); closed_loop_over_plant per scenario; the smallest of each."""
+    machine's plant_operator_rtf, their runs alternating (_paired_rtf: the
+    ratio holds across machines and through a drift of this one's speed);
+    closed_loop_over_plant per scenario; the smallest of each."""
     plant_only = {
         machine: LoadScenario(
             name, data=ScenarioOverrides(simulation=dict(duration=2.0))
         )
         for machine, name in PLANT_ONLY.items()
     }
-    plant = {m: _sampled_rtf(s, 2.0, repeat) for m, s in plant_only.items()}
+    sampled = {m: MakeSampledPlantDiagram(s) for m, s in plant_only.items()}
     unread = {m: _bare_rtf(s, 2.0, repeat) for m, s in plant_only.items()}
-    results = {f"plant_operator_rtf_{m}": rtf for m, rtf in plant.items()}
-    results |= {f"plant_operator_unread_rtf_{m}": rtf for m, rtf in unread.items()}
-    rtf, over, over_unread = {}, {}, {}
+    results = {f"plant_operator_unread_rtf_{m}": rtf for m, rtf in unread.items()}
+    rtf, plant, over, over_unread, machines = {}, {}, {}, {}, {}
     for name, scenario in closed_loop_scenarios().items():
         key = name.removesuffix(".yaml")
+        machine = machines[key] = _machine(scenario)
         start = STARTS.get(name, DEFAULT_START)
-        rtf[key] = _built_rtf(
-            MakeExoskeletonDiagram, scenario, duration, repeat, start=start
+        rtf[key], plant[key] = _paired_rtf(
+            MakeExoskeletonDiagram(scenario), sampled[machine], duration, repeat, start
         )
-        over[key] = rtf[key] / plant[_machine(scenario)]
-        over_unread[key] = rtf[key] / unread[_machine(scenario)]
+        over[key] = rtf[key] / plant[key]
+        over_unread[key] = rtf[key] / unread[machine]
+    for machine in PLANT_ONLY:  # over the runs beside its scenarios
+        beside = [plant[k] for k in rtf if machines[k] == machine]
+        results[f"plant_operator_rtf_{machine}"] = statistics.median(beside)
     results["closed_loop_rtf"] = min(rtf.values())
     results["closed_loop_over_plant"] = min(over.values())
     # Against the diagram whose sensors nobody reads (the figure before the
@@ -144,6 +162,7 @@ def run_closed_loop(*, duration=1.0, repeat=3):
     results["closed_loop_over_unread_plant"] = min(over_unread.values())
     for key in rtf:
         results[f"closed_loop_rtf_{key}"] = rtf[key]
+        results[f"plant_operator_rtf_beside_{key}"] = plant[key]
         results[f"closed_loop_over_plant_{key}"] = over[key]
     results["closed_loop_simulated_seconds"] = duration
     print_figures(results)
