@@ -71,8 +71,8 @@ def _built_rtf(make, scenario, duration, repeat, start=0.0):
 def _paired_rtf(closed_loop, plant, duration, repeat, start):
     """(closed-loop rtf, plant rtf): medians of `repeat` runs of each, the
     two alternating (plant, closed loop, plant, ...), so that a drift of
-    the machine's speed during the benchmark (this shared machine's drifts
-    by 10-20 % within minutes) reaches both figures of a ratio alike."""
+    the machine's speed during the benchmark (this shared machine's speed
+    drifts by 10-20 % within minutes) reaches both figures of a ratio alike."""
     closed, alone = [], []
     for _ in range(repeat):
         alone.append(_timed_run(plant, duration))

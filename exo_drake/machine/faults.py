@@ -95,9 +95,13 @@ class FaultInjector(LeafSystem):
         mask[entries if entries.size else slice(None)] = True
         return fault, mask
 
+    def _active_in(self, context):
+        """The context's (fault, mask), or None (see _active)."""
+        return context.get_abstract_parameter(self._fault).get_value()
+
     def fault(self, context):
         """The context's FaultConfig, or None."""
-        active = context.get_abstract_parameter(self._fault).get_value()
+        active = self._active_in(context)
         return None if active is None else active[0]
 
     @property
@@ -117,13 +121,13 @@ class FaultInjector(LeafSystem):
         context.get_mutable_abstract_parameter(self._fault).set_value(value)
 
     def _Latch(self, context, discrete_state):
-        active = context.get_abstract_parameter(self._fault).get_value()
+        active = self._active_in(context)
         if active is None or context.get_time() < active[0].time:
             discrete_state.set_value(self._u.Eval(context))
 
     def _CalcOutput(self, context, output):
         u = np.array(self._u.Eval(context), float)
-        active = context.get_abstract_parameter(self._fault).get_value()
+        active = self._active_in(context)
         t = context.get_time()
         if active is not None and t >= active[0].time:
             fault, hit = active
