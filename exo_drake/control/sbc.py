@@ -327,11 +327,28 @@ class SharedBodyLP:
         self._bounds = prog.AddBoundingBoxConstraint(
             np.zeros(NUM_COLUMNS), np.full(NUM_COLUMNS, np.inf), self.x
         )
-        self.prog = prog
+        self._program = prog
+        self._pending = None  # a tick's rows not yet in the program (prog)
         self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in self.x])
         self._solver = ClpSolver()
         self._lexicographic = None
         self._finite = False  # update() sets it: the data of a tick are finite
+
+    @property
+    def prog(self):
+        """The MathematicalProgram of eq. 40 with the last update()'s data.
+        update() only keeps a tick's rows: most ticks' optimum is the last
+        basis's vertex (certified without Clp), so the rows go into the
+        program's bindings (~35 us a tick) only when it is read."""
+        if self._pending is not None:
+            (rows, lower, upper), bounds = self._pending
+            m = self.num_joints + 2 * CONTACT_ROWS
+            self._rows.evaluator().UpdateCoefficients(rows[:m], lower[:m], upper[:m])
+            if self._compatibility is not None:
+                self._compatibility.evaluator().UpdateCoefficients(rows[m:], lower[m:])
+            self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), bounds)
+            self._pending = None
+        return self._program
 
     @property
     def lexicographic(self):
@@ -370,16 +387,13 @@ class SharedBodyLP:
             )
         except np.linalg.LinAlgError:
             return
-        # The rows: torque bounds (n), contact (22), compatibility (12 - n).
-        m = self.num_joints + 2 * CONTACT_ROWS
-        self._rows.evaluator().UpdateCoefficients(rows[:m], lower[:m], upper[:m])
-        if self._compatibility is not None:
-            self._compatibility.evaluator().UpdateCoefficients(rows[m:], lower[m:])
+        # The rows: torque bounds (n), contact (22), compatibility (12 - n);
+        # into the program when it is read (prog).
         self._lp_rows = (rows, lower, upper)
         self._finite = maps_finite  # every map and bound finite
         upper = np.full(NUM_COLUMNS, np.inf)
         upper[_P1] = upper[_N1] = dead_zone
-        self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), upper)
+        self._pending = (self._lp_rows, upper)
         self._upper = upper
         self._dead_zone = dead_zone
 

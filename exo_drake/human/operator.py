@@ -7,13 +7,14 @@ weight on the two foot plates, shared by a centre-of-pressure schedule, and
 foot straps that lift an exoskeleton foot during swing.
 """
 
+from bisect import bisect_right
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import LeafSystem, LeafSystem_
+from pydrake.systems.framework import LeafSystem, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from exo_drake.machine.exoskeleton import (
@@ -97,17 +98,30 @@ class OperatorSchedule(LeafSystem):
                 for k in keyframes
             ]
         )
+        self._time_list = self._times.tolist()  # bisect's: no numpy per call
         self._standing = np.asarray(standing_pose_W, float)
-        self.DeclareVectorOutputPort("pelvis_reference_W", 7, self._CalcPelvis)
-        self.DeclareVectorOutputPort("foot_weight_shares", 2, self._CalcShares)
-        self.DeclareVectorOutputPort("foot_cop_offsets", 2, self._CalcCop)
-        self.DeclareVectorOutputPort("swing_heights", 2, self._CalcSwing)
-        self.DeclareVectorOutputPort("foot_advances", 2, self._CalcAdvance)
+        # The five outputs read one interpolation per time.
+        self._now = self.DeclareCacheEntry(
+            "scheduled values now",
+            ValueProducer(
+                allocate=lambda: AbstractValue.Make(None), calc=self._CalcNow
+            ),
+            {self.time_ticket()},
+        )
+        prerequisites = {self._now.ticket()}
+        for name, size, calc in (
+            ("pelvis_reference_W", 7, self._CalcPelvis),
+            ("foot_weight_shares", 2, self._CalcShares),
+            ("foot_cop_offsets", 2, self._CalcCop),
+            ("swing_heights", 2, self._CalcSwing),
+            ("foot_advances", 2, self._CalcAdvance),
+        ):
+            self.DeclareVectorOutputPort(name, size, calc, prerequisites)
 
     def values_at(self, t):
         """Every scheduled value at time t (held before the first keyframe
         and after the last), linearly interpolated."""
-        k = np.searchsorted(self._times, t, side="right")
+        k = bisect_right(self._time_list, t)
         if k == 0:
             return self._values[0]
         if k == len(self._times):
@@ -116,8 +130,11 @@ class OperatorSchedule(LeafSystem):
         s = (t - t0) / (t1 - t0)
         return (1.0 - s) * self._values[k - 1] + s * self._values[k]
 
+    def _CalcNow(self, context, abstract_value):
+        abstract_value.set_value(self.values_at(context.get_time()))
+
     def _CalcPelvis(self, context, output):
-        v = self.values_at(context.get_time())
+        v = self._now.Eval(context)
         half = 0.5 * v[4]
         output.SetFromVector(
             np.concatenate(
@@ -126,17 +143,17 @@ class OperatorSchedule(LeafSystem):
         )
 
     def _CalcShares(self, context, output):
-        left = self.values_at(context.get_time())[0]
+        left = self._now.Eval(context)[0]
         output.SetFromVector([left, 1.0 - left])
 
     def _CalcCop(self, context, output):
-        output.SetFromVector(self.values_at(context.get_time())[5:7])
+        output.SetFromVector(self._now.Eval(context)[5:7])
 
     def _CalcSwing(self, context, output):
-        output.SetFromVector(self.values_at(context.get_time())[7:9])
+        output.SetFromVector(self._now.Eval(context)[7:9])
 
     def _CalcAdvance(self, context, output):
-        output.SetFromVector(self.values_at(context.get_time())[9:11])
+        output.SetFromVector(self._now.Eval(context)[9:11])
 
 
 @TemplateSystem.define("BackpackPoseError_")
@@ -294,7 +311,7 @@ class OperatorFootLoads(LeafSystem):
         self._stance = [np.asarray(p, float) for p in stance_sole_centres_W]
         self._weight = operator_mass * gravity_acceleration(plant)
         self._k, self._d = strap_stiffness, strap_damping
-        self._feet = [plant.GetBodyByName(foot.body) for foot in machine.feet]
+        self._feet = [plant.GetBodyByName(foot.body).index() for foot in machine.feet]
         self._sole_F = [foot.sole_position for foot in machine.feet]
         self._no_advance = np.zeros(2)
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
@@ -333,12 +350,12 @@ class OperatorFootLoads(LeafSystem):
             else self._no_advance
         )
         forces = []
+        poses, velocities = self._poses.Eval(context), self._velocities.Eval(context)
         for i, foot in enumerate(self._feet):
             sole = self._sole_F[i]
             load = ExternallyAppliedSpatialForce()
-            load.body_index = foot.index()
-            X_WF = self._poses.Eval(context)[foot.index()]
-            V_WF = self._velocities.Eval(context)[foot.index()]
+            load.body_index = foot
+            X_WF, V_WF = poses[foot], velocities[foot]
             # The operator's foot keeps the plate level (roll and pitch)
             # whether it stands or swings: an unloaded stance plate would
             # otherwise rock on its edge.
