@@ -142,13 +142,19 @@ def _sole_centre(plant, context, foot):
     return X_WF.multiply(foot.sole_position)
 
 
-def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=False):
+def MakeExoskeletonDiagram(
+    scenario, *, meshcat=None, operator_wrench_input=False, safety_monitor=True
+):
     """Builds the worn-exoskeleton diagram of `scenario`; returns ExoDiagram.
 
     With `operator_wrench_input`, the diagram has an input
     `operator_wrench_perturbation_H` (hip frame, [N m x3; N x3]) added to
     the operator's spring force: where exo_drake.frequency.exo_linearization opens
-    the human loop."""
+    the human loop. Without `safety_monitor`, no SafetyMonitor (nor its
+    `safety_worst_case` output): it feeds nothing back, so the loop's
+    trajectory is the same, ~0.2 ms a tick sooner (its update and the foot
+    contact sums only it reads every tick); for a diagram that is settled
+    and linearized, not logged."""
     scenario.validate()
     builder = DiagramBuilder()
     exo = AddExoskeleton(builder, scenario.plant)
@@ -279,9 +285,10 @@ def MakeExoskeletonDiagram(scenario, *, meshcat=None, operator_wrench_input=Fals
         grf.GetOutputPort("foot_contact_forces_W"), "foot_contact_forces_W"
     )
     builder.ExportOutput(grf.GetOutputPort("foot_cops_W"), "foot_cops_W")
-    _add_monitor(
-        builder, exo, scenario, (saturation, effort_limits), grf, soles, controller
-    )
+    if safety_monitor:
+        _add_monitor(
+            builder, exo, scenario, (saturation, effort_limits), grf, soles, controller
+        )
     builder.ExportOutput(
         schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
     )
@@ -553,6 +560,12 @@ def MakeExoLoopLinearizer(
     texts = [data] if data is None or isinstance(data, str) else list(data)
     needed = ScenarioOverrides(**linearization_overrides(point, ceiling))
     scenario = LoadScenario(scenario_file, data=[*texts, needed])
-    return ExoLoopLinearizer(
-        scenario, point, make_diagram=MakeExoskeletonDiagram, **options
+    return ExoLoopLinearizer(scenario, point, make_diagram=_loop_diagram, **options)
+
+
+def _loop_diagram(scenario, *, operator_wrench_input):
+    """The linearizer's loop: settled and differenced, never logged, so
+    without the SafetyMonitor (an observer: the same trajectory)."""
+    return MakeExoskeletonDiagram(
+        scenario, operator_wrench_input=operator_wrench_input, safety_monitor=False
     )

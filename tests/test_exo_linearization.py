@@ -132,17 +132,22 @@ def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     """The SBC's held command feeds the plant: excluding its group is refused;
     its predictions and diagnostics (logged only), its fallback target and
     LP basis (a warm start), and the monitor are left out."""
+    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
     from exo_drake.frequency.exo_linearization import observer_states
 
     exo = standing_linearizer.exo
     sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
-    assert observer_states(exo.diagram) == [
-        "safety_monitor",
+    controller_groups = [
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
         ("shared_body_controller", sbc.fallback_state_group),
         ("shared_body_controller", sbc.basis_state_group),
     ]
+    # The linearizer's loop has no monitor; a simulated diagram has one.
+    assert not exo.diagram.HasSubsystemNamed("safety_monitor")
+    assert observer_states(exo.diagram) == controller_groups
+    monitored = MakeExoskeletonDiagram(standing_linearizer.scenario).diagram
+    assert observer_states(monitored) == ["safety_monitor", *controller_groups]
     context = standing_linearizer.context
     with pytest.raises(ValueError, match="feed the kept states"):
         LinearizeByDifferences(
@@ -428,3 +433,38 @@ def test_the_differenced_bandwidth_is_checked_before_the_loop_is_built():
 
     with pytest.raises(ValueError, match=r"differenced_bandwidth must be in \(0, "):
         MakeExoLoopLinearizer("vi_d4_shared_slow.yaml", differenced_bandwidth=20.0)
+
+
+@pytest.mark.slow
+def test_an_observer_changes_neither_the_settled_loop_nor_its_linearization():
+    """The linearizer's loop leaves the SafetyMonitor out (it only
+    observes): settled and differenced with it (excluded) instead, every
+    kept state and every matrix is bitwise the same, kinks included (its
+    running maxima have kinks of their own, which must not shrink a step).
+    Single support: where the monitor's slip and tilt maxima are active."""
+    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram, _loop_diagram
+    from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+    from exo_drake.frequency.exo_linearization import (
+        ExoLoopLinearizer,
+        linearization_overrides,
+        resolve_operating_point,
+    )
+
+    point = resolve_operating_point("single_support")
+    scenario = LoadScenario(
+        "vi_d4_shared_slow.yaml",
+        data=ScenarioOverrides(**linearization_overrides(point, 10.0)),
+    )
+    loops = [
+        ExoLoopLinearizer(scenario, point, make_diagram=make, bandwidth_ceiling=10.0)
+        for make in (_loop_diagram, MakeExoskeletonDiagram)
+    ]
+    without, with_monitor = (loop.linearize(2.0) for loop in loops)
+    assert loops[1].exo.diagram.HasSubsystemNamed("safety_monitor")
+    for a, b in (
+        (without.loop.A, with_monitor.loop.A),
+        (without.loop.B, with_monitor.loop.B),
+        (without.loop.C, with_monitor.loop.C),
+    ):
+        np.testing.assert_array_equal(a, b)
+    assert without.kinks == with_monitor.kinks

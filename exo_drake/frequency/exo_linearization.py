@@ -70,16 +70,17 @@ _INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
 
 def observer_states(diagram):
     """The state that feeds nothing back, for LinearizeByDifferences'
-    `exclude`: the safety monitor, and the Shared-Body Controller's held
-    predicted forces and task errors and its priority diagnostics (its
+    `exclude`: the safety monitor (where there is one), and the Shared-Body
+    Controller's held predicted forces and task errors and its priority diagnostics (its
     prediction and diagnostics groups: logged only), its fallback target
     (read only on a hold, which a linearization does not take) and its
     LP's basis (a warm start; the differences round back to the settled
     basis, so every perturbed step solves on it while it stays optimal,
     see SharedBodyController.basis_state_group)."""
     sbc = diagram.GetSubsystemByName("shared_body_controller")
+    monitor = ["safety_monitor"] if diagram.HasSubsystemNamed("safety_monitor") else []
     return [
-        "safety_monitor",
+        *monitor,
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
         ("shared_body_controller", sbc.fallback_state_group),

@@ -123,8 +123,10 @@ def LinearizeByDifferences(
 
     `one_sided_tolerance`: for a piecewise-smooth step (an LP's optimum is
     piecewise linear), each column's forward and backward quotients are
-    compared; while they differ by more than this fraction of the column
-    (the step straddles a kink), the step shrinks tenfold, down to
+    compared on the kept states and the outputs (an excluded observer's
+    own kinks, a running maximum's, do not count); while they differ by
+    more than this fraction of the column there (the step straddles a
+    kink), the step shrinks tenfold, down to
     `min_step`. The result's `difference_steps` holds each column's step
     (states, then inputs) and `nonsmooth_columns` the labels of those that
     never agreed (a kink at the operating point itself).
@@ -152,6 +154,11 @@ def LinearizeByDifferences(
     if map_.excluded:  # all at once: a state that feeds nothing changes nothing
         directions.append((sum(map_.unit(i) for i in map_.excluded), np.zeros(nu)))
     base = evaluate(np.zeros(nx), np.zeros(nu)) if one_sided_tolerance else None
+    # The rows that are kept (states, then outputs) judge a step: an
+    # excluded observer's own kinks (a running maximum) must not shrink it.
+    judged = (
+        np.setdiff1d(np.arange(base.size), map_.excluded) if base is not None else None
+    )
     columns, steps, rough = [], [], []
     for k, (dx, du) in enumerate(directions):
         weights = np.abs(np.concatenate([dx, du]))
@@ -162,8 +169,9 @@ def LinearizeByDifferences(
             central = (plus - minus) / (2 * h)
             if base is None or k >= n_red + nu:
                 break
-            gap = np.abs((plus - base) - (base - minus)).max() / h
-            if gap <= one_sided_tolerance * max(np.abs(central).max(), 1e-300):
+            curvature = (plus - base) - (base - minus)
+            gap = np.abs(curvature[judged]).max() / h
+            if gap <= one_sided_tolerance * max(np.abs(central[judged]).max(), 1e-300):
                 break
             if h / 10 < min_step:
                 rough.append(k)
