@@ -54,7 +54,11 @@ _OPERATOR = slice(_N + 8, _N + 20)
 def tilt_deg(qx, qy):
     """Angle (deg) between a frame's z axis and the world's, from its unit
     quaternion's x and y parts: R_zz = 1 - 2 (qx^2 + qy^2)."""
-    cos_tilt = np.clip(1.0 - 2.0 * (np.square(qx) + np.square(qy)), -1.0, 1.0)
+    if isinstance(qx, float) and isinstance(qy, float):  # a tick's: the same
+        # IEEE operations without numpy's per-scalar cost (np.clip's ~3 us)
+        cos_tilt = min(max(1.0 - 2.0 * (qx * qx + qy * qy), -1.0), 1.0)
+    else:
+        cos_tilt = np.clip(1.0 - 2.0 * (np.square(qx) + np.square(qy)), -1.0, 1.0)
     return np.degrees(np.arccos(cos_tilt))
 
 

@@ -159,7 +159,9 @@ class FsrInsoles(LeafSystem):
         super().__init__()
         self._weight = float(operator_weight)
         self._spread = spread
-        self._feet = machine.feet
+        # Per foot: the sole centre's and the sensors' (n, 2) x, y, contiguous.
+        self._sole_xy = [foot.sole_position[:2].copy() for foot in machine.feet]
+        self._fsr_xy = [foot.fsr_points_F[:, :2].copy() for foot in machine.feet]
         self._shares = self.DeclareVectorInputPort("foot_weight_shares", 2)
         self._cop = self.DeclareVectorInputPort("foot_cop_offsets", 2)
         self._swing = self.DeclareVectorInputPort("swing_heights", 2)
@@ -170,10 +172,11 @@ class FsrInsoles(LeafSystem):
         cops = self._cop.Eval(context)
         swings = self._swing.Eval(context)
         readings = []
-        for i, foot in enumerate(self._feet):
-            centre = foot.sole_position[:2] + [cops[i], 0.0]
-            d2 = np.sum((foot.fsr_points_F[:, :2] - centre) ** 2, axis=1)
-            kernel = np.exp(-0.5 * d2 / self._spread**2)
+        for i, (sole, sensors) in enumerate(
+            zip(self._sole_xy, self._fsr_xy, strict=True)
+        ):
+            dx, dy = (sensors - [sole[0] + cops[i], sole[1] + 0.0]).T
+            kernel = np.exp(-0.5 * (dx * dx + dy * dy) / self._spread**2)
             load = 0.0 if swings[i] > 0 else shares[i] * self._weight
             readings.append(load * kernel / kernel.sum())
         output.SetFromVector(np.concatenate(readings))
