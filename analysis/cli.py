@@ -8,9 +8,11 @@ a command's options.
 """
 
 import argparse
+import io
 import sys
 import warnings
 from collections.abc import Callable
+from contextlib import redirect_stdout
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -70,18 +72,31 @@ def _add_demo_arguments(parser):
     return parser
 
 
+def _early_programs(args):
+    """The demo's one-process programs (margins, Figs. 2-3, the inter-foot
+    report: ~13 s); returns what they print."""
+    out = Path(args.out)
+    printed = io.StringIO()
+    with redirect_stdout(printed):
+        margin_report.run(
+            scenario_file=args.scenario,
+            scenario_text=args.scenario_text,
+            json_out=str(out / "margins.json"),
+        )
+        _run_figures(args)
+        interfoot_report.run(json_out=str(out / "interfoot.json"))
+    return printed.getvalue()
+
+
 def _run_demo(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    margin_report.run(
-        scenario_file=args.scenario,
-        scenario_text=args.scenario_text,
-        json_out=str(out / "margins.json"),
-    )
-    _run_figures(args)
-    interfoot_report.run(json_out=str(out / "interfoot.json"))
-    with shared_pool():  # one set of workers for all the programs below
+    with shared_pool() as pool:  # one set of workers for all the programs
+        # The one-process programs on a worker, beside reproduce's first
+        # runs: no core waits for them.
+        early = pool.submit(_early_programs, args)
         reproduce.run(out_dir=out / "reproduce")
+        print(early.result(), end="")
         machine_runs.run(out_dir=out / "machine")  # the second machine, exo_s8
 
 
