@@ -3,11 +3,14 @@
 import control
 import numpy as np
 import pytest
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Linearize
 
 from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
-from exo_drake.frequency.linearization import LinearizeDiscretePorts
+from exo_drake.frequency.linearization import (
+    LinearizeByDifferences,
+    LinearizeDiscretePorts,
+)
 from exo_drake.machine.actuator import ActuatorDynamics, ActuatorModel
 
 T = 0.001
@@ -66,3 +69,79 @@ def test_refuses_continuous_state():
     system.GetInputPort("cuff_wrench").FixValue(context, [0.0])
     with pytest.raises(ValueError, match="continuous"):
         LinearizeDiscretePorts(system, context, "cuff_wrench", "desired_task_wrench")
+
+
+class _KinkedLoop(LeafSystem):
+    """x+ = 0.5 x + u, y = x (group 0), and a group 1 that records |x| (a
+    kink at x = 0, as a controller's logged LP basis changes where its
+    optimum does) or, without `kinked`, 0."""
+
+    def __init__(self, kinked):
+        super().__init__()
+        self._kinked = kinked
+        self.DeclareVectorInputPort("u", 1)
+        x = self.DeclareDiscreteState(1)
+        self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(0.001, 0.0, self._Update)
+        self.DeclareStateOutputPort("y", x)
+
+    def _Update(self, context, discrete_state):
+        x = context.get_discrete_state(0).GetAtIndex(0)
+        u = self.get_input_port().Eval(context)[0]
+        discrete_state.get_mutable_vector(0).SetAtIndex(0, 0.5 * x + u)
+        discrete_state.get_mutable_vector(1).SetAtIndex(0, abs(x) * self._kinked)
+
+
+class _RunningMaximum(LeafSystem):
+    """An observer: m+ = max(m, |x|) (a kink at x = 0), feeding nothing."""
+
+    def __init__(self):
+        super().__init__()
+        self.DeclareVectorInputPort("x", 1)
+        self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(0.001, 0.0, self._Update)
+
+    def _Update(self, context, discrete_state):
+        m = context.get_discrete_state(0).GetAtIndex(0)
+        x = abs(self.get_input_port().Eval(context)[0])
+        discrete_state.get_mutable_vector(0).SetAtIndex(0, max(m, x))
+
+
+def _observed_loop(kinked):
+    builder = DiagramBuilder()
+    loop = builder.AddNamedSystem("loop", _KinkedLoop(kinked))
+    observer = builder.AddNamedSystem("observer", _RunningMaximum())
+    builder.Connect(loop.get_output_port(), observer.get_input_port())
+    builder.ExportInput(loop.get_input_port(), "u")
+    builder.ExportOutput(loop.get_output_port(), "y")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    diagram.get_input_port().FixValue(context, [0.0])
+    return LinearizeByDifferences(
+        diagram,
+        context,
+        "u",
+        "y",
+        exclude=["observer", ("loop", 1)],
+        step=1e-4,
+        one_sided_tolerance=1e-3,
+        min_step=1e-8,
+    )
+
+
+def test_an_excluded_observers_kinks_do_not_shrink_the_step():
+    """At x = 0 the observer's running maximum has a kink: a subsystem
+    excluded whole is not judged, so the step stays 1e-4 and the column is
+    smooth. An excluded group of a kept system is judged: its kink shrinks
+    the step to the floor and the column is reported non-smooth. The kept
+    model is x+ = 0.5 x + u either way (closed form)."""
+    for kinked in (False, True):
+        lin = _observed_loop(kinked)
+        np.testing.assert_allclose(lin.A, [[0.5]], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(lin.B, [[1.0]], rtol=0, atol=1e-12)
+        if kinked:
+            assert lin.difference_steps[0] < 1e-7
+            assert lin.nonsmooth_columns == ["loop/0"]
+        else:
+            assert lin.difference_steps[0] == 1e-4
+            assert lin.nonsmooth_columns == []

@@ -123,10 +123,11 @@ def LinearizeByDifferences(
 
     `one_sided_tolerance`: for a piecewise-smooth step (an LP's optimum is
     piecewise linear), each column's forward and backward quotients are
-    compared on the kept states and the outputs (an excluded observer's
-    own kinks, a running maximum's, do not count); while they differ by
-    more than this fraction of the column there (the step straddles a
-    kink), the step shrinks tenfold, down to
+    compared on every row but those of a subsystem excluded whole (an
+    observer's own kinks, a running maximum's, do not count; an excluded
+    group of a kept system, a controller's LP basis, does); while they
+    differ by more than this fraction of the column there (the step
+    straddles a kink), the step shrinks tenfold, down to
     `min_step`. The result's `difference_steps` holds each column's step
     (states, then inputs) and `nonsmooth_columns` the labels of those that
     never agreed (a kink at the operating point itself).
@@ -154,11 +155,13 @@ def LinearizeByDifferences(
     if map_.excluded:  # all at once: a state that feeds nothing changes nothing
         directions.append((sum(map_.unit(i) for i in map_.excluded), np.zeros(nu)))
     base = evaluate(np.zeros(nx), np.zeros(nu)) if one_sided_tolerance else None
-    # The rows that are kept (states, then outputs) judge a step: an
-    # excluded observer's own kinks (a running maximum) must not shrink it.
-    judged = (
-        np.setdiff1d(np.arange(base.size), map_.excluded) if base is not None else None
-    )
+    # Every row but an excluded subsystem's judges a step: an observer's own
+    # kinks (a monitor's running maximum) must not shrink it, while an
+    # excluded group of a kept system (a controller's LP basis) still shows
+    # where that system's active set changes.
+    judged = None
+    if base is not None:
+        judged = np.setdiff1d(np.arange(base.size), map_.observers)
     columns, steps, rough = [], [], []
     for k, (dx, du) in enumerate(directions):
         weights = np.abs(np.concatenate([dx, du]))
@@ -256,6 +259,8 @@ class _StepMap:
             if (name, None) in wanted or (name, group) in wanted
         }
         self.excluded = sorted(dropped)
+        # The entries of the subsystems excluded whole (observers).
+        self.observers = [i for i in dropped if (self.groups[i][0], None) in wanted]
         self.kept = [i for i in range(len(self.owners)) if i not in dropped]
 
     def get(self, context):
