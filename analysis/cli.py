@@ -9,9 +9,11 @@ a command's options.
 
 import argparse
 import io
+import os
 import sys
 import warnings
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from contextlib import redirect_stdout
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,6 +47,7 @@ from exo_drake.analysis._common import (
     add_figure_arguments,
     add_testbed_scenario_argument,
     shared_pool,
+    single_threaded_blas,
 )
 from exo_drake.diagrams.linearized_limits import BandwidthWarning
 
@@ -88,16 +91,40 @@ def _early_programs(args):
     return printed.getvalue()
 
 
+def _in_the_background():
+    """The second machine's process (and the pool it opens): single-threaded
+    BLAS, and a lower priority, so it takes a core when reproduce's
+    programs leave one idle (their own steps: results, reports, figures)
+    rather than slowing them."""
+    os.nice(10)
+    single_threaded_blas()
+
+
+def _second_machine(out):
+    """machine_runs (exo_s8) into OUT/machine; returns what it printed."""
+    printed = io.StringIO()
+    with redirect_stdout(printed):
+        machine_runs.run(out_dir=Path(out) / "machine")
+    return printed.getvalue()
+
+
 def _run_demo(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    with shared_pool() as pool:  # one set of workers for all the programs
-        # The one-process programs on a worker, beside reproduce's first
-        # runs: no core waits for them.
+    # The second machine's programs in a process of their own (with its own
+    # pool, at a lower priority) beside reproduce's: whenever reproduce runs
+    # a step of its own (results, reports, figures) the other's jobs keep the
+    # cores busy. And the one-process programs on a worker of reproduce's
+    # pool, beside its first runs.
+    with (
+        ProcessPoolExecutor(1, initializer=_in_the_background) as second,
+        shared_pool() as pool,
+    ):
+        machine = second.submit(_second_machine, out)
         early = pool.submit(_early_programs, args)
         reproduce.run(out_dir=out / "reproduce")
         print(early.result(), end="")
-        machine_runs.run(out_dir=out / "machine")  # the second machine, exo_s8
+        print(machine.result(), end="")
 
 
 BENCH_SUITES = (
