@@ -190,15 +190,17 @@ def _run(out, prefix, duration, replay, linearize_points, analyses, grid_points)
     print(f"all runs: {time.perf_counter() - start:.0f} s")
     results = machine_results(out, prefix)
     if analyses:
+        # tune first: its one-process steps then run while other work is
+        # left (exo-drake demo runs this beside reproduce), not last.
+        recommended, _ = tune.run(
+            scenario_file=f"{prefix}_d4.yaml", out_dir=out / "tune"
+        )
         figures, _ = linearize.run(
             scenario_file=f"{prefix}_d4.yaml",
             out_dir=out / "linearize",
             points=tuple(linearize_points),
             onset_points=(),
             grid_points=grid_points or linearize.GRID_POINTS,
-        )
-        recommended, _ = tune.run(
-            scenario_file=f"{prefix}_d4.yaml", out_dir=out / "tune"
         )
         linearized = {a: figures[f"recommended_bandwidth_{a}"] for a in recommended}
         results["rows"] += _bandwidth_rows(prefix, linearized, recommended)

@@ -342,6 +342,8 @@ def HumanSpring_(T):
         def _state_space_input(self, context):
             equilibrium = self._equilibrium_port.Eval(context)
             interface = self._interface_port.Eval(context)
+            if T is float:  # (np.errstate costs ~2 us a call)
+                return equilibrium - interface
             with np.errstate(all="ignore"):  # see StateSpaceLeafMixin._affine
                 return equilibrium - interface
 
