@@ -75,20 +75,26 @@ def _add_demo_arguments(parser):
     return parser
 
 
-def _early_programs(args):
-    """The demo's one-process programs (margins, Figs. 2-3, the inter-foot
-    report: ~13 s); returns what they print."""
-    out = Path(args.out)
+def _printed(program, *args):
+    """What `program(*args)` prints, captured (for a program run in another
+    process, shown later)."""
     printed = io.StringIO()
     with redirect_stdout(printed):
-        margin_report.run(
-            scenario_file=args.scenario,
-            scenario_text=args.scenario_text,
-            json_out=str(out / "margins.json"),
-        )
-        _run_figures(args)
-        interfoot_report.run(json_out=str(out / "interfoot.json"))
+        program(*args)
     return printed.getvalue()
+
+
+def _early_programs(args):
+    """The demo's one-process programs (margins, Figs. 2-3, the inter-foot
+    report: ~13 s)."""
+    out = Path(args.out)
+    margin_report.run(
+        scenario_file=args.scenario,
+        scenario_text=args.scenario_text,
+        json_out=str(out / "margins.json"),
+    )
+    _run_figures(args)
+    interfoot_report.run(json_out=str(out / "interfoot.json"))
 
 
 def _in_the_background():
@@ -101,11 +107,8 @@ def _in_the_background():
 
 
 def _second_machine(out):
-    """machine_runs (exo_s8) into OUT/machine; returns what it printed."""
-    printed = io.StringIO()
-    with redirect_stdout(printed):
-        machine_runs.run(out_dir=Path(out) / "machine")
-    return printed.getvalue()
+    """machine_runs (exo_s8) into OUT/machine."""
+    machine_runs.run(out_dir=Path(out) / "machine")
 
 
 def _run_demo(args):
@@ -120,8 +123,8 @@ def _run_demo(args):
         ProcessPoolExecutor(1, initializer=_in_the_background) as second,
         shared_pool() as pool,
     ):
-        machine = second.submit(_second_machine, out)
-        early = pool.submit(_early_programs, args)
+        machine = second.submit(_printed, _second_machine, out)
+        early = pool.submit(_printed, _early_programs, args)
         reproduce.run(out_dir=out / "reproduce")
         print(early.result(), end="")
         print(machine.result(), end="")

@@ -328,7 +328,7 @@ class SharedBodyLP:
             np.zeros(NUM_COLUMNS), np.full(NUM_COLUMNS, np.inf), self.x
         )
         self._program = prog
-        self._pending = None  # a tick's rows not yet in the program (prog)
+        self._stale = False  # the last update()'s rows not yet in the program
         self._x_index = np.array([prog.FindDecisionVariableIndex(v) for v in self.x])
         self._solver = ClpSolver()
         self._lexicographic = None
@@ -340,14 +340,14 @@ class SharedBodyLP:
         update() only keeps a tick's rows: most ticks' optimum is the last
         basis's vertex (certified without Clp), so the rows go into the
         program's bindings (~35 us a tick) only when it is read."""
-        if self._pending is not None:
-            (rows, lower, upper), bounds = self._pending
+        if self._stale:
+            rows, lower, upper = self._lp_rows
             m = self.num_joints + 2 * CONTACT_ROWS
             self._rows.evaluator().UpdateCoefficients(rows[:m], lower[:m], upper[:m])
             if self._compatibility is not None:
                 self._compatibility.evaluator().UpdateCoefficients(rows[m:], lower[m:])
-            self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), bounds)
-            self._pending = None
+            self._bounds.evaluator().set_bounds(np.zeros(NUM_COLUMNS), self._upper)
+            self._stale = False
         return self._program
 
     @property
@@ -393,8 +393,8 @@ class SharedBodyLP:
         self._finite = maps_finite  # every map and bound finite
         upper = np.full(NUM_COLUMNS, np.inf)
         upper[_P1] = upper[_N1] = dead_zone
-        self._pending = (self._lp_rows, upper)
         self._upper = upper
+        self._stale = True
         self._dead_zone = dead_zone
 
     def _tick_rows(self, reaction, G_inv, target_a, loaded, contacts, operator):

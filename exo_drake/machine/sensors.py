@@ -175,7 +175,7 @@ class FsrInsoles(LeafSystem):
         for i, (sole, sensors) in enumerate(
             zip(self._sole_xy, self._fsr_xy, strict=True)
         ):
-            dx, dy = (sensors - [sole[0] + cops[i], sole[1] + 0.0]).T
+            dx, dy = (sensors - [sole[0] + cops[i], sole[1]]).T
             kernel = np.exp(-0.5 * (dx * dx + dy * dy) / self._spread**2)
             load = 0.0 if swings[i] > 0 else shares[i] * self._weight
             readings.append(load * kernel / kernel.sum())
