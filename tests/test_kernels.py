@@ -13,6 +13,7 @@ from exo_drake.control.interfoot import (
     weight_distribution,
 )
 from exo_drake.control.interfoot_kernel import distance_outside
+from exo_drake.control.interfoot_system import InterFootTask
 from exo_drake.control.sbc import SharedBodyLP
 from exo_drake.control.sbc_model import ExoControllerModel
 from exo_drake.machine.exoskeleton import ExoPlantConfig
@@ -107,6 +108,55 @@ def test_the_compiled_hull_distance_is_the_python_one_and_a_closed_form():
             interfoot._distance_outside(points, p),
             atol=1e-14,
         )
+
+
+@pytest.mark.parametrize("projection", ["paper", "q_weighted"])
+def test_the_compiled_task_tick_is_the_autodiff_systems(projection):
+    """InterFootTask's float tick (interfoot_kernel.task_tick, one call)
+    against its AutoDiffXd form (the generic numpy path), every output, on
+    random placements with the COP anywhere from inside both soles to far
+    outside (so both statuses, both single supports and the dead zones'
+    min(w1, w2) branches come up), and a non-finite and a zero quaternion
+    (the nominal stance, status and all)."""
+    system = InterFootTask(SOLE, projection=projection)
+    autodiff = system.ToAutoDiffXd()
+    statuses, loaded = set(), set()
+    cases = []
+    for _ in range(30):
+        pose1, pose2 = _pose(RNG, 0.1), _pose(RNG, -0.1)
+        cop = np.array([*RNG.uniform([-0.25, -0.3], [0.25, 0.3]), 0.0])
+        cases.append((_vector(pose1), _vector(pose2), cop))
+    bad = cases[0][1].copy()
+    bad[5] = np.nan
+    cases.append((cases[0][0], bad, cases[0][2]))
+    bad = cases[0][1].copy()
+    bad[:4] = 0.0
+    cases.append((cases[0][0], bad, cases[0][2]))
+    for q1, q2, cop in cases:
+        ours = _system_outputs(system, q1, q2, cop)
+        theirs = _system_outputs(autodiff, q1, q2, cop)
+        for name, value in ours.items():
+            np.testing.assert_allclose(
+                value, _values(theirs[name]), rtol=1e-9, atol=1e-9, err_msg=name
+            )
+        statuses.add(int(ours["status"][0]))
+        loaded.add(tuple(ours["loaded_feet"]))
+    assert statuses == {0, 1, 2, 3}
+    assert {(0.0, 1.0), (1.0, 0.0), (1.0, 1.0)} <= loaded
+
+
+def _vector(pose):
+    return np.concatenate([pose.quaternion_wxyz, pose.position])
+
+
+def _system_outputs(system, q1, q2, cop):
+    context = system.CreateDefaultContext()
+    for name, value in (("pose_WF1", q1), ("pose_WF2", q2), ("human_cop_W", cop)):
+        system.GetInputPort(name).FixValue(context, value)
+    return {
+        system.get_output_port(i).get_name(): system.get_output_port(i).Eval(context)
+        for i in range(system.num_output_ports())
+    }
 
 
 def test_the_lp_affine_maps_are_the_statics_of_eq_43():

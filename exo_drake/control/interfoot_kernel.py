@@ -161,3 +161,33 @@ def distance_outside(points, p):
         gap = a + t * e - p
         best = min(best, np.sqrt(gap @ gap))
     return best
+
+
+@njit(cache=True)
+def task_tick(q1, q2, cop, corners_F, centre_F, Q0_inv, eps, paper, limits):
+    """InterFootTask's whole float tick in one call (each step the function
+    above of its name): (input_fault's code, G^-1, X_bar, [w1, w2], status
+    0 OK / 1 COP outside the support, the dead-zone widths, loaded [0/1 x
+    2]). `limits`: [cop_tolerance, load_threshold, dead_zone_max (6)]. On a
+    fault (code > 0) the arrays are empty: the caller takes the nominal
+    stance."""
+    values = np.empty(17)
+    values[:7], values[7:14], values[14:] = q1, q2, cop
+    code = input_fault(values)
+    if code:
+        empty = np.empty(0)
+        return code, np.empty((0, 0)), np.empty((0, 0)), empty, 0.0, empty, empty
+    w2, corners = weight_share(cop, q1[:4], q1[4:], q2[:4], q2[4:], corners_F, centre_F)
+    outside = distance_outside(corners, cop[:2].copy())
+    w1 = 1.0 - w2
+    arrays = decomposition_arrays(
+        q1[:4], q1[4:], q2[:4], q2[4:], w1, w2, Q0_inv, eps, paper
+    )
+    status = 0.0 if outside <= limits[0] else 1.0
+    # dead_zone_widths: dead_zone_max * 2 min(w1, w2) (Sec. VI-C)
+    widths = limits[2:8] * (2.0 * (w1 if w1 < w2 else w2))
+    weights = np.array([w1, w2])
+    loaded = np.empty(2)
+    for i in range(2):
+        loaded[i] = 1.0 if weights[i] > limits[1] else 0.0
+    return code, arrays[-1], arrays[6], weights, status, widths, loaded

@@ -15,12 +15,7 @@ from exo_drake.control.interfoot import (
     decomposition,
     weight_distribution,
 )
-from exo_drake.control.interfoot_kernel import (
-    decomposition_arrays,
-    distance_outside,
-    input_fault,
-    weight_share,
-)
+from exo_drake.control.interfoot_kernel import input_fault, task_tick
 from exo_drake.machine.exoskeleton import FootSole
 from exo_drake.math.spatial_force import values_of
 
@@ -126,15 +121,15 @@ def InterFootTask_(T):
                     f"projection must be one of {PROJECTIONS}, got {projection!r}"
                 )
             self._projection = projection
-            # Constants of the compiled tick (interfoot_kernel).
-            self._sole_points = (
+            # Constants of the compiled tick (interfoot_kernel.task_tick).
+            limits = [self._config.cop_tolerance, self._config.load_threshold]
+            self._kernel_constants = (
                 self._sole.corners_F(),
                 np.array([self._sole.centre_x, self._sole.centre_y, 0.0]),
-            )
-            self._base_cost = (
                 self._config.base_cost_inverse(),
                 float(self._config.unloaded_floor),
                 projection == "paper",
+                np.array(limits + list(self._config.dead_zone_max), float),
             )
             self._pose1_port = self.DeclareVectorInputPort("pose_WF1", 7)
             self._pose2_port = self.DeclareVectorInputPort("pose_WF2", 7)
@@ -174,44 +169,41 @@ def InterFootTask_(T):
             q1 = self._pose1_port.Eval(context)
             q2 = self._pose2_port.Eval(context)
             cop = self._cop_port.Eval(context)
-            values = values_of(np.concatenate([q1, q2, cop]))
-            fault = _INPUT_FAULTS[input_fault(values)]
             task = None
-            if T is float and fault is None:
-                try:
-                    task = self._float_task(q1, q2, cop)
-                except (np.linalg.LinAlgError, ZeroDivisionError):
-                    fault = InterFootStatus.DEGENERATE_INPUT
+            if T is float:
+                task, fault = self._float_task(q1, q2, cop)
+            else:
+                values = values_of(np.concatenate([q1, q2, cop]))
+                fault = _INPUT_FAULTS[input_fault(values)]
             if task is None:
                 task = self._generic_task(q1, q2, cop, fault)
-            finite = fault is None
-            if finite:
-                w1, w2 = task["weights"]
-                task["widths"] = dead_zone_widths(w1, w2, self._config)
-                shares = values_of(task["weights"])
-                task["loaded"] = (shares > self._config.load_threshold).astype(float)
+                if fault is None:
+                    w1, w2 = task["weights"]
+                    task["widths"] = dead_zone_widths(w1, w2, self._config)
+                    shares = values_of(task["weights"])
+                    threshold = self._config.load_threshold
+                    task["loaded"] = (shares > threshold).astype(float)
             abstract_value.set_value(task)
 
         def _float_task(self, q1, q2, cop):
-            """The tick in double precision: interfoot_kernel's compiled
-            forms of weight_distribution and the decomposition."""
-            w2, corners = weight_share(
-                cop, q1[:4], q1[4:], q2[:4], q2[4:], *self._sole_points
+            """(the task or None, the input fault or None) in double
+            precision: interfoot_kernel.task_tick, the compiled forms of
+            weight_distribution, the decomposition and the dead zones, in
+            one call; None on a fault (the nominal stance follows)."""
+            try:
+                code, G_inv, X_bar, weights, status, widths, loaded = task_tick(
+                    q1, q2, cop, *self._kernel_constants
+                )
+            except (np.linalg.LinAlgError, ZeroDivisionError):
+                return None, InterFootStatus.DEGENERATE_INPUT
+            if code:
+                return None, _INPUT_FAULTS[code]
+            status = (
+                InterFootStatus.COP_OUTSIDE_SUPPORT if status else InterFootStatus.OK
             )
-            outside = distance_outside(corners, cop[:2].copy())
-            w1 = 1.0 - w2
-            arrays = decomposition_arrays(
-                q1[:4], q1[4:], q2[:4], q2[4:], w1, w2, *self._base_cost
-            )
-            status = InterFootStatus.OK
-            if not outside <= self._config.cop_tolerance:
-                status = InterFootStatus.COP_OUTSIDE_SUPPORT
-            return dict(
-                G_inv=arrays[-1],
-                X_bar=arrays[6],
-                weights=np.array([w1, w2]),
-                status=float(status),
-            )
+            task = dict(G_inv=G_inv, X_bar=X_bar, weights=weights, status=float(status))
+            task["widths"], task["loaded"] = widths, loaded
+            return task, None
 
         def _generic_task(self, q1, q2, cop, fault):
             """The tick for any scalar type (AutoDiffXd: the linearization),

@@ -8,6 +8,7 @@ the last logged sample is the run's worst case.
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from exo_drake.control.monitor_kernel import update_figures
 from exo_drake.control.sbc import contact_rows, scale_rows
 from exo_drake.control.sbc_system import SbcStatus
 from exo_drake.machine.exoskeleton import SIDES
@@ -49,16 +50,27 @@ _N = len(MONITOR_FIGURES)
 _ANCHOR = slice(_N, _N + 6)
 _LOADED = slice(_N + 6, _N + 8)
 _OPERATOR = slice(_N + 8, _N + 20)
+#: The SbcStatus values whose ticks are held to the contact rows; any other
+#: status of the controller's is a hold (counted in hold_ticks), but RELAXED.
+_CONTACT_CHECKED = (
+    SbcStatus.OPTIMAL,
+    SbcStatus.WEIGHTED_FALLBACK,
+    SbcStatus.GRAVITY_COMPENSATION,
+)
+_NO_PREDICTION = np.zeros(18)  # (not read when the contact is not checked)
 
 
 def tilt_deg(qx, qy):
     """Angle (deg) between a frame's z axis and the world's, from its unit
     quaternion's x and y parts: R_zz = 1 - 2 (qx^2 + qy^2)."""
-    if isinstance(qx, float) and isinstance(qy, float):  # a tick's: the same
-        # IEEE operations without numpy's per-scalar cost (np.clip's ~3 us)
-        cos_tilt = min(max(1.0 - 2.0 * (qx * qx + qy * qy), -1.0), 1.0)
-    else:
-        cos_tilt = np.clip(1.0 - 2.0 * (np.square(qx) + np.square(qy)), -1.0, 1.0)
+    cos_tilt = np.clip(1.0 - 2.0 * (np.square(qx) + np.square(qy)), -1.0, 1.0)
+    return _tilt_deg_of_cos(cos_tilt)
+
+
+def _tilt_deg_of_cos(cos_tilt):
+    """The tilt (deg) of a clipped R_zz (monitor_kernel gives the tick's;
+    numpy's arccos, which the kernel's libm one differs from in the last
+    bit)."""
     return np.degrees(np.arccos(cos_tilt))
 
 
@@ -96,9 +108,16 @@ class SafetyMonitor(LeafSystem):
         self._limit = np.asarray(torque_limits, float)
         if np.any(self._limit <= 0.0):
             raise ValueError("torque_limits must be > 0 (N m) for every joint")
-        self._C, self._c = scale_rows(*contact_rows(limits, sole))
+        C, self._c = scale_rows(*contact_rows(limits, sole))
+        self._C = np.ascontiguousarray(C, float)
         self._shared = limits.count_operator_weight
         self._period = float(period)
+        # monitor_kernel.update_figures's constants (see its docstring).
+        self._constants = np.array(
+            [period, STANCE_FORCE, TOUCHDOWN_S, _ANCHOR.start, _LOADED.start]
+            + [_OPERATOR.start],
+            float,
+        )
         self._tau = self.DeclareVectorInputPort("actuator_torques", self._limit.size)
         self._grf = self.DeclareVectorInputPort("foot_contact_forces_W", 6)
         self._soles = [
@@ -123,60 +142,38 @@ class SafetyMonitor(LeafSystem):
 
     def _Update(self, context, discrete_state):
         x = context.get_discrete_state_vector().CopyToVector()
-        figures = x[:_N]
-        figures[0] = max(
-            figures[0], np.max(np.abs(self._tau.Eval(context)) / self._limit)
-        )
-        self._update_feet(context, x)
+        status = None
         if self._status.HasValue(context):
             status = int(round(self._status.Eval(context)[0]))
-            if status in (
-                SbcStatus.OPTIMAL,
-                SbcStatus.WEIGHTED_FALLBACK,
-                SbcStatus.GRAVITY_COMPENSATION,
-            ):
-                figures[1] = max(figures[1], self._contact_violation(context, x))
-            elif status == SbcStatus.RELAXED:
-                figures[5] += 1
-            else:
-                figures[6] += 1
+        check = status in _CONTACT_CHECKED
+        tilt_cos = update_figures(
+            x,
+            self._tau.Eval(context),
+            self._limit,
+            self._grf.Eval(context),
+            (self._soles[0].Eval(context), self._soles[1].Eval(context)),
+            self._constants,
+            check,
+            self._predicted.Eval(context) if check else _NO_PREDICTION,
+            self._C,
+            self._c,
+        )
+        for c in tilt_cos:  # each foot's, in stance past touchdown
+            if c <= 1.0:
+                x[4] = max(x[4], _tilt_deg_of_cos(c))
+        if status is not None:
+            if status == SbcStatus.RELAXED:
+                x[5] += 1
+            elif not check:
+                x[6] += 1
             x[_LOADED] = self._loaded.Eval(context)
             if self._shared and self._operator.HasValue(context):
                 # As the SBC: a non-finite reading counts as no operator
                 # load (the LP's rows then had none; and a NaN here would
-                # vanish from the max in _contact_violation).
+                # vanish from the max in the contact violation).
                 operator = self._operator.Eval(context)
                 x[_OPERATOR] = operator if np.isfinite(operator).all() else 0.0
         discrete_state.set_value(x)
-
-    def _update_feet(self, context, x):
-        grf = self._grf.Eval(context)
-        anchors = x[_ANCHOR].reshape(2, 3)
-        for i, port in enumerate(self._soles):
-            pose = port.Eval(context)
-            if grf[3 * i + 2] <= STANCE_FORCE:
-                anchors[i] = 0.0
-                continue
-            if anchors[i, 0] == 0.0:  # stance begins: anchor the sole here
-                anchors[i] = [0.0, pose[4], pose[5]]
-            anchors[i, 0] += self._period  # time in this stance, s
-            slip = np.hypot(pose[4] - anchors[i, 1], pose[5] - anchors[i, 2])
-            x[2 + i] = max(x[2 + i], slip)
-            if anchors[i, 0] <= TOUCHDOWN_S + 1e-9:  # (sums of the period)
-                continue
-            x[4] = max(x[4], tilt_deg(pose[1], pose[2]))
-        x[_ANCHOR] = anchors.ravel()
-
-    def _contact_violation(self, context, x):
-        predicted = self._predicted.Eval(context)
-        extra = x[_OPERATOR]  # zero unless limits.count_operator_weight
-        worst = 0.0
-        for i in range(2):
-            if x[_LOADED][i] < 0.5:  # the LP's loaded set, one tick ago
-                continue
-            f = predicted[6 + 6 * i : 12 + 6 * i] + extra[6 * i : 6 * i + 6]
-            worst = max(worst, float(np.max(self._c - self._C @ f)))
-        return worst
 
 
 def monitor_value(vector):
