@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from exo_drake.control import sbc_kernel
 from exo_drake.control.sbc import NUM_COLUMNS, SharedBodyLP
 from exo_drake.control.sbc_kernel import basis_at, certified_vertex
 from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
@@ -194,3 +195,31 @@ def test_each_certified_level_of_the_lexicographic_sequence_is_optimal(monkeypat
     # the duals' signs flipped it was 418, which fails here.
     assert sum(given) >= 500
     assert len(checked) >= 0.9 * sum(given)
+
+
+def test_a_basis_of_column_bounds_is_solved_in_closed_form_to_the_bit():
+    """A basis of one bound per column (a standing tick's: every column at
+    0 or its dead zone) is a signed permutation M: its vertex and
+    multipliers in closed form are, to the bit, the general solve's
+    (inverse of M times b and cost). A row of A or two bounds of one
+    column leave it to the general solve."""
+    rng = np.random.default_rng(3)
+    m, n = 5, 8
+    A = rng.normal(size=(m, n))
+    lower, upper = np.full(m, -np.inf), np.full(m, np.inf)
+    col_upper = rng.uniform(0.5, 2.0, n)
+    for _ in range(50):
+        cost = rng.normal(size=n)
+        upper_bound = rng.random(n) < 0.4  # which columns sit at col_upper
+        basis = np.where(upper_bound, 2 * m + n, 2 * m) + np.arange(n)
+        basis = basis[rng.permutation(n)].astype(np.int64)
+        x, y = sbc_kernel._bound_vertex(m, n, col_upper, cost, basis)
+        M, b, _ = sbc_kernel._basis_rows(A, lower, upper, col_upper, basis)
+        M_inv = np.linalg.inv(M)
+        np.testing.assert_array_equal(x, M_inv @ b)
+        np.testing.assert_array_equal(y, M_inv.T @ cost)
+        np.testing.assert_array_equal(x, np.where(upper_bound, col_upper, 0.0))
+    basis[0] = 1  # a row of A
+    assert sbc_kernel._bound_vertex(m, n, col_upper, cost, basis)[0].size == 0
+    basis[0] = basis[1]  # one column's bound twice
+    assert sbc_kernel._bound_vertex(m, n, col_upper, cost, basis)[0].size == 0

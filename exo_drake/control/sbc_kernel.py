@@ -163,6 +163,31 @@ def _basis_rows(A, lower, upper, col_upper, basis):
 
 
 @njit(cache=True)
+def _bound_vertex(m, n, col_upper, cost, basis):
+    """(x, y) of a basis of column bounds alone, one per column (M a signed
+    permutation: a standing tick's optimum, every column at a bound), in
+    closed form: x_j = 0 or col_upper_j, y_i = +-cost_j. The same values as
+    the general solve, whose inverse of such an M is exact, zeros +0.0 as
+    its sums give them. Empty arrays for any other basis."""
+    x, y = np.zeros(n), np.zeros(n)
+    seen = np.zeros(n, np.bool_)
+    for i in range(n):
+        k = basis[i] - 2 * m
+        if k < 0:  # a row of A
+            return np.empty(0), np.empty(0)
+        j = k if k < n else k - n
+        if seen[j]:  # two bounds of one column: singular, the general solve
+            return np.empty(0), np.empty(0)
+        seen[j] = True
+        if k < n:  # x_j >= 0
+            y[i] = cost[j] + 0.0
+        else:  # -x_j >= -col_upper_j
+            x[j] = col_upper[j] + 0.0
+            y[i] = 0.0 - cost[j]
+    return x, y
+
+
+@njit(cache=True)
 def certified_vertex(A, lower, upper, col_upper, cost, basis):
     """(certified, x): the vertex of `basis` (n constraint indices, see
     _constraint) for min cost x s.t. lower <= A x <= upper, 0 <= x <=
@@ -180,11 +205,13 @@ def certified_vertex(A, lower, upper, col_upper, cost, basis):
     M, b, finite = _basis_rows(A, lower, upper, col_upper, basis)
     if not finite:
         return False, x
-    # One factorization for both solves: M x = b, M^T y = cost.
-    M_inv = np.linalg.inv(M)
     MT = np.ascontiguousarray(M.T)
-    x = M_inv @ b
-    y = np.ascontiguousarray(M_inv.T) @ cost
+    x, y = _bound_vertex(m, n, col_upper, cost, basis)
+    if x.size == 0:
+        # One factorization for both solves: M x = b, M^T y = cost.
+        M_inv = np.linalg.inv(M)
+        x = M_inv @ b
+        y = np.ascontiguousarray(M_inv.T) @ cost
     for i in range(n):  # the solves' own accuracy (a near-singular M)
         if abs(M[i] @ x - b[i]) > PRIMAL_TOLERANCE * (1.0 + abs(b[i])):
             return False, x
