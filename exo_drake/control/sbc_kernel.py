@@ -168,7 +168,8 @@ def _bound_vertex(m, n, col_upper, cost, basis):
     permutation: a standing tick's optimum, every column at a bound), in
     closed form: x_j = 0 or col_upper_j, y_i = +-cost_j. The same values as
     the general solve, whose inverse of such an M is exact, zeros +0.0 as
-    its sums give them. Empty arrays for any other basis."""
+    its sums give them. Empty arrays for any other basis (and an infinite
+    bound, which the general path refuses)."""
     x, y = np.zeros(n), np.zeros(n)
     seen = np.zeros(n, np.bool_)
     for i in range(n):
@@ -181,6 +182,8 @@ def _bound_vertex(m, n, col_upper, cost, basis):
         seen[j] = True
         if k < n:  # x_j >= 0
             y[i] = cost[j] + 0.0
+        elif not np.isfinite(col_upper[j]):  # no such bound: not a vertex
+            return np.empty(0), np.empty(0)
         else:  # -x_j >= -col_upper_j
             x[j] = col_upper[j] + 0.0
             y[i] = 0.0 - cost[j]
@@ -202,21 +205,22 @@ def certified_vertex(A, lower, upper, col_upper, cost, basis):
     for i in range(n):
         if basis[i] < 0 or basis[i] >= 2 * (m + n):
             return False, x
-    M, b, finite = _basis_rows(A, lower, upper, col_upper, basis)
-    if not finite:
-        return False, x
-    MT = np.ascontiguousarray(M.T)
     x, y = _bound_vertex(m, n, col_upper, cost, basis)
-    if x.size == 0:
+    if x.size == 0:  # (the closed form meets M x = b, M^T y = cost exactly)
+        M, b, finite = _basis_rows(A, lower, upper, col_upper, basis)
+        if not finite:
+            return False, np.zeros(n)
         # One factorization for both solves: M x = b, M^T y = cost.
         M_inv = np.linalg.inv(M)
+        MT = np.ascontiguousarray(M.T)
         x = M_inv @ b
         y = np.ascontiguousarray(M_inv.T) @ cost
-    for i in range(n):  # the solves' own accuracy (a near-singular M)
-        if abs(M[i] @ x - b[i]) > PRIMAL_TOLERANCE * (1.0 + abs(b[i])):
-            return False, x
-        if abs(MT[i] @ y - cost[i]) > DUAL_TOLERANCE * (1.0 + abs(cost[i])):
-            return False, x
+        for i in range(n):  # the solves' own accuracy (a near-singular M)
+            if abs(M[i] @ x - b[i]) > PRIMAL_TOLERANCE * (1.0 + abs(b[i])):
+                return False, x
+            if abs(MT[i] @ y - cost[i]) > DUAL_TOLERANCE * (1.0 + abs(cost[i])):
+                return False, x
+    for i in range(n):
         k = basis[i]
         row = k if k < m else k - m
         free = k < 2 * m and lower[row] == upper[row]
