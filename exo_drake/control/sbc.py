@@ -297,6 +297,7 @@ class SharedBodyLP:
                 "torque_limits must be finite limits >= 0 (N m), one per joint, "
                 f"got {torque_limits!r}"
             )
+        self._lowest_torques = -self.torque_limits
         n = self.num_joints = self.torque_limits.size
         if not 0 < n <= 12:
             raise ValueError(f"torque_limits: 1 to 12 joints, got {n}")
@@ -475,8 +476,11 @@ class SharedBodyLP:
         (unusable data: solve_weighted's failure). `bases`: the last tick's
         LPSolution.basis (num_bases x NUM_COLUMNS indices, -1 for none;
         flat), the warm start; the solution's basis is the next tick's."""
-        known = [None] * self.num_bases
-        if bases is not None:
+        if bases is None:
+            known = [None] * self.num_bases
+        elif self.num_bases == 1:  # the weighted LP's own
+            known = [bases if bases[0] >= 0 else None]
+        else:
             rows = np.asarray(bases).reshape(self.num_bases, NUM_COLUMNS)
             known = [row if row[0] >= 0 else None for row in rows]
         if self.priorities == "lexicographic" and self._finite:
@@ -560,7 +564,12 @@ class SharedBodyLP:
         the torque limits; the controller decays toward it when it holds
         (Sec. VI-D.2's gravity compensation from the last good state)."""
         tau = solution.tau - self._tau_x[:, _P_A] @ solution.forces[0:6]
-        return np.clip(tau, -self.torque_limits, self.torque_limits)
+        return self.clipped(tau)
+
+    def clipped(self, tau):
+        """tau within the torque limits (np.clip's values, a third of its
+        cost on a tick's few entries)."""
+        return np.minimum(np.maximum(tau, self._lowest_torques), self.torque_limits)
 
     def dead_zone_widths(self):
         """The dead-zone widths (6) of the last update()."""

@@ -167,8 +167,7 @@ class _ControllerCore:
                 # The limits are LP bounds, met to Clp's tolerance on the
                 # scaled rows (~1e-4 N m): clipped, so the command never
                 # exceeds them.
-                limit = self.lp.torque_limits
-                tau = np.clip(solution.tau, -limit, limit)
+                tau = self.lp.clipped(solution.tau)
                 out = np.concatenate(
                     [tau[self.active], solution.forces, solution.errors]
                 )
@@ -435,12 +434,15 @@ def SharedBodyController_(T):
             new, layout = held.copy(), self._core.layout
             status, out, columns = SbcStatus.HOLD_AND_DECAY, None, None
             diagnostics = [0.0, 0.0, 0.0]
-            inputs, degraded = self._core.degraded_inputs(inputs)
+            finite, degraded = np.isfinite(np.concatenate(inputs)).all(), False
+            if not finite:
+                inputs, degraded = self._core.degraded_inputs(inputs)
+                finite = np.isfinite(np.concatenate(inputs)).all()
             held_basis = held[layout["lp_basis"]]
             # Indices held as floats (rounded: a linearization perturbs them).
             basis = np.rint(held_basis).astype(np.int64)
             new_basis = None
-            if np.isfinite(np.concatenate(inputs)).all():
+            if finite:
                 x, wrench, g_inv, dead_zone, loaded = inputs
                 try:
                     status, out, columns, diagnostics, target, new_basis = (
