@@ -16,6 +16,7 @@ from exo_drake.control.interfoot_kernel import distance_outside
 from exo_drake.control.interfoot_system import InterFootTask
 from exo_drake.control.sbc import SharedBodyLP
 from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.human.operator import BackpackPoseError, BackpackWrenchToGeneralizedForce
 from exo_drake.machine.exoskeleton import ExoPlantConfig
 from exo_drake.machine.feet import FootSole
 from exo_drake.math.spatial_force import values_of
@@ -207,3 +208,29 @@ def test_the_compiled_compatibility_rows_are_z_transpose_c_of_the_statics():
         residual = ZC @ (f_0 + f_x @ x)
         scale = np.abs(ZC @ f_x).max(axis=1)
         np.testing.assert_allclose(rows @ x - rhs, residual / scale, atol=1e-12)
+
+
+def test_the_compiled_backpack_blocks_are_their_autodiff_forms():
+    """BackpackPoseError's and BackpackWrenchToGeneralizedForce's float
+    ticks (operator_kernel) against their AutoDiffXd forms (the generic
+    numpy path) on random base poses, references and wrenches, quaternions
+    off unit norm included (both normalize)."""
+    nx, q0, nv, v0 = 25, 0, 18, 0
+    error = BackpackPoseError(nx, q0)
+    wrench = BackpackWrenchToGeneralizedForce(nx, nv, q0, v0)
+    for _ in range(30):
+        x = RNG.normal(size=nx)
+        x[:4] *= RNG.uniform(0.5, 2.0) / np.linalg.norm(x[:4])
+        reference = np.concatenate([RNG.normal(size=4), RNG.normal(size=3)])
+        w = RNG.normal(size=6) * 50.0
+        for system, second in ((error, reference), (wrench, w)):
+            ours = _evaluated(system, x, second)
+            theirs = _evaluated(system.ToAutoDiffXd(), x, second)
+            np.testing.assert_allclose(ours, _values(theirs), rtol=1e-13, atol=1e-13)
+
+
+def _evaluated(system, *inputs):
+    context = system.CreateDefaultContext()
+    for i, value in enumerate(inputs):
+        system.get_input_port(i).FixValue(context, value)
+    return system.get_output_port().Eval(context)

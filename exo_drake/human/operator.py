@@ -17,6 +17,7 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from exo_drake.human.operator_kernel import pose_error, rotation
 from exo_drake.machine.exoskeleton import (
     gravity_acceleration,
 )
@@ -188,6 +189,9 @@ def BackpackPoseError_(T):
         def _CalcError(self, context, output):
             q = self._state_port.Eval(context)[self._start : self._start + 7]
             ref = self._ref_port.Eval(context)
+            if T is float:  # the same arithmetic, compiled (operator_kernel)
+                output.SetFromVector(pose_error(q, ref))
+                return
             R_WH = rotation_from_quaternion(q[:4])
             R_WR = rotation_from_quaternion(ref[:4])
             R = R_WR.T @ R_WH
@@ -248,7 +252,7 @@ def BackpackWrenchToGeneralizedForce_(T):
         def _Calc(self, context, output):
             _, nv, q0, v0 = self._args
             q = self._state_port.Eval(context)[q0 : q0 + 4]
-            R_WH = rotation_from_quaternion(q)
+            R_WH = rotation(q) if T is float else rotation_from_quaternion(q)
             w = self._wrench_port.Eval(context)
             tau = np.full(nv, 0.0 * w[0])  # float or AutoDiffXd zeros
             tau[v0 : v0 + 3] = R_WH @ w[:3]
