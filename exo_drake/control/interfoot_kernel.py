@@ -12,6 +12,8 @@ these against.
 import numpy as np
 from numba import njit
 
+from exo_drake.math.rotation_kernel import rotation
+
 __all__ = ["decomposition_arrays", "weight_share", "distance_outside", "input_fault"]
 
 
@@ -27,24 +29,6 @@ def input_fault(values):
         if n < 0.5 or n > 2.0:
             return 2
     return 0
-
-
-@njit(cache=True)
-def _rotation(q):
-    """R for a quaternion [w, x, y, z] (normalized here)."""
-    q = q / np.sqrt(q @ q)
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    R = np.empty((3, 3))
-    R[0, 0] = 1 - 2 * (y * y + z * z)
-    R[0, 1] = 2 * (x * y - w * z)
-    R[0, 2] = 2 * (x * z + w * y)
-    R[1, 0] = 2 * (x * y + w * z)
-    R[1, 1] = 1 - 2 * (x * x + z * z)
-    R[1, 2] = 2 * (y * z - w * x)
-    R[2, 0] = 2 * (x * z - w * y)
-    R[2, 1] = 2 * (y * z + w * x)
-    R[2, 2] = 1 - 2 * (x * x + y * y)
-    return R
 
 
 @njit(cache=True)
@@ -78,7 +62,7 @@ def decomposition_arrays(q1, p1, q2, p2, w1, w2, Q0_inv, eps, paper):
     (q_s, p_s, q_d, p_d, X, Gamma, X_bar, X_tilde^T, G, G^-1)."""
     q_s, q_d = _nlerp(q1, q2, w2), _nlerp(q1, q2, w1)
     p_s, p_d = w1 * p1 + w2 * p2, w2 * p1 + w1 * p2
-    R1, R2, R_s, R_d = _rotation(q1), _rotation(q2), _rotation(q_s), _rotation(q_d)
+    R1, R2, R_s, R_d = rotation(q1), rotation(q2), rotation(q_s), rotation(q_d)
     X1 = _force_transform(R_s, p_s, R1, p1)
     X2 = _force_transform(R_s, p_s, R2, p2)
     X = np.empty((6, 12))
@@ -108,7 +92,7 @@ def weight_share(cop, q1, p1, q2, p2, corners_F, centre_F):
     points = np.empty((8, 2))
     centres = np.empty((2, 2))
     for i, (q, p) in enumerate(((q1, p1), (q2, p2))):
-        R = _rotation(q)
+        R = rotation(q)
         centres[i] = (R @ centre_F + p)[:2]
         points[4 * i : 4 * i + 4] = (corners_F @ np.ascontiguousarray(R.T) + p)[:, :2]
     axis = centres[1] - centres[0]

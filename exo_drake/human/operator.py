@@ -17,10 +17,11 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake.human.operator_kernel import pose_error, rotation
+from exo_drake.human.operator_kernel import pose_error
 from exo_drake.machine.exoskeleton import (
     gravity_acceleration,
 )
+from exo_drake.math.rotation_kernel import rotation
 from exo_drake.math.spatial_force import rotation_from_quaternion
 
 __all__ = [

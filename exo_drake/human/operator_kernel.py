@@ -11,25 +11,9 @@ generic (AutoDiffXd) forms, which the tests compare them with.
 import numpy as np
 from numba import njit
 
-__all__ = ["pose_error", "rotation"]
+from exo_drake.math.rotation_kernel import rotation
 
-
-@njit(cache=True)
-def rotation(q_wxyz):
-    """rotation_from_quaternion for a float quaternion [w, x, y, z]."""
-    q = q_wxyz / np.sqrt(q_wxyz @ q_wxyz)
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    R = np.empty((3, 3))
-    R[0, 0] = 1 - 2 * (y * y + z * z)
-    R[0, 1] = 2 * (x * y - w * z)
-    R[0, 2] = 2 * (x * z + w * y)
-    R[1, 0] = 2 * (x * y + w * z)
-    R[1, 1] = 1 - 2 * (x * x + z * z)
-    R[1, 2] = 2 * (y * z - w * x)
-    R[2, 0] = 2 * (x * z - w * y)
-    R[2, 1] = 2 * (y * z + w * x)
-    R[2, 2] = 1 - 2 * (x * x + y * y)
-    return R
+__all__ = ["pose_error"]
 
 
 @njit(cache=True)
