@@ -201,8 +201,14 @@ def InterFootTask_(T):
             status = (
                 InterFootStatus.COP_OUTSIDE_SUPPORT if status else InterFootStatus.OK
             )
-            task = dict(G_inv=G_inv, X_bar=X_bar, weights=weights, status=float(status))
-            task["widths"], task["loaded"] = widths, loaded
+            task = dict(
+                G_inv=G_inv,
+                X_bar=X_bar,
+                weights=weights,
+                status=float(status),
+                widths=widths,
+                loaded=loaded,
+            )
             return task, None
 
         def _generic_task(self, q1, q2, cop, fault):

@@ -111,11 +111,10 @@ class SafetyMonitor(LeafSystem):
         C, self._c = scale_rows(*contact_rows(limits, sole))
         self._C = np.ascontiguousarray(C, float)
         self._shared = limits.count_operator_weight
-        self._period = float(period)
         # monitor_kernel.update_figures's constants (see its docstring).
         self._constants = np.array(
-            [period, STANCE_FORCE, TOUCHDOWN_S, _ANCHOR.start, _LOADED.start]
-            + [_OPERATOR.start],
+            [period, STANCE_FORCE, TOUCHDOWN_S]
+            + [_ANCHOR.start, _LOADED.start, _OPERATOR.start],
             float,
         )
         self._tau = self.DeclareVectorInputPort("actuator_torques", self._limit.size)
