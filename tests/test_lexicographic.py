@@ -11,6 +11,7 @@ from exo_drake.control.sbc_lexicographic import (
     SolveLexicographic,
     _solve_lexicographic_highs,
     compare_levels,
+    inversion_impossible,
     priority_levels,
 )
 
@@ -160,6 +161,32 @@ def test_widely_separated_weights_make_the_weighted_lp_lexicographic():
             costs = lp.lexicographic.level_costs(weighted.columns)
             agree += compare_levels(costs, strict.level_costs)[0]
     assert agree >= total - 1 and total >= 38
+
+
+def test_the_inversion_check_skips_only_where_no_reference_can_invert():
+    """inversion_impossible (the check's shortcut: no reference solve)
+    holds only where compare_levels finds no inversion and no worse level
+    against any nonnegative reference: random costs at and about half its
+    tolerance, and the sample states' weighted optima against their
+    lexicographic ones."""
+    rng = np.random.default_rng(7)
+    atol = 2e-3
+    for _ in range(2000):
+        ours = rng.choice([0.0, 0.5 * atol, 0.5 * atol + 1e-9, 1.0]) * rng.random(6)
+        theirs = rng.choice([0.0, 1e-9, 1.0]) * rng.random(6)
+        if inversion_impossible(ours):
+            assert compare_levels(ours, theirs) == (True, False)
+    assert inversion_impossible(np.full(6, 0.5 * atol))
+    assert not inversion_impossible(np.r_[np.zeros(5), 0.5 * atol + 1e-12])
+    lp, skipped = _lp("weighted"), 0
+    for state in STATES:
+        _load(lp, state)
+        weighted, strict = lp.solve_weighted(), lp.lexicographic.solve()
+        ours = lp.lexicographic.level_costs(weighted.columns)
+        if strict.success and inversion_impossible(ours):
+            skipped += 1
+            assert compare_levels(ours, strict.level_costs) == (True, False)
+    assert skipped >= 1
 
 
 def test_a_failed_level_falls_back_to_the_weighted_lp():

@@ -23,6 +23,7 @@ __all__ = [
     "LexicographicLP",
     "LexicographicResult",
     "compare_levels",
+    "inversion_impossible",
     "LexicographicSolution",
     "SolveLexicographic",
     "PriorityComparison",
@@ -281,7 +282,12 @@ class PriorityComparison:
     lexicographic_level_costs: np.ndarray
 
 
-def compare_levels(ours, theirs, *, rtol=1e-4, atol=2e-3):
+#: compare_levels' tolerances (see CompareWithLexicographic).
+LEVEL_RTOL = 1e-4
+LEVEL_ATOL = 2e-3
+
+
+def compare_levels(ours, theirs, *, rtol=LEVEL_RTOL, atol=LEVEL_ATOL):
     """(agree, inversion) of a solution's level costs `ours` against the
     lexicographic optima `theirs` (tolerances: CompareWithLexicographic)."""
     worse = ours > theirs + atol + rtol * np.abs(theirs)
@@ -293,7 +299,18 @@ def compare_levels(ours, theirs, *, rtol=1e-4, atol=2e-3):
     return not np.any(worse), inversion
 
 
-def CompareWithLexicographic(lp, weighted_solution, *, rtol=1e-4, atol=2e-3):
+def inversion_impossible(ours, *, atol=LEVEL_ATOL):
+    """Whether compare_levels(ours, theirs) is (True, False) for every
+    lexicographic optimum `theirs`, without solving for it: each level
+    cost is a sum of slacks, so theirs >= 0 (to a solver's 1e-7), and a
+    level of `ours` within half of atol can never be worse than theirs +
+    atol. (A standing amplification meets every task: every tick.)"""
+    return bool(np.all(ours <= 0.5 * atol))
+
+
+def CompareWithLexicographic(
+    lp, weighted_solution, *, rtol=LEVEL_RTOL, atol=LEVEL_ATOL
+):
     """Level-by-level comparison of a weighted LP solution with the
     lexicographic optimum of the same data.
 

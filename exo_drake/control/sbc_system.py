@@ -13,7 +13,7 @@ from exo_drake.control.sbc_jacobian import (
     central_difference_jacobian,
     solution_on_basis,
 )
-from exo_drake.control.sbc_lexicographic import compare_levels
+from exo_drake.control.sbc_lexicographic import compare_levels, inversion_impossible
 from exo_drake.control.sbc_model import ExoControllerModel
 from exo_drake.math.spatial_force import values_of
 from exo_drake.math.validation import require_in_range
@@ -192,10 +192,12 @@ class _ControllerCore:
         priority-inversion event), else 0.0 (also when the lexicographic
         sequence fails: no event can be shown)."""
         lex = self.lp.lexicographic
+        ours = lex.level_costs(solution.columns)
+        if inversion_impossible(ours):  # no reference can show one: not solved
+            return 0.0
         reference = lex.solve()
         if not reference.success:
             return 0.0
-        ours = lex.level_costs(solution.columns)
         return float(compare_levels(ours, reference.level_costs)[1])
 
     def outputs_on_basis(self, theta, basis, loaded, contacts, operator):
