@@ -98,14 +98,15 @@ def fault_names():
 
 
 #: The runs of a scenario that share its first FAULT_TIME s (the same
-#: diagram and controller until the fault): one simulation to FAULT_TIME,
-#: then each from a clone of its context (SimulateBranches).
-SHARED = ("none", *FAULTS)
+#: diagram and controller until the fault; the fallback is a parameter of
+#: the context that no tick reads before a hold): one simulation to
+#: FAULT_TIME, then each from a clone of its context (SimulateBranches).
+SHARED = ("none", *FAULTS, *(f"{n}@{COMPARED_FALLBACK}" for n in FALLBACK_FAULTS))
 
 
 def jobs(out):
     """Per scenario, the SHARED runs as one job (its run directories), then
-    each other run (another machine or fallback: a diagram of its own)."""
+    each other run (another machine: a diagram of its own)."""
     shared = [
         ([str(out / f"{scenario}__{name}") for name in SHARED], f"{scenario}.yaml")
         for scenario in SCENARIOS
@@ -140,7 +141,8 @@ def _simulate(job):
             SimulateScenario(scenarios[directory], out_dir=partial)
         return names
     faults = {d: s.faults[0] if s.faults else None for d, s in scenarios.items()}
-    logs = simulate_shared(scenario_file, _text("none"), faults)
+    fallbacks = {d: s.controller.fallback for d, s in scenarios.items()}
+    logs = simulate_shared(scenario_file, _text("none"), faults, fallbacks)
     for directory, log in logs.items():
         with output_folder(directory) as partial:
             _write_scenario(partial, scenarios[directory])
@@ -148,16 +150,22 @@ def _simulate(job):
     return names
 
 
-def simulate_shared(scenario_file, texts, faults):
+def simulate_shared(scenario_file, texts, faults, fallbacks=None):
     """{key: log} of the runs of a scenario (with the `texts` merged) that
     differ only in a fault (faults[key], a FaultConfig or None) from one
-    time on: one diagram with an injector on each of their signals, all off
-    until half a step before that time, where each run, from a clone of
-    the context, switches its own on (SimulateBranches). Each log is, to
-    the bit, the run's own: the scenario with `faults: [faults[key]]`
+    time on, and in the controller's fallback (fallbacks[key], one of
+    FALLBACKS; default: the scenario's): one diagram with an injector on
+    each of their signals, all off until half a step before that time,
+    where each run, from a clone of the context, switches its own on and
+    sets its fallback (SimulateBranches). Each log is, to the bit, the
+    run's own: the scenario with `faults: [faults[key]]` and that fallback
     simulated alone (tests/test_faults.py compares them)."""
     from exo_drake.diagrams.scenario import LoadScenario
-    from exo_drake.diagrams.simulate_exo import SetFaults, SimulateBranches
+    from exo_drake.diagrams.simulate_exo import (
+        SetFallback,
+        SetFaults,
+        SimulateBranches,
+    )
 
     times = {f.time for f in faults.values() if f is not None}
     if len(times) != 1:
@@ -170,11 +178,27 @@ def simulate_shared(scenario_file, texts, faults):
         scenario_file, data=[*texts, json.dumps({"faults": placeholders})]
     )
 
-    def switch_on(fault):
+    def switch_on(fault, fallback=None):
         changes = off if fault is None else {**off, fault.signal: fault}
-        return lambda diagram, context: SetFaults(diagram, context, changes)
 
-    branches = {key: switch_on(fault) for key, fault in faults.items()}
+        def edit(diagram, context):
+            SetFaults(diagram, context, changes)
+            if fallback is not None and fallback != campaign.controller.fallback:
+                SetFallback(diagram, context, fallback)
+
+        return edit
+
+    fallbacks = fallbacks or {}
+    exact = {campaign.controller.fallback, "decay_to_zero"}  # set_fallback's
+    inexact = sorted({f for f in fallbacks.values() if f not in exact})
+    if inexact:
+        raise ValueError(
+            f"fallbacks: a branch can only switch to 'decay_to_zero' (the "
+            f"scenario's is {campaign.controller.fallback!r}), got {inexact}"
+        )
+    branches = {
+        key: switch_on(fault, fallbacks.get(key)) for key, fault in faults.items()
+    }
     branch_time = fault_time - 0.5 * campaign.plant.time_step
     return SimulateBranches(campaign, branch_time, branches, shared=switch_on(None))
 

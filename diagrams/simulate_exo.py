@@ -11,6 +11,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
 from exo_drake.control.monitor import MONITOR_FIGURES
+from exo_drake.control.sbc_system import SharedBodyController
 from exo_drake.control.watchdog import WATCHDOG_FIGURES
 from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
 from exo_drake.machine.exoskeleton import SIDES
@@ -25,6 +26,7 @@ __all__ = [
     "SimulateScenario",
     "SimulateBranches",
     "SetFaults",
+    "SetFallback",
 ]
 
 
@@ -298,3 +300,17 @@ def SetFaults(diagram, context, faults):
     for injector in injectors:
         sub = injector.GetMyMutableContextFromRoot(context)
         injector.set_fault(sub, faults[injector.signal])
+
+
+def SetFallback(diagram, context, fallback):
+    """Sets the fallback (one of FALLBACKS) of the Shared-Body Controller of
+    `diagram` (at any depth) in its `context`
+    (SharedBodyController.set_fallback). The diagram must have exactly one
+    (ValueError otherwise)."""
+    found = [s for s in leaf_systems(diagram) if isinstance(s, SharedBodyController)]
+    if len(found) != 1:
+        raise ValueError(
+            f"fallback: the diagram has {len(found)} SharedBodyControllers, not one"
+        )
+    (controller,) = found
+    controller.set_fallback(controller.GetMyMutableContextFromRoot(context), fallback)

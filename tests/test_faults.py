@@ -155,8 +155,10 @@ def test_shared_runs_are_each_faults_own_run_to_the_bit():
     """The campaign's shared simulation (one run to the fault time, each
     fault from a clone) against each fault's scenario simulated alone:
     every logged column identical, for faults on four signals with a latch
-    (stuck), a one-step spike, NaN and none, and the branch refused outside
-    the run."""
+    (stuck), a one-step spike, NaN and none, the encoder's NaN with the
+    other fallback set at the branch (SetFallback), a fallback switch the
+    branch cannot make exactly refused, and the branch refused outside the
+    run."""
     import json
 
     from exo_drake.analysis.faults import FAULTS, simulate_shared
@@ -167,9 +169,19 @@ def test_shared_runs_are_each_faults_own_run_to_the_bit():
     names = ("ft_stuck", "encoder_nan", "actuator_stuck", "ft_spike_10x", "cop_outside")
     faults = {name: dict(FAULTS[name][0], time=fault_time) for name in names}
     configs = {name: FaultConfig(**fault) for name, fault in faults.items()}
-    logs = simulate_shared("weight_shift_slow.yaml", texts, {"none": None, **configs})
-    for name in ("none", *names):
+    # The encoder's NaN again with the other fallback: set at the branch.
+    decay = "encoder_nan@decay_to_zero"
+    faults[decay], configs[decay] = faults["encoder_nan"], configs["encoder_nan"]
+    logs = simulate_shared(
+        "weight_shift_slow.yaml",
+        texts,
+        {"none": None, **configs},
+        {decay: "decay_to_zero"},
+    )
+    fallback = "{controller: {fallback: decay_to_zero}}"
+    for name in ("none", *names, decay):
         alone = [json.dumps({"faults": [faults[name]]})] if name != "none" else []
+        alone += [fallback] if name == decay else []
         scenario = LoadScenario("weight_shift_slow.yaml", data=[*texts, *alone])
         reference, _ = SimulateScenario(scenario)
         np.testing.assert_array_equal(logs[name].time, reference.time)
@@ -180,6 +192,16 @@ def test_shared_runs_are_each_faults_own_run_to_the_bit():
     after = logs["none"].time >= fault_time + 0.0015
     assert np.all(logs["none"]["sbc_status"][after] == 0.0)
     assert np.all(logs["encoder_nan"]["sbc_status"][after] != 0.0)
+    # ... and the two fallbacks held it differently.
+    tau = [c for c in logs[decay].columns if c.startswith("tau_")]
+    assert any(not np.array_equal(logs[decay][c], logs["encoder_nan"][c]) for c in tau)
+    with pytest.raises(ValueError, match="can only switch to 'decay_to_zero'"):
+        simulate_shared(
+            "weight_shift_slow.yaml",
+            [*texts, fallback],
+            {"none": None, decay: configs[decay]},
+            {decay: "gravity_compensation"},
+        )
     with pytest.raises(ValueError, match="branch_time must be in"):
         SimulateBranches(scenario, 0.35, {})
 

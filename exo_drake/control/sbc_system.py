@@ -4,6 +4,7 @@ import enum
 
 import numpy as np
 from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import DiscreteStateIndex, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -124,13 +125,14 @@ class _ControllerCore:
             raise ValueError(
                 f"fallback must be one of {FALLBACKS}, got {kw['fallback']!r}"
             )
+        # The default of the system's fallback parameter (a Context's own).
         self.fallback = kw["fallback"]
 
-    def degraded_inputs(self, inputs):
+    def degraded_inputs(self, inputs, fallback):
         """(the tick's inputs, whether the task wrench was replaced): with
         the gravity-compensation fallback a non-finite task wrench alone is
         replaced by zeros (the amplification target 0)."""
-        if self.fallback != "gravity_compensation" or np.isfinite(inputs[1]).all():
+        if fallback != "gravity_compensation" or np.isfinite(inputs[1]).all():
             return inputs, False
         others = np.concatenate([inputs[0], *inputs[2:]])
         if not np.isfinite(others).all():
@@ -151,13 +153,24 @@ class _ControllerCore:
         )
         return reaction, target
 
-    def solve(self, x, wrench, g_inv, dead_zone, loaded, operator, basis=None):
+    def solve(
+        self,
+        x,
+        wrench,
+        g_inv,
+        dead_zone,
+        loaded,
+        operator,
+        basis=None,
+        fallback="gravity_compensation",
+    ):
         """(status, outputs (36 + n_a) or None, the LP's columns or None,
         this tick's diagnostics [priority inversion 0/1, lexicographic
         fallback 0/1, LPs solved], the fallback target (n_a) or None, the
         LP's optimal basis or None): the LP, then the relaxed LP.
         `operator`: the operator's foot wrenches (12) or None; `basis`: the
-        last tick's, the warm start (SharedBodyLP.solve_weighted)."""
+        last tick's, the warm start (SharedBodyLP.solve_weighted);
+        `fallback` (FALLBACKS): which target a hold will decay toward."""
         solves = 0
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
             self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
@@ -171,18 +184,18 @@ class _ControllerCore:
                 out = np.concatenate(
                     [tau[self.active], solution.forces, solution.errors]
                 )
-                inversion = fallback = 0.0
+                inversion = weighted_fallback = 0.0
                 if self.lp.priorities == "lexicographic":
-                    fallback = float(not solution.lexicographic)
-                    if level == SbcStatus.OPTIMAL and fallback:
+                    weighted_fallback = float(not solution.lexicographic)
+                    if level == SbcStatus.OPTIMAL and weighted_fallback:
                         level = SbcStatus.WEIGHTED_FALLBACK
                 elif self.check_priorities and level == SbcStatus.OPTIMAL:
                     inversion = self._inversion(solution)
                 target = np.zeros(self.na)
-                if self.fallback == "gravity_compensation":
+                if fallback == "gravity_compensation":
                     gravity = self.lp.gravity_compensation_torques(solution)
                     target = gravity[self.active]
-                diagnostics = [inversion, fallback, solves]
+                diagnostics = [inversion, weighted_fallback, solves]
                 return level, out, solution.columns, diagnostics, target, solution.basis
         return SbcStatus.HOLD_AND_DECAY, None, None, [0.0, 0.0, solves], None, None
 
@@ -338,6 +351,11 @@ def SharedBodyController_(T):
                 )
                 for name, entries in self._core.groups
             }
+            # A parameter, so that runs from one Context on can differ in it
+            # alone (set_fallback; analysis/faults.py's shared runs).
+            self._fallback_index = self.DeclareAbstractParameter(
+                AbstractValue.Make(str(self._core.fallback))
+            )
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
             for name, group, entries in self._core.outputs:
                 index = self._groups[group]
@@ -383,6 +401,30 @@ def SharedBodyController_(T):
             compensation). It feeds back only on a hold, so a linearization
             about a solved tick leaves it out."""
             return self._groups["fallback"]
+
+        def get_fallback(self, context):
+            """The context's fallback (one of FALLBACKS; the constructor's
+            `fallback` by default)."""
+            return context.get_abstract_parameter(self._fallback_index).get_value()
+
+        def set_fallback(self, context, fallback):
+            """Sets the context's fallback (one of FALLBACKS). From a tick
+            on which no hold has happened yet, the run goes on as one with
+            that fallback from the start, to the bit, when it is
+            "decay_to_zero": such a run holds a zero target, so the held
+            target is zeroed here. (To "gravity_compensation", the target is
+            held from the next solved tick on; a hold before then decays
+            toward zero.)"""
+            if fallback not in FALLBACKS:
+                raise ValueError(
+                    f"fallback must be one of {FALLBACKS}, got {fallback!r}"
+                )
+            context.get_mutable_abstract_parameter(self._fallback_index).set_value(
+                fallback
+            )
+            if fallback == "decay_to_zero":
+                target = context.get_mutable_discrete_state(self._groups["fallback"])
+                target.SetZero()
 
         @property
         def basis_state_group(self):
@@ -430,7 +472,7 @@ def SharedBodyController_(T):
                 self._loaded_port.Eval(context),
             ]
 
-        def _tick(self, held, inputs, operator):
+        def _tick(self, held, inputs, operator, fallback):
             """(new state values, status, the LP's columns or None, whether
             the task wrench was replaced by zeros) in double."""
             new, layout = held.copy(), self._core.layout
@@ -438,7 +480,7 @@ def SharedBodyController_(T):
             diagnostics = [0.0, 0.0, 0.0]
             finite, degraded = np.isfinite(np.concatenate(inputs)).all(), False
             if not finite:
-                inputs, degraded = self._core.degraded_inputs(inputs)
+                inputs, degraded = self._core.degraded_inputs(inputs, fallback)
                 finite = np.isfinite(np.concatenate(inputs)).all()
             held_basis = held[layout["lp_basis"]]
             # Indices held as floats (rounded: a linearization perturbs them).
@@ -449,7 +491,14 @@ def SharedBodyController_(T):
                 try:
                     status, out, columns, diagnostics, target, new_basis = (
                         self._core.solve(
-                            x, wrench, g_inv, dead_zone, loaded > 0.5, operator, basis
+                            x,
+                            wrench,
+                            g_inv,
+                            dead_zone,
+                            loaded > 0.5,
+                            operator,
+                            basis,
+                            fallback,
                         )
                     )
                 except (np.linalg.LinAlgError, ZeroDivisionError, RuntimeError):
@@ -489,13 +538,15 @@ def SharedBodyController_(T):
             held = self._held(context)
             inputs = self._inputs(context)
             operator = self._operator_wrenches(context)
+            fallback = self.get_fallback(context)
             if T is float:
-                new, *_ = self._tick(held, inputs, operator)
+                new, *_ = self._tick(held, inputs, operator, fallback)
                 self._store(discrete_state, new)
                 return
-            self._store(discrete_state, self._autodiff_tick(held, inputs, operator))
+            new = self._autodiff_tick(held, inputs, operator, fallback)
+            self._store(discrete_state, new)
 
-        def _autodiff_tick(self, held, inputs, operator):
+        def _autodiff_tick(self, held, inputs, operator, fallback):
             values = [ExtractValue(v).ravel() for v in inputs]
             gradients = [ExtractGradient(v) for v in inputs]
             held_value = ExtractValue(held).ravel()
@@ -505,7 +556,9 @@ def SharedBodyController_(T):
             def grad(g, n):
                 return g if g.shape[1] == width else np.zeros((n, width))
 
-            new, status, columns, degraded = self._tick(held_value, values, operator)
+            new, status, columns, degraded = self._tick(
+                held_value, values, operator, fallback
+            )
             layout, n = self._core.layout, new.size
             command, fallback = layout["command"], layout["fallback_target"]
             gradient = np.zeros((n, width))
