@@ -326,8 +326,13 @@ class FootSolePoses(LeafSystem):
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate()
         )
+        # Functions of the body poses alone (not of time): a log's read after
+        # a step stays valid for the next step's update.
+        inputs = {self.all_input_ports_ticket()}
         for i, name in enumerate(("pose_WF1", "pose_WF2")):
-            self.DeclareVectorOutputPort(name, 7, self._make_calc(i))
+            self.DeclareVectorOutputPort(
+                name, 7, self._make_calc(i), prerequisites_of_calc=inputs
+            )
 
     def _make_calc(self, i):
         def calc(context, output):

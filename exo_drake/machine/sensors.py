@@ -122,8 +122,15 @@ class BackpackForceSensor(LeafSystem):
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
         )
-        self.DeclareVectorOutputPort("backpack_wrench_H", 6, self._CalcReading)
-        self.DeclareVectorOutputPort("backpack_wrench_true_H", 6, self._CalcTrue)
+        # Functions of the reaction forces alone (not of time): a log's read
+        # after a step stays valid for the next step's update.
+        inputs = {self.all_input_ports_ticket()}
+        self.DeclareVectorOutputPort(
+            "backpack_wrench_H", 6, self._CalcReading, prerequisites_of_calc=inputs
+        )
+        self.DeclareVectorOutputPort(
+            "backpack_wrench_true_H", 6, self._CalcTrue, prerequisites_of_calc=inputs
+        )
 
     def _true(self, context):
         return self._reactions.Eval(context)[int(self._joint)].get_coeffs()
