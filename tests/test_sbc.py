@@ -273,6 +273,58 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
         assert np.all(np.isfinite(held))
 
 
+def test_the_fallback_is_a_context_parameter():
+    """The fallback is the Context's (default: the constructor's; a clone
+    keeps its own), and switching a gravity-compensation context to
+    decay_to_zero before a hold decays the command toward zero, as that
+    mode does from the start; bad names are refused by name, and
+    SetFallback refuses a diagram without exactly one controller."""
+    from exo_drake.control.sbc_system import FALLBACKS, SharedBodyController
+    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
+    from exo_drake.diagrams.scenario import LoadScenario
+    from exo_drake.diagrams.simulate_exo import SetFallback
+
+    exo = MakeExoskeletonDiagram(ExoScenario())
+    plant = exo.plant
+    controller = SharedBodyController(
+        plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=LIMITS
+    )
+    context = controller.CreateDefaultContext()
+    assert controller.get_fallback(context) == FALLBACKS[0] == "gravity_compensation"
+    x = np.concatenate([exo.initial_positions, np.zeros(plant.num_velocities())])
+    reaction, G_inv, _, widths, _, _ = _problem(0.2, 0.5, np.zeros(6))
+    wrench = np.array([0.0, 20.0, 0.0, 30.0, 0.0, -80.0])
+    for name, value in (
+        ("plant_state", x),
+        ("desired_task_wrench", wrench),
+        ("foot_force_to_task_map", G_inv.ravel()),
+        ("dead_zone_widths", widths),
+        ("loaded_feet", [1.0, 1.0]),
+    ):
+        controller.GetInputPort(name).FixValue(context, value)
+    good = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    controller.set_held_values(context, good)
+    assert np.max(np.abs(good[48:56])) > 1.0  # a gravity-compensation target
+    switched = context.Clone()
+    controller.set_fallback(switched, "decay_to_zero")
+    assert controller.get_fallback(context) == "gravity_compensation"
+    bad = x.copy()
+    bad[10] = math.nan
+    for c in (context, switched):
+        controller.GetInputPort("plant_state").FixValue(c, bad)
+    held = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(switched))
+    decay = math.exp(-0.001 / 0.2)
+    np.testing.assert_allclose(held[:8], decay * good[:8], rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(held[48:56], 0.0)
+    kept = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    assert np.max(np.abs(kept[:8] - held[:8])) > 1e-3  # the other target
+    with pytest.raises(ValueError, match="fallback must be one of"):
+        controller.set_fallback(context, "hold")
+    open_loop = MakeExoskeletonDiagram(LoadScenario("vi_d1.yaml"))
+    with pytest.raises(ValueError, match="has 0 SharedBodyControllers"):
+        SetFallback(open_loop.diagram, open_loop.create_context(), "decay_to_zero")
+
+
 @pytest.mark.slow
 def test_the_controller_models_the_scenarios_machine(tmp_path, edited_description):
     """The controller's model is parsed from the scenario's plant section:

@@ -95,6 +95,12 @@ def _layout(na, bases=1):
     return layout, groups, outputs
 
 
+def _require_fallback(fallback):
+    if fallback not in FALLBACKS:
+        raise ValueError(f"fallback must be one of {FALLBACKS}, got {fallback!r}")
+    return fallback
+
+
 class _ControllerCore:
     """The double-precision tick, shared by the float and AutoDiff forms."""
 
@@ -121,12 +127,8 @@ class _ControllerCore:
             "decay_time", decay_time, low=0.0, low_inclusive=False
         )
         self.decay = float(np.exp(-period / decay_time))
-        if kw["fallback"] not in FALLBACKS:
-            raise ValueError(
-                f"fallback must be one of {FALLBACKS}, got {kw['fallback']!r}"
-            )
         # The default of the system's fallback parameter (a Context's own).
-        self.fallback = kw["fallback"]
+        self.fallback = _require_fallback(kw["fallback"])
 
     def degraded_inputs(self, inputs, fallback):
         """(the tick's inputs, whether the task wrench was replaced): with
@@ -162,7 +164,7 @@ class _ControllerCore:
         loaded,
         operator,
         basis=None,
-        fallback="gravity_compensation",
+        fallback=None,
     ):
         """(status, outputs (36 + n_a) or None, the LP's columns or None,
         this tick's diagnostics [priority inversion 0/1, lexicographic
@@ -170,7 +172,9 @@ class _ControllerCore:
         LP's optimal basis or None): the LP, then the relaxed LP.
         `operator`: the operator's foot wrenches (12) or None; `basis`: the
         last tick's, the warm start (SharedBodyLP.solve_weighted);
-        `fallback` (FALLBACKS): which target a hold will decay toward."""
+        `fallback` (FALLBACKS; default the core's): which target a hold
+        will decay toward."""
+        fallback = self.fallback if fallback is None else fallback
         solves = 0
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
             self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
@@ -415,12 +419,8 @@ def SharedBodyController_(T):
             target is zeroed here. (To "gravity_compensation", the target is
             held from the next solved tick on; a hold before then decays
             toward zero.)"""
-            if fallback not in FALLBACKS:
-                raise ValueError(
-                    f"fallback must be one of {FALLBACKS}, got {fallback!r}"
-                )
             context.get_mutable_abstract_parameter(self._fallback_index).set_value(
-                fallback
+                _require_fallback(fallback)
             )
             if fallback == "decay_to_zero":
                 target = context.get_mutable_discrete_state(self._groups["fallback"])
