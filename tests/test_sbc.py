@@ -189,6 +189,19 @@ def test_property_no_limit_violation_and_finite(knee, w1, wrench, left, right):
         _check_solution(solution, reaction, loaded, q)
 
 
+def _fix_standing_inputs(controller, context, x, wrench, G_inv, widths):
+    """Fixes a standalone controller's inputs: state x, the task wrench,
+    G^-1, the dead zones, both feet loaded."""
+    for name, value in (
+        ("plant_state", x),
+        ("desired_task_wrench", wrench),
+        ("foot_force_to_task_map", G_inv.ravel()),
+        ("dead_zone_widths", widths),
+        ("loaded_feet", [1.0, 1.0]),
+    ):
+        controller.GetInputPort(name).FixValue(context, value)
+
+
 def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
     edited_description,
 ):
@@ -239,14 +252,7 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
             fallback=fallback,
         )
         context = controller.CreateDefaultContext()
-        for name, value in (
-            ("plant_state", x),
-            ("desired_task_wrench", wrench),
-            ("foot_force_to_task_map", G_inv.ravel()),
-            ("dead_zone_widths", widths),
-            ("loaded_feet", [1.0, 1.0]),
-        ):
-            controller.GetInputPort(name).FixValue(context, value)
+        _fix_standing_inputs(controller, context, x, wrench, G_inv, widths)
         update = controller.EvalUniquePeriodicDiscreteUpdate(context)
         good = controller.held_values(update)
         assert good[44] == SbcStatus.OPTIMAL
@@ -294,14 +300,7 @@ def test_the_fallback_is_a_context_parameter():
     x = np.concatenate([exo.initial_positions, np.zeros(plant.num_velocities())])
     reaction, G_inv, _, widths, _, _ = _problem(0.2, 0.5, np.zeros(6))
     wrench = np.array([0.0, 20.0, 0.0, 30.0, 0.0, -80.0])
-    for name, value in (
-        ("plant_state", x),
-        ("desired_task_wrench", wrench),
-        ("foot_force_to_task_map", G_inv.ravel()),
-        ("dead_zone_widths", widths),
-        ("loaded_feet", [1.0, 1.0]),
-    ):
-        controller.GetInputPort(name).FixValue(context, value)
+    _fix_standing_inputs(controller, context, x, wrench, G_inv, widths)
     good = controller.held_values(controller.EvalUniquePeriodicDiscreteUpdate(context))
     controller.set_held_values(context, good)
     assert np.max(np.abs(good[48:56])) > 1.0  # a gravity-compensation target
