@@ -98,9 +98,11 @@ def fault_names():
 
 
 #: The runs of a scenario that share its first FAULT_TIME s (the same
-#: diagram and controller until the fault; the fallback is a parameter of
-#: the context that no tick reads before a hold): one simulation to
-#: FAULT_TIME, then each from a clone of its context (SimulateBranches).
+#: diagram and controller until the fault; the fallback, a parameter of
+#: the context, changes nothing but the held target before the first hold
+#: or gravity-compensation tick, and every fault is off until FAULT_TIME):
+#: one simulation to FAULT_TIME, then each from a clone of its context
+#: (SimulateBranches).
 SHARED = ("none", *FAULTS, *(f"{n}@{COMPARED_FALLBACK}" for n in FALLBACK_FAULTS))
 
 
@@ -188,13 +190,18 @@ def simulate_shared(scenario_file, texts, faults, fallbacks=None):
 
         return edit
 
-    fallbacks = fallbacks or {}
-    exact = {campaign.controller.fallback, "decay_to_zero"}  # set_fallback's
+    fallbacks = {k: f for k, f in (fallbacks or {}).items() if f is not None}
+    unknown = sorted(set(fallbacks) - set(faults))
+    if unknown:
+        raise ValueError(f"fallbacks: no run {unknown} among the faults' keys")
+    # set_fallback's exact switches: to the scenario's own, or to zero.
+    exact = {campaign.controller.fallback, "decay_to_zero"}
     inexact = sorted({f for f in fallbacks.values() if f not in exact})
     if inexact:
         raise ValueError(
-            f"fallbacks: a branch can only switch to 'decay_to_zero' (the "
-            f"scenario's is {campaign.controller.fallback!r}), got {inexact}"
+            f"fallbacks: a branch can only keep the scenario's fallback "
+            f"({campaign.controller.fallback!r}) or switch to 'decay_to_zero', "
+            f"got {inexact}"
         )
     branches = {
         key: switch_on(fault, fallbacks.get(key)) for key, fault in faults.items()

@@ -195,12 +195,19 @@ def test_shared_runs_are_each_faults_own_run_to_the_bit():
     # ... and the two fallbacks held it differently.
     tau = [c for c in logs[decay].columns if c.startswith("tau_")]
     assert any(not np.array_equal(logs[decay][c], logs["encoder_nan"][c]) for c in tau)
-    with pytest.raises(ValueError, match="can only switch to 'decay_to_zero'"):
+    with pytest.raises(ValueError, match="or switch to 'decay_to_zero'"):
         simulate_shared(
             "weight_shift_slow.yaml",
             [*texts, fallback],
             {"none": None, decay: configs[decay]},
             {decay: "gravity_compensation"},
+        )
+    with pytest.raises(ValueError, match=r"fallbacks: no run \['typo'\]"):
+        simulate_shared(
+            "weight_shift_slow.yaml",
+            texts,
+            {"none": None, decay: configs[decay]},
+            {"typo": "decay_to_zero"},
         )
     with pytest.raises(ValueError, match="branch_time must be in"):
         SimulateBranches(scenario, 0.35, {})

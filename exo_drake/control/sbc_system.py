@@ -412,13 +412,15 @@ def SharedBodyController_(T):
             return context.get_abstract_parameter(self._fallback_index).get_value()
 
         def set_fallback(self, context, fallback):
-            """Sets the context's fallback (one of FALLBACKS). From a tick
-            on which no hold has happened yet, the run goes on as one with
-            that fallback from the start, to the bit, when it is
-            "decay_to_zero": such a run holds a zero target, so the held
-            target is zeroed here. (To "gravity_compensation", the target is
-            held from the next solved tick on; a hold before then decays
-            toward zero.)"""
+            """Sets the context's fallback (one of FALLBACKS). Before the
+            first hold (HOLD_AND_DECAY) and the first GRAVITY_COMPENSATION
+            tick (a lost task wrench, which decay_to_zero holds instead),
+            the two modes differ only in the held target; so from such a
+            context the run goes on as one with that fallback from the
+            start, to the bit, when it is "decay_to_zero": such a run holds
+            a zero target, and the held target is zeroed here. (To
+            "gravity_compensation", the target is held from the next solved
+            tick on; a hold before then decays toward zero.)"""
             context.get_mutable_abstract_parameter(self._fallback_index).set_value(
                 _require_fallback(fallback)
             )
