@@ -507,15 +507,15 @@ def SharedBodyController_(T):
                     # A singular map or a degenerate state (Drake refuses a
                     # zero quaternion): finite but unusable, hold and decay.
                     pass
-            command, fallback = layout["command"], layout["fallback_target"]
+            command, held_target = layout["command"], layout["fallback_target"]
             if out is None:
                 # Toward the target, never past it: each entry stays between
                 # the last command and the target, both within the limits.
-                target = held[fallback]
+                target = held[held_target]
                 new[command] = target + self._core.decay * (held[command] - target)
             else:
                 new[: layout["status"].start] = out
-                new[fallback] = target
+                new[held_target] = target
                 if degraded and status != SbcStatus.RELAXED:
                     status = SbcStatus.GRAVITY_COMPENSATION
             new[layout["status"]] = float(status)
@@ -562,7 +562,7 @@ def SharedBodyController_(T):
                 held_value, values, operator, fallback
             )
             layout, n = self._core.layout, new.size
-            command, fallback = layout["command"], layout["fallback_target"]
+            command, held_target = layout["command"], layout["fallback_target"]
             gradient = np.zeros((n, width))
             if degraded:  # the LP solved for a zero task wrench
                 values[1], gradients[1] = np.zeros(6), np.zeros((6, width))
@@ -570,9 +570,9 @@ def SharedBodyController_(T):
                 held_dx = grad(held_gradient, n)
                 decay = self._core.decay
                 gradient[command] = (
-                    decay * held_dx[command] + (1.0 - decay) * held_dx[fallback]
+                    decay * held_dx[command] + (1.0 - decay) * held_dx[held_target]
                 )
-                gradient[fallback] = held_dx[fallback]
+                gradient[held_target] = held_dx[held_target]
             else:
                 # (The fallback target's derivatives are left zero: it feeds
                 # back only on a hold, see fallback_state_group.)
