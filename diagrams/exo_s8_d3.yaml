@@ -1,10 +1,7 @@
 # exo_s8 (8 joints) in the VI-D.3 setting: gravity compensation (alpha0 =
-# 1) with the description's 11 kg payload behind the pelvis. TAMSI contact:
-# see exo_s8_d1.yaml.
+# 1) with the description's 11 kg payload behind the pelvis.
 plant:
   exoskeleton: package://exo_drake_models/exo_s8.yaml
-  multibody:
-    discrete_contact_approximation: tamsi
   payload_attached: true
 controller:
   enabled: true

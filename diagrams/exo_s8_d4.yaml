@@ -4,11 +4,8 @@
 # its grid at which every operator of the sweep keeps 30 deg of human phase
 # margin at every operating point (ty and fx 1.286, fz 2.268 rad/s; the
 # linearized loop with all three amplified is stable to 3.3 rad/s standing).
-# TAMSI contact: see exo_s8_d1.yaml.
 plant:
   exoskeleton: package://exo_drake_models/exo_s8.yaml
-  multibody:
-    discrete_contact_approximation: tamsi
   payload_attached: true
 controller:
   enabled: true

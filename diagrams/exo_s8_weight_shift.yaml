@@ -3,11 +3,8 @@
 # a pause at 70 % left, then onto the right foot, and the unloaded left foot
 # lifted by its strap. Steady windows (0.5 s after each change): [0.5, 1.0]
 # s even, [2.0, 3.0] s left, [4.0, 4.5] s 70/30, [5.5, 6.3] s right.
-# TAMSI contact: see exo_s8_d1.yaml.
 plant:
   exoskeleton: package://exo_drake_models/exo_s8.yaml
-  multibody:
-    discrete_contact_approximation: tamsi
 operator:
   keyframes:
     - {time: 0.0, left_share: 0.5}

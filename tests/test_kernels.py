@@ -31,9 +31,14 @@ def _pose(rng, y):
     return FootPose(q, np.array([rng.uniform(-0.2, 0.2), y, rng.uniform(0, 0.05)]))
 
 
-def _autodiff(pose):
-    ad = InitializeAutoDiff(np.concatenate([pose.quaternion_wxyz, pose.position]))
-    return FootPose.from_vector(ad.ravel())
+def _autodiff(*poses, cop=None):
+    """The poses (and a COP) in AutoDiffXd with one derivative vector over
+    all of them (Drake's AutoDiff needs the same size throughout)."""
+    parts = [np.concatenate([p.quaternion_wxyz, p.position]) for p in poses]
+    ad = InitializeAutoDiff(np.concatenate([*parts, [] if cop is None else cop]))
+    ad = ad.ravel()
+    out = [FootPose.from_vector(ad[7 * k : 7 * k + 7]) for k in range(len(poses))]
+    return (*out, ad[7 * len(poses) :]) if cop is not None else tuple(out)
 
 
 def _values(x):
@@ -51,7 +56,7 @@ def test_the_compiled_decomposition_is_the_generic_one(projection):
         w1 = float(RNG.choice([0.0, 1.0, RNG.uniform()]))
         ours = decomposition(pose1, pose2, w1, 1.0 - w1, config, projection)
         theirs = decomposition(
-            _autodiff(pose1), _autodiff(pose2), w1, 1.0 - w1, config, projection
+            *_autodiff(pose1, pose2), w1, 1.0 - w1, config, projection
         )
         for name in ("X", "Gamma", "X_bar", "X_tilde", "G", "G_inv"):
             a, b = getattr(ours, name), _values(getattr(theirs, name))
@@ -72,10 +77,11 @@ def test_the_compiled_weight_share_and_support_are_the_generic_ones():
         pose1, pose2 = _pose(RNG, 0.1), _pose(RNG, -0.1)
         cop = np.array([*RNG.uniform([-0.3, -0.3], [0.3, 0.3]), 0.0])
         ours = weight_distribution(cop, pose1, pose2, SOLE, config, strict=False)
+        ad1, ad2, ad_cop = _autodiff(pose1, pose2, cop=cop)
         theirs = weight_distribution(
-            InitializeAutoDiff(cop).ravel(),
-            _autodiff(pose1),
-            _autodiff(pose2),
+            ad_cop,
+            ad1,
+            ad2,
             SOLE,
             config,
             strict=False,

@@ -36,16 +36,55 @@ def test_pure_mass_margin_is_minus_phase_lag():
         assert len(m.crossovers) == 1
 
 
-def test_delay_margin_is_unwrapped_from_low_frequency():
-    # Mass plus delay tau: phase -180 - omega tau (deg) with no wrapping, so
-    # at omega_c tau = 7 rad the margin is -phi - 7 rad, about -381 degrees.
+def test_a_delay_margin_is_read_on_the_principal_branch_and_signed_by_the_loop():
+    # Mass plus delay tau: phase -180 - omega tau (deg), so at omega_c tau =
+    # 7 rad the phase of -C/H is 20 - 401.07 = -381.07 deg, which is -21.07
+    # in (-180, 180]. The mass on a delayed spring is unstable whatever the
+    # delay: the margin is negative.
     M, K = 1.0, 100.0
     tau = 7.0 / math.sqrt(K / M)
     omega = np.geomspace(0.1, 1000.0, 20000)
     frd = control.frd(np.exp(-1j * omega * tau) / (M * (1j * omega) ** 2), omega)
     m = human_phase_margin(frd, ComplexStiffnessHuman(K, -20.0))
-    np.testing.assert_allclose(m.margin_deg, 20.0 - math.degrees(7.0), atol=1e-3)
+    np.testing.assert_allclose(
+        m.margin_deg, 20.0 - math.degrees(7.0) + 360.0, atol=1e-3
+    )
     np.testing.assert_allclose(m.crossover_rad_s, 10.0, rtol=1e-6)
+    assert not m.stable
+
+
+def _delayed_mass_damper(tau, continuous=True, M=1.0, b=4.0, T=0.01):
+    """1 / (M s^2 + b s) with a delay tau: Pade (order 10) in continuous
+    time, whole samples of T in discrete time."""
+    plant = control.tf([1.0], [M, b, 0.0])
+    if continuous:
+        return control.tf(*control.pade(tau, 10)) * plant
+    delay = control.tf([1.0], [1.0] + [0.0] * round(tau / T), T)
+    return control.c2d(plant, T, method="zoh") * delay
+
+
+def _discrete_closed_loop_stable(compliance, stiffness):
+    num, den = (np.atleast_1d(np.squeeze(c)) for c in control.tfdata(compliance))
+    characteristic = np.polyadd(den, stiffness * num)
+    return bool(np.all(np.abs(np.roots(characteristic)) < 1.0))
+
+
+@pytest.mark.parametrize("continuous", [True, False])
+@pytest.mark.parametrize("tau", [0.01, 0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8])
+def test_through_several_phase_wraps_the_margin_is_positive_exactly_when_stable(
+    tau, continuous
+):
+    """A mass and damper behind a delay against a pure spring (the closed
+    loop is rational): omega_c tau runs from 0.1 to 8 rad, so the phase at
+    the crossover wraps up to once past -540 deg. Every margin lies in
+    (-180, 180], and the margin's sign is the closed loop's poles'."""
+    K = 100.0
+    C = _delayed_mass_damper(tau, continuous)
+    m = human_phase_margin(C, _Spring(K))
+    assert -180.0 < m.margin_deg <= 180.0
+    assert all(-180.0 < c.margin_deg <= 180.0 for c in m.crossovers)
+    stable = (_closed_loop_stable if continuous else _discrete_closed_loop_stable)(C, K)
+    assert m.stable == stable
 
 
 def _default_compliance():
@@ -126,7 +165,10 @@ def test_every_crossover_is_found_and_the_worst_reported():
         np.testing.assert_allclose(
             abs(C(1j * crossing.frequency_rad_s)), 1 / human.stiffness, rtol=1e-9
         )
-    assert m.margin_deg == min(c.margin_deg for c in m.crossovers)
+    # Unstable (the loop closed by the human has poles in the right half
+    # plane): the paper's worst crossover margin, negative.
+    assert m.closed_loop_unstable_poles > 0
+    assert m.margin_deg == min(c.margin_deg for c in m.crossovers) < 0.0
 
 
 @pytest.mark.parametrize(
@@ -264,7 +306,8 @@ def _closed_loop_stable(compliance, stiffness):
         (control.tf([1.0, 5.0], [1.0, 3.0, 10.0, 1.0]), 50.0),
         (control.tf([-1.0, 5.0], [1.0, 3.0, 10.0, 1.0]), 50.0),  # right zero
         # Unstable compliances, without a crossing (the mass on a negative
-        # spring: margin inf before) and with one.
+        # spring: -inf, no rotation stabilizes it) and with one (stable
+        # closed, then unstable closed).
         (control.tf([1.0], [10.0, 0.0, -2000.0]), 1000.0),
         (control.tf([1.0], [1.0, 1.0, -4.0]), 10.0),
         (control.tf([1.0], [1.0, -0.5, 4.0]), 2.0),
@@ -273,17 +316,16 @@ def _closed_loop_stable(compliance, stiffness):
         (control.tf([-1.0], [1.0, 2.0, 1.0]), 10.0),
     ],
 )
-def test_the_margin_never_calls_an_unstable_loop_stable(compliance, stiffness):
+def test_the_margin_is_positive_exactly_when_the_loop_is_stable(compliance, stiffness):
+    """With or without open-loop unstable poles (counted, P), the margin's
+    sign is the closed loop's: the encirclement count decides."""
     margin = human_phase_margin(compliance, _Spring(stiffness))
-    unstable_open_loop = bool(np.any(compliance.poles().real > 0))
-    assert margin.applicable == (not unstable_open_loop)
-    if margin.applicable:
-        assert margin.stable == _closed_loop_stable(compliance, stiffness)
-    else:
-        assert not margin.stable and math.isnan(margin.margin_deg)
+    unstable_open_loop = int(np.sum(compliance.poles().real > 0))
+    assert margin.open_loop_unstable_poles == unstable_open_loop
+    assert margin.stable == _closed_loop_stable(compliance, stiffness)
+    assert -180.0 < margin.margin_deg <= 180.0 or margin.crossovers == ()
+    if not margin.stable:
         assert "unstable pole" in margin.reason
-    if margin.stable:
-        assert _closed_loop_stable(compliance, stiffness)
 
 
 def test_a_negative_low_frequency_gain_takes_the_minus_180_branch():

@@ -43,6 +43,16 @@ def _frd(omega, log_gap, phase_deg):
     )
 
 
+class _Spring:
+    """A pure spring human, H = 1/k."""
+
+    def __init__(self, stiffness):
+        self.stiffness = stiffness
+
+    def compliance(self, omega):
+        return np.full(np.shape(omega), 1.0 / self.stiffness, complex)
+
+
 OMEGA5 = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
 
 
@@ -78,16 +88,23 @@ def test_discrete_unstable_poles_are_counted_with_their_growth_rate():
     C = control.tf([1.0], np.real(np.poly([z, np.conj(z)])), T)
     growth = np.sort(_unstable_poles(C).real)
     np.testing.assert_allclose(growth, [math.log(1.2) / T] * 2, rtol=1e-9)
-    # A real pole at z = 1.5: one, growing at ln(1.5)/T, named in the reason.
-    m = human_phase_margin(
-        # |C| falls from 0.02 (z = 1) to 0.004 (z = -1): it crosses 1/100.
-        control.tf([0.01], [1.0, -1.5], T),
+    # A real pole at z = 1.5 (P = 1), closed by a stiffness of 100: with a
+    # pure spring the closed loop's pole is z = 1.5 - 1 = 0.5, stable, and
+    # so is the complex-stiffness human's loop (phi = -20 deg): one
+    # encirclement of -1 counted, the margin positive.
+    C = control.tf([0.01], [1.0, -1.5], T)
+    for human in (
         ComplexStiffnessHuman(100.0, -20.0),
-    )
-    assert m.open_loop_unstable_poles == 1 and not m.stable
-    assert math.isnan(m.margin_deg) and math.isnan(m.crossover_rad_s)
-    assert isinstance(m.crossovers, tuple) and len(m.crossovers) == 1
-    assert f"{math.log(1.5) / T:.3g} /s" in m.reason
+        _Spring(100.0),
+    ):
+        m = human_phase_margin(C, human)
+        assert m.open_loop_unstable_poles == 1 and m.stable
+        assert m.closed_loop_unstable_poles == 0 and len(m.crossovers) == 1
+    # A gain too small to pull the pole inside (stiffness 40: 1.5 - 0.4):
+    # no crossover, unstable, -180 and the count named in the reason.
+    m = human_phase_margin(C, _Spring(40.0))
+    assert m.crossovers == () and m.margin_deg == -math.inf and not m.stable
+    assert "1 unstable pole(s)" in m.reason
 
 
 def test_continuous_pole_tolerance_is_relative_to_the_fastest_pole():
@@ -105,7 +122,8 @@ def test_no_crossover_gives_an_infinite_margin_and_no_frequency():
     m = human_phase_margin(_frd(OMEGA5, [1, 1, 2, 1, 1], [-90] * 5), _unit_human())
     assert m.margin_deg == math.inf and math.isnan(m.crossover_rad_s)
     assert m.crossovers == () and m.open_loop_unstable_poles == 0
-    assert m.reason == "" and m.stable
+    # The grid ends where |C/H| is still >= 1: no encirclement count, said.
+    assert m.stable and "no encirclement count" in m.reason
 
 
 def _unit_human(phase_deg=(10.0, 20.0, 30.0, 40.0, 50.0)):

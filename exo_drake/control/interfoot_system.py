@@ -3,7 +3,6 @@
 import enum
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -18,6 +17,7 @@ from exo_drake.control.interfoot import (
 from exo_drake.control.interfoot_kernel import input_fault, task_tick
 from exo_drake.machine.exoskeleton import FootSole
 from exo_drake.math.spatial_force import values_of
+from exo_drake.math.system_tree import python_object_value
 
 __all__ = ["InterFootStatus", "InterFootTask", "InterFootTask_"]
 
@@ -136,9 +136,7 @@ def InterFootTask_(T):
             self._cop_port = self.DeclareVectorInputPort("human_cop_W", 3)
             self._cache = self.DeclareCacheEntry(
                 "inter-foot decomposition",
-                ValueProducer(
-                    allocate=lambda: AbstractValue.Make(None), calc=self._CalcTask
-                ),
+                ValueProducer(allocate=python_object_value, calc=self._CalcTask),
                 {self.all_input_ports_ticket()},
             )
             prerequisites = {self._cache.ticket()}

@@ -3,11 +3,23 @@
     margin = angle C_H(j w_c) - angle H(j w_c) + 180 deg,  |C_H(j w_c)| = |H(j w_c)|
 
 For the complex-stiffness human angle H = phi, which is the paper's
-"angle C_H - phi + 180". The compliance phase is unwrapped from the lowest
-frequency, where its branch is fixed by the low-frequency asymptote
-c (j w)^-n of a real rational system (c real: -90 n degrees, minus 180 if
-c < 0; a mass-like port starts at -180). Every crossover is found and the
-worst (smallest) margin is reported.
+"angle C_H - phi + 180". The margin at each crossover is the phase of
+-C_H/H there, taken in (-180, 180]: the angle by which the loop's
+frequency response L = C_H / H misses the critical point -1, whatever
+branch C_H's unwrapped phase is on (a phase unwrapped from a frequency where
+it is not known reads the same crossover 360 deg off).
+
+Whether the loop closed by the human (1 + L = 0) is stable is decided
+separately, by the encirclement count of the Nyquist criterion:
+Z = P - (change of arg(1 + L) round the contour) / 2 pi, with P the open-loop
+unstable poles of C_H (the human has none) and the contour indented round
+the slow poles below the grid's lowest frequency (a mass's double
+integrator, a posture's drift). The margin reported is the smallest phase
+rotation of L that changes that verdict: min |margin at a crossover|,
+positive when the loop is stable and negative when it is not. It is the
+paper's worst margin wherever every crossover's margin has the loop's sign
+(an open-loop stable C_H crossing once), and it is > 0 exactly when the
+closed loop is stable for any C_H, with or without unstable poles.
 """
 
 import math
@@ -32,6 +44,7 @@ __all__ = [
     "max_stable_bandwidth",
     "frequency_grid",
     "unwrapped_phase_deg",
+    "principal_deg",
 ]
 
 _POINTS_PER_DECADE = 400
@@ -42,22 +55,26 @@ class Crossover:
     """One human crossover: |C_H(j w)| = |H(j w)|."""
 
     frequency_rad_s: float
-    compliance_phase_deg: float  # unwrapped from low frequency
+    compliance_phase_deg: float  # unwrapped from low frequency (for plots)
     human_phase_deg: float
-    margin_deg: float
+    margin_deg: float  # the phase of -C_H / H there, in (-180, 180]
 
 
 @dataclass(frozen=True)
 class HumanPhaseMargin:
-    """Definition 2 evaluated at every crossover; the worst one first.
+    """Definition 2 at every crossover, and the closed loop's verdict.
 
-    margin_deg is +inf and crossover_rad_s NaN when the magnitudes never
-    cross on the frequency grid. Definition 2 presumes C_H itself stable:
-    when it has open-loop unstable poles (`open_loop_unstable_poles` > 0)
-    the margin does not decide stability (the Nyquist count needs the
-    encirclements, which a margin does not give): margin_deg and
-    crossover_rad_s are NaN, `applicable` False with the `reason`, and
-    `stable` False (never certified). The crossovers found are kept.
+    margin_deg: positive exactly when the loop closed by the human is
+    stable. Stable: the smallest phase rotation of C_H / H that takes a
+    crossover onto -1 (module docstring), in (0, 180]. Unstable: the paper's
+    worst (smallest) crossover margin, or minus the smallest rotation when
+    no crossover's margin is negative, in (-180, 0]. Either is the paper's
+    worst margin when every crossover's margin has the loop's sign. Without
+    a crossover: +inf when stable, -inf when not (no phase rotation of the
+    loop changes it). crossover_rad_s: the crossover that
+    sets it (NaN without one). closed_loop_unstable_poles: the encirclement
+    count's Z; open_loop_unstable_poles: P (the poles of C_H outside the
+    slow disk below the grid).
     """
 
     margin_deg: float
@@ -65,17 +82,18 @@ class HumanPhaseMargin:
     crossovers: tuple
     open_loop_unstable_poles: int = 0
     reason: str = ""
+    closed_loop_unstable_poles: int = 0
 
     @property
     def applicable(self):
-        """Whether the margin decides stability (C_H open-loop stable)."""
-        return self.open_loop_unstable_poles == 0
+        """Whether the margin decides stability: always, now that its sign
+        is the encirclement count's (kept for callers that ask)."""
+        return True
 
     @property
     def stable(self):
-        """The margin's verdict: True when applicable and the worst margin
-        is positive."""
-        return self.applicable and self.margin_deg > 0.0
+        """The loop closed by the human is stable (margin > 0)."""
+        return self.margin_deg > 0.0
 
 
 def frequency_grid(system, points_per_decade=_POINTS_PER_DECADE):
@@ -115,38 +133,67 @@ def _evaluator(system):
     return lambda w: np.squeeze(system(1j * np.asarray(w)))
 
 
+def _low_frequency_order(omega, response):
+    """n of the low-frequency asymptote c (j w)^-n, from the slope of the
+    first two points (ValueError where the response is zero there, as a
+    loop whose input does not reach its output gives)."""
+    magnitude = np.abs(response[:2])
+    if not (np.all(np.isfinite(magnitude)) and np.all(magnitude > 0.0)):
+        raise ValueError(
+            f"the compliance is {response[0]:.3g} at {omega[0]:.3g} rad/s: zero or "
+            "not finite at the lowest frequencies (an input that does not reach "
+            "the output, B = 0?), so its phase has no branch"
+        )
+    slope = np.log(magnitude[1] / magnitude[0]) / np.log(omega[1] / omega[0])
+    return -round(slope)
+
+
 def _low_frequency_phase_deg(omega, response):
     """Branch of the phase at omega[0] from the asymptote c (j w)^-n."""
-    slope = np.log(abs(response[1]) / abs(response[0])) / np.log(omega[1] / omega[0])
-    n = -round(slope)
+    n = _low_frequency_order(omega, response)
     c = response[0] * (1j * omega[0]) ** n
     return -90.0 * n + (-180.0 if c.real < 0 else 0.0)
 
 
 def unwrapped_phase_deg(omega, response):
     """Phase in degrees, unwrapped from omega[0], where the branch is set by
-    the low-frequency asymptote c (j omega)^-n (see the module docstring)."""
+    the low-frequency asymptote c (j omega)^-n (see the module docstring).
+    For plots and reports of C_H's phase; the margin does not use it."""
     phase = np.degrees(np.unwrap(np.angle(response)))
     anchor = _low_frequency_phase_deg(omega, response)
     return phase + 360.0 * round((anchor - phase[0]) / 360.0)
 
 
-def human_phase_margin(compliance, human, omega=None):
+def principal_deg(angle_deg):
+    """An angle in (-180, 180] degrees."""
+    wrapped = math.fmod(float(angle_deg), 360.0)
+    if wrapped > 180.0:
+        wrapped -= 360.0
+    elif wrapped <= -180.0:
+        wrapped += 360.0
+    return wrapped
+
+
+def human_phase_margin(compliance, human, omega=None, *, open_loop_unstable_poles=None):
     """The human phase margin of a human-side compliance against a human.
 
     Args:
         compliance: C_H as a SISO python-control LTI (continuous or
             discrete) or FrequencyResponseData, m/N.
         human: a ComplexStiffnessHuman, a ConstantPhaseStiffness, or any
-            object with `compliance(omega)` giving H(j omega).
+            object with `compliance(omega)` giving H(j omega) (no poles in
+            the right half plane, H(-j omega) the conjugate).
         omega: frequency grid, rad/s (default: `frequency_grid`). Crossovers
             are bracketed on it and refined by root finding (LTI) or log-log
-            interpolation (FRD).
+            interpolation (FRD); its lowest frequency is the radius of the
+            slow disk the encirclement count goes round.
+        open_loop_unstable_poles: for FrequencyResponseData, the number of
+            poles of C_H with growth outside the slow disk (default 0; an
+            LTI's are counted from its poles).
 
     Returns:
-        HumanPhaseMargin (not applicable, margin NaN, when an LTI C_H has
-        open-loop unstable poles; an FRD's poles are unknown here, so the
-        caller must know it stable).
+        HumanPhaseMargin: the crossovers with their margins in (-180, 180]
+        and the margin whose sign is the closed loop's (module docstring).
 
     Example:
         >>> import control
@@ -174,11 +221,46 @@ def human_phase_margin(compliance, human, omega=None):
     H = np.asarray(human.compliance(omega))
     if not (np.all(np.isfinite(C)) and np.all(np.isfinite(H))):
         raise ValueError("compliance or human response is not finite on the grid")
+    crossovers = tuple(_crossovers(omega, C, H, evaluate, human))
+    margins = [c.margin_deg for c in crossovers]
+    try:
+        count = _EncirclementCount(compliance, human, omega, C, H, evaluate)
+        unstable, P = count.closed_loop_unstable(open_loop_unstable_poles)
+        reason = ""
+    except ValueError as e:
+        # An FRD that ends where the loop's gain is still >= 1: no count;
+        # the margins decide, as for an open-loop stable C_H crossing once.
+        P = int(open_loop_unstable_poles or 0)
+        unstable = int(P > 0 or (bool(margins) and min(margins) <= 0.0))
+        reason = f"no encirclement count ({e}); the worst crossover decides"
+    if unstable and not reason:
+        reason = (
+            f"the loop closed by the human has {unstable} unstable pole(s) "
+            f"(C_H has {P} open-loop unstable pole(s) outside the slow disk)"
+        )
+    if not crossovers:
+        margin = math.inf if not unstable else -math.inf
+        return HumanPhaseMargin(margin, math.nan, (), P, reason, unstable)
+    if not unstable:  # the smallest rotation to any crossover destabilizes
+        chosen = min(crossovers, key=lambda c: abs(c.margin_deg))
+        margin = abs(chosen.margin_deg)
+    else:  # the paper's worst margin, or the nearest rotation when none < 0
+        chosen = min(crossovers, key=lambda c: c.margin_deg)
+        margin = chosen.margin_deg
+        if margin >= 0.0:
+            chosen = min(crossovers, key=lambda c: abs(c.margin_deg))
+            margin = -abs(chosen.margin_deg)
+    return HumanPhaseMargin(
+        margin, chosen.frequency_rad_s, crossovers, P, reason, unstable
+    )
+
+
+def _crossovers(omega, C, H, evaluate, human):
+    """Every crossing of |C| and |H| on the grid, refined, with its margin
+    (the phase of -C/H, principal) and the unwrapped phases for reports."""
     phase_C = unwrapped_phase_deg(omega, C)
     phase_H = np.degrees(np.unwrap(np.angle(H)))
     gap = np.log(np.abs(C)) - np.log(np.abs(H))
-
-    crossovers = []
     for i in np.flatnonzero(np.sign(gap[:-1]) * np.sign(gap[1:]) <= 0):
         if gap[i] == 0 and i > 0:
             continue  # a zero on the grid is decided by the interval ending there
@@ -197,22 +279,106 @@ def human_phase_margin(compliance, human, omega=None):
                 np.degrees(np.angle(human.compliance(np.array([w]))[0])), ph
             )
         pc, ph = float(pc), float(ph)
-        crossovers.append(Crossover(w, pc, ph, pc - ph + 180.0))
-    unstable = _unstable_poles(compliance)
-    if unstable.size:
-        fastest = float(np.max(unstable.real))
-        reason = (
-            f"C_H has {unstable.size} open-loop unstable pole(s) (largest growth "
-            f"rate {fastest:.3g} /s): Definition 2's margin does not decide "
-            "stability; count the encirclements (Nyquist) or use closed-loop poles"
+        yield Crossover(w, pc, ph, principal_deg(pc - ph + 180.0))
+
+
+class _EncirclementCount:
+    """Z = P - (change of arg(1 + L) round the Nyquist contour) / 2 pi for
+    L = C_H / H, the contour indented round the slow disk |s| < omega[0].
+
+    The contour: the frequency axis from omega[0] up (Delta), its mirror
+    image (Delta again: L(-j w) is L(j w)'s conjugate), the arc round the
+    slow disk, and the closure at the top (L -> 0 beyond a continuous
+    system's grid; the point e^{j pi} of a discrete one's, where L is real).
+    The arc's change is 2 arg(1 + L(j omega_0)) up to whole turns: nearest
+    -n pi when |L| >= 1 there (L ~ c s^-n with n the slow disk's poles less
+    its zeros), nearest 0 when |L| < 1 (1 + L then stays off zero)."""
+
+    _MAX_STEP = math.pi / 4  # rad of arg(1 + L) between samples (LTI: refined)
+
+    def __init__(self, compliance, human, omega, C, H, evaluate):
+        self.human, self.evaluate = human, evaluate
+        self.radius = float(omega[0])
+        if evaluate is None:
+            self.omega, self.L = omega, C / H
+            self.slow_order = _low_frequency_order(omega, C)
+            self.system = None
+            return
+        self.system = compliance
+        roots = _s_plane(compliance)
+        self.slow_order = int(
+            np.sum(np.abs(roots["poles"]) < self.radius)
+            - np.sum(np.abs(roots["zeros"]) < self.radius)
         )
-        return HumanPhaseMargin(
-            math.nan, math.nan, tuple(crossovers), unstable.size, reason
+        self.omega = self._count_grid(compliance, omega, roots)
+        self.L = evaluate(self.omega) / np.asarray(human.compliance(self.omega))
+        self._refine()
+
+    def _count_grid(self, system, omega, roots):
+        if system.isdtime(strict=True):
+            top = math.pi / system.dt
+        else:
+            scales = np.abs(np.concatenate([roots["poles"], roots["zeros"]]))
+            scales = scales[np.isfinite(scales)]
+            top = max(omega[-1], 1e3 * (scales.max() if scales.size else 1.0))
+        grid = np.geomspace(
+            self.radius, top, 100 * max(int(np.log10(top / self.radius)), 1)
         )
-    if not crossovers:
-        return HumanPhaseMargin(math.inf, math.nan, ())
-    worst = min(crossovers, key=lambda c: c.margin_deg)
-    return HumanPhaseMargin(worst.margin_deg, worst.frequency_rad_s, tuple(crossovers))
+        return np.unique(np.concatenate([grid, omega[omega <= top]]))
+
+    def _refine(self):
+        for _ in range(30):
+            steps = np.abs(np.diff(np.angle(1.0 + self.L)))
+            steps = np.minimum(steps, 2 * np.pi - steps)
+            coarse = np.flatnonzero(steps > self._MAX_STEP)
+            if not coarse.size or self.omega.size > 200_000:
+                return
+            middle = np.sqrt(self.omega[coarse] * self.omega[coarse + 1])
+            L = self.evaluate(middle) / np.asarray(self.human.compliance(middle))
+            order = np.argsort(np.concatenate([self.omega, middle]))
+            self.omega = np.concatenate([self.omega, middle])[order]
+            self.L = np.concatenate([self.L, L])[order]
+
+    def open_loop_unstable(self, given):
+        if self.system is None:
+            return int(given or 0)
+        growing = _unstable_poles(self.system)
+        return int(np.sum(np.abs(growing) >= self.radius))
+
+    def closed_loop_unstable(self, given):
+        """(Z, P)."""
+        P = self.open_loop_unstable(given)
+        F = 1.0 + self.L
+        delta = float(np.unwrap(np.angle(F))[-1] - np.unwrap(np.angle(F))[0])
+        start, end = float(np.angle(F[0])), float(np.angle(F[-1]))
+        target = -self.slow_order * math.pi if abs(self.L[0]) >= 1.0 else 0.0
+        arc = 2 * start + 2 * math.pi * round((target - 2 * start) / (2 * math.pi))
+        discrete_top = self.system is not None and self.system.isdtime(strict=True)
+        if abs(self.L[-1]) >= 1.0 and not discrete_top:
+            raise ValueError(
+                f"|C_H / H| is {abs(self.L[-1]):.3g} >= 1 at the grid's highest "
+                f"frequency ({self.omega[-1]:.3g} rad/s): the encirclement count "
+                "needs the loop's gain below 1 there (extend the grid)"
+            )
+        close = math.radians(principal_deg(math.degrees(-2 * end)))
+        turns = (2 * delta + arc + close) / (2 * math.pi)
+        Z = P - turns
+        if abs(Z - round(Z)) > 0.05:
+            raise ValueError(
+                f"the encirclement count of the human loop is {Z:.3f}, not a whole "
+                "number: the frequency grid is too coarse near the critical point"
+            )
+        return int(round(Z)), P
+
+
+def _s_plane(system):
+    """Poles and zeros of an LTI as s-plane equivalents (log(z) / T)."""
+    poles = np.atleast_1d(system.poles()).astype(complex)
+    zeros = np.atleast_1d(system.zeros()).astype(complex)
+    if system.isdtime(strict=True):
+        with np.errstate(divide="ignore"):
+            poles, zeros = (np.log(r) / system.dt for r in (poles, zeros))
+    return {"poles": poles, "zeros": zeros}
 
 
 def _unstable_poles(system, tolerance=1e-9):

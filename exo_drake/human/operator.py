@@ -23,6 +23,7 @@ from exo_drake.machine.exoskeleton import (
 )
 from exo_drake.math.rotation_kernel import rotation
 from exo_drake.math.spatial_force import rotation_from_quaternion
+from exo_drake.math.system_tree import python_object_value
 
 __all__ = [
     "Keyframe",
@@ -105,9 +106,7 @@ class OperatorSchedule(LeafSystem):
         # The five outputs read one interpolation per time.
         self._now = self.DeclareCacheEntry(
             "scheduled values now",
-            ValueProducer(
-                allocate=lambda: AbstractValue.Make(None), calc=self._CalcNow
-            ),
+            ValueProducer(allocate=python_object_value, calc=self._CalcNow),
             {self.time_ticket()},
         )
         prerequisites = {self._now.ticket()}

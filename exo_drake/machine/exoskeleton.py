@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import (
@@ -26,6 +25,7 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 from exo_drake.machine.description import DEFAULT_EXOSKELETON, SIDES
 from exo_drake.machine.machine import FootSole, LoadMachine, ParseModel
 from exo_drake.machine.machine_checks import standing_positions
+from exo_drake.math.system_tree import python_object_value
 from exo_drake.math.validation import require_in_range
 
 __all__ = [
@@ -53,7 +53,7 @@ def gravity_acceleration(plant):
 #: Drake's contact models and discrete contact approximations ("": Drake's
 #: default for the contact model).
 CONTACT_MODELS = ("point", "hydroelastic", "hydroelastic_with_fallback")
-DISCRETE_CONTACT_APPROXIMATIONS = ("", "tamsi", "sap", "similar", "lagged")
+DISCRETE_CONTACT_APPROXIMATIONS = ("", "sap", "similar", "lagged")
 
 
 @dataclass
@@ -263,9 +263,7 @@ class FootContactForces(LeafSystem):
         # Both outputs read one pass over the contacts.
         self._sums = self.DeclareCacheEntry(
             "per-foot contact sums",
-            ValueProducer(
-                allocate=lambda: AbstractValue.Make(None), calc=self._CalcSums
-            ),
+            ValueProducer(allocate=python_object_value, calc=self._CalcSums),
             {self.all_input_ports_ticket()},
         )
         prerequisites = {self._sums.ticket()}

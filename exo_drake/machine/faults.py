@@ -82,9 +82,10 @@ class FaultInjector(LeafSystem):
         )
 
     def _active(self, fault):
-        """(fault, mask of the entries it hits), or None for no fault."""
+        """(fault, mask of the entries it hits), or () for no fault (the
+        parameter's value: nanobind's Value[object] refuses None)."""
         if fault is None:
-            return None
+            return ()
         fault.validate()
         entries = np.asarray(fault.entries, int)
         if entries.size and (entries.min() < 0 or entries.max() >= self._size):
@@ -97,7 +98,7 @@ class FaultInjector(LeafSystem):
 
     def _active_in(self, context):
         """The context's (fault, mask), or None (see _active)."""
-        return context.get_abstract_parameter(self._fault).get_value()
+        return context.get_abstract_parameter(self._fault).get_value() or None
 
     def fault(self, context):
         """The context's FaultConfig, or None."""
