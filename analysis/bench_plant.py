@@ -42,7 +42,11 @@ def _rtf(fn, duration, repeat):
 
 #: Each machine's zero-torque standing scenario: the plant with the
 #: operator and sensors, no controller (plant_operator_rtf).
-PLANT_ONLY = {"exo_p5": "vi_d1.yaml", "exo_s8": "exo_s8_d1.yaml"}
+PLANT_ONLY = {
+    "exo_p5": "vi_d1.yaml",
+    "exo_s8": "exo_s8_d1.yaml",
+    "exo_r10": "exo_r10_d1.yaml",
+}
 
 
 def _machine(scenario):

@@ -3,8 +3,12 @@
 Reads an exoskeleton description (models/*.yaml; see README "Your own
 exoskeleton") and its model file, and reports: the joints found and the
 role of each, the actuators and their effort limits (from the model or the
-description), the total and per-body mass, each foot's sole (frame,
-rectangle and where it came from, contact points, insole sensors); then a
+description), each joint's damping, the total and per-body mass, the frame
+links (massless bodies welded to a body with mass: a ROS export's sole or
+camera links), where the hip frame (the sensor weld's child: the frame of
+the backpack wrench and the amplification task) sits from the hip joints
+standing, each foot's sole (frame, rectangle and where it came from,
+contact points, insole sensors); then a
 short zero-torque settle standing with the operator's springs (the
 backpack load, and whether the machine falls over), the controller
 Jacobian's condition number at standing and whether the Shared-Body
@@ -12,7 +16,8 @@ Controller's LP is feasible there (gravity compensation, even weight).
 
 Every missing or inconsistent item is one `error:` line naming it; the
 exit status is then 1 (and the settle and the LP are skipped while the
-description has static errors). --json writes the report.
+description has static errors). A `warning:` line (the exit status stays)
+names each joint without damping. --json writes the report.
 """
 
 from dataclasses import asdict, dataclass, field
@@ -41,6 +46,14 @@ class ModelCheck:
     joints: list = field(default_factory=list)  # [name, role, limit N m]
     masses: dict = field(default_factory=dict)  # body -> kg
     total_mass: float = 0.0
+    frames: dict = field(default_factory=dict)  # massless body -> welded to
+    joint_damping: dict = field(default_factory=dict)  # joint -> N m s/rad
+    # The hip frame's origin from the hip flexion joints' midpoint, in the
+    # hip frame standing, m, and those joints.
+    hip_frame: str = ""
+    hip_frame_from_hip_joints_m: list = field(default_factory=list)
+    hip_joints: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
     feet: list = field(default_factory=list)  # dicts
     zero_torque: dict = field(default_factory=dict)  # backpack load, fall
     jacobian_condition: float = float("nan")
@@ -59,6 +72,11 @@ def check_model(description_path, *, settle=1.0, scenario_text=None):
         return report
     report.joints = _joint_roles(machine)
     report.masses, report.total_mass = dict(machine.masses), machine.total_mass()
+    report.frames = dict(machine.frames)
+    report.joint_damping = dict(machine.joint_damping)
+    report.warnings = _damping_warnings(machine)
+    report.hip_frame, report.hip_joints = machine.hip_frame, list(machine.hip_joints)
+    report.hip_frame_from_hip_joints_m = machine.hip_frame_from_hip_joints.tolist()
     report.feet = [_foot(foot) for foot in machine.feet]
     scenario = _scenario(description.path, settle, scenario_text)
     report.errors += _friction_errors(machine, scenario)
@@ -78,6 +96,17 @@ def check_model(description_path, *, settle=1.0, scenario_text=None):
             "(gravity compensation, even weight): check effort limits and soles"
         )
     return report
+
+
+def _damping_warnings(machine):
+    """One line per moving joint (the floating base's aside) without damping:
+    its loop may ring on at the operating point a linearization settles to."""
+    return [
+        f"joint {name!r} has no damping (0 N m s/rad in the model): a loop "
+        "without joint damping may not settle before a linearization"
+        for name, damping in machine.joint_damping.items()
+        if not damping > 0
+    ]
 
 
 def _joint_roles(machine):
@@ -206,12 +235,18 @@ def format_report(report):
     lines = [f"exoskeleton description: {report.description}"]
     if report.joints:
         lines.append("joints, torso down, left leg then right (|tau| limit):")
-        lines += [
-            f"  {n:<22} {role:<40} " + ("" if v is None else f"{v:7.1f} N m")
-            for n, role, v in report.joints
-        ]
+        lines += [_joint_line(report, *row) for row in report.joints]
         lines.append(f"mass: {report.total_mass:.2f} kg in total")
         lines += [f"  {body:<28} {kg:8.3f} kg" for body, kg in report.masses.items()]
+        lines.append(
+            f"frames (massless, welded to a body with mass): {len(report.frames)}"
+        )
+        lines += [f"  {frame:<28} on {body}" for frame, body in report.frames.items()]
+        lines.append(
+            f"hip frame {report.hip_frame}: "
+            f"{np.round(report.hip_frame_from_hip_joints_m, 4).tolist()} m from the "
+            f"midpoint of {' and '.join(report.hip_joints)} (hip frame, standing)"
+        )
     for foot in report.feet:
         length, width = foot["sole_size_m"]
         lines.append(
@@ -233,9 +268,19 @@ def format_report(report):
             f"controller at standing: cond(J) {report.jacobian_condition:.3g}, LP "
             f"{'feasible' if report.lp_feasible else 'INFEASIBLE'}"
         )
+    lines += [f"warning: {w}" for w in report.warnings]
     lines += [f"error: {e}" for e in report.errors]
-    lines.append(f"{len(report.errors)} error(s)")
+    lines.append(f"{len(report.errors)} error(s), {len(report.warnings)} warning(s)")
     return lines
+
+
+def _joint_line(report, name, role, limit):
+    """A joint's report line: role, |tau| limit and damping."""
+    line = f"  {name:<22} {role:<40} " + ("" if limit is None else f"{limit:7.1f} N m")
+    damping = report.joint_damping.get(name)
+    if damping is not None:
+        line += f"  damping {damping:g} N m s/rad"
+    return line
 
 
 def run(*, description, settle=1.0, json_out=None, scenario_text=None):

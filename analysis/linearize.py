@@ -16,10 +16,12 @@ Linearizes the exoskeleton diagram that is simulated
    the scenario's operator and against the simulated spring, and the
    recommended bandwidth: the largest on a bandwidth grid below which every
    operator of the set (stiffness scales x phase lags, as `exo-drake tune`)
-   keeps the target margin and the loop is stable. The margin presumes a
-   C_H without unstable poles: an axis whose C_H has an unstable
-   oscillating pole has no meaningful margin (reported NaN, `applicable`
-   false), and there only the closed loop's stability counts. A point whose
+   keeps the target margin and the loop is stable. Every margin lies in
+   (-180, 180] and is positive exactly when the loop closed by that
+   operator is stable (the encirclement count, exo_drake.frequency.margins);
+   at every grid point the margin against the simulated spring must agree
+   with the linearized closed loop's poles, or the program stops naming the
+   point, axis and bandwidth. A point whose
    loop is unstable at every bandwidth of the grid is reported (growth
    rate, dominant pole) and left out of the overall recommendation, since
    no amplification bandwidth causes its growth. `kinks` counts the
@@ -176,11 +178,12 @@ def scan_margins(linearizer, grid, *, with_maps=True):
     scales = MAP_SCALES if with_maps else ()
     for bandwidth in grid:
         lin = linearizer.linearize(bandwidth)
-        stable = lin.growth_rate(1.0) <= 0.0
+        stable = lin.stable
         for axis in LINEARIZED_AXES:
             i = BACKPACK_AXES.index(axis)
-            if not (stable and lin.margin_applicable(axis)):
-                value = np.nan if stable else -np.inf
+            require_margin_agrees(lin, axis, linearizer)
+            if not stable:
+                value = -np.inf
                 worst[axis].append(value)
                 maps[axis].append([value] * len(scales))
                 continue
@@ -194,6 +197,36 @@ def scan_margins(linearizer, grid, *, with_maps=True):
                 ]
             )
     return worst, maps
+
+
+class MarginDisagreesError(ValueError):
+    """A margin whose sign is not the linearized closed loop's verdict."""
+
+
+def require_margin_agrees(lin, axis, linearizer):
+    """Refuses (MarginDisagreesError, one line naming the point, axis and
+    bandwidth) a margin against the simulated spring whose sign disagrees
+    with the linearized closed loop's poles: that loop is the one closed by
+    this spring, so the two must say the same (margin > 0 exactly when no
+    pole grows outside the slow disk)."""
+    from exo_drake.frequency.exo_linearization import DiscreteSpring
+
+    spring = DiscreteSpring(lin.springs[BACKPACK_AXES.index(axis)])
+    margin = lin.margin(axis, spring).margin_deg
+    if (margin > 0.0) == lin.stable:
+        return margin
+    growing = lin.unstable_poles()
+    verdict = (
+        "stable"
+        if lin.stable
+        else f"unstable (fastest pole {growing[np.argmax(growing.real)]:.3g} /s)"
+    )
+    payload = "payload" if linearizer.scenario.plant.payload_attached else "no payload"
+    raise MarginDisagreesError(
+        f"the {axis} margin at {linearizer.operating_point.name} ({payload}), "
+        f"{lin.bandwidth:.4g} rad/s is {margin:.3g} deg against the simulated "
+        f"spring, but the linearized closed loop is {verdict}: not reported"
+    )
 
 
 def plot_stability_maps(rows, grid, out_dir):
@@ -228,10 +261,10 @@ def plot_stability_maps(rows, grid, out_dir):
 
 def recommend(grid, worst_margins, target):
     """The largest bandwidth of the increasing `grid` below which (itself
-    included) every worst margin keeps `target` (-inf: unstable; NaN: stable,
-    margin not applicable); 0 when the first already fails."""
+    included) every worst margin keeps `target` (-inf: unstable; a NaN
+    never keeps it); 0 when the first already fails."""
     margins = np.asarray(worst_margins, float)
-    keeps = np.isnan(margins) | (margins >= target)
+    keeps = margins >= target
     n = len(keeps) if keeps.all() else int(np.argmin(keeps))
     return float(grid[n - 1]) if n else 0.0
 

@@ -7,9 +7,14 @@ A scenario's identifier is its file stem (or, in a file of several, its
 key): it is the scenario's `name` and the run's key in reports. (A file
 that states `name:`, as the copy a run saves beside its logs does, keeps
 it.)
+
+A relative `plant.exoskeleton` a scenario file names is relative to that
+file's folder (stored resolved: the copy a run saves loads anywhere); one
+given in `data` is relative to the working directory.
 """
 
 import dataclasses
+from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump, yaml_load_typed
 
@@ -57,12 +62,15 @@ def LoadScenario(
         if not path.is_file():
             raise FileNotFoundError(f"scenario file not found: {filename}")
         source, identifier = str(path), scenario_name or path.stem
+        before = _exoskeleton(scenario)
         scenario = _load(
             source,
             dict(filename=str(path), child_name=scenario_name),
             schema,
             scenario,
         )
+        if _exoskeleton(scenario) != before:
+            _anchor_exoskeleton(scenario.plant, path.parent)
     for text in [data] if isinstance(data, str) else data or ():
         if text:
             source = f"{source} + --scenario-text {text!r}"
@@ -76,6 +84,21 @@ def LoadScenario(
     if warn_beyond_limit and schema is ExoScenario:
         warn_if_beyond_linearized_limit(scenario)
     return scenario
+
+
+def _exoskeleton(scenario):
+    """The machine a scenario names (None for a schema without a plant)."""
+    return getattr(getattr(scenario, "plant", None), "exoskeleton", None)
+
+
+def _anchor_exoskeleton(plant, folder):
+    """A relative description path (not package://) is the scenario file's
+    folder's: made absolute, so the error of a missing file says where it
+    looked."""
+    location = plant.exoskeleton
+    if location.startswith("package://") or Path(location).is_absolute():
+        return
+    plant.exoskeleton = str((Path(folder) / location).resolve())
 
 
 def _load(source, where, schema, defaults):

@@ -1,6 +1,7 @@
 """exo-drake check-model: the report of a good description, and one error
 line naming the item for each kind of broken one."""
 
+import json
 import re
 import xml.etree.ElementTree as ET
 
@@ -152,9 +153,9 @@ def test_a_hip_frame_turned_in_the_model_is_named(edited_description, tmp_path, 
 
 
 def test_a_body_without_inertia_is_named(edited_description, tmp_path, capsys):
-    """A link exported with no inertia (mass and inertia zero, as CAD
-    exports of dummy links are; Drake replaces a zero mass with a nonzero
-    inertia by its default, so both are zeroed)."""
+    """A link exported with an <inertial> of mass and inertia zero, as CAD
+    exports of dummy links are: Drake parses a massless body on the
+    revolute knee; the check names the link's stated mass."""
     urdf = (models_path() / "exo_s8.urdf").read_text()
     start = urdf.index('<link name="l_shank">')
     end = urdf.index("</inertial>", start)
@@ -165,7 +166,10 @@ def test_a_body_without_inertia_is_named(edited_description, tmp_path, capsys):
     path = edited_description(lambda d: d.update(model=str(broken)), machine="exo_s8")
     status, out = _check(path, capsys)
     assert status == 1
-    assert "error: model: body 'l_shank' has no inertia (mass 0.0 kg" in out
+    assert _errors(out) == [
+        "error: model: link 'l_shank' has an <inertial> of mass 0.0 kg: it must "
+        "be > 0 (a frame link has no <inertial>)"
+    ], out
 
 
 def test_a_slippery_sole_is_named(tmp_path, edited_description, capsys):
@@ -230,3 +234,122 @@ def test_the_papers_machine_checks_clean(capsys):
     assert out.count("passive (operator's share)") == 4
     assert "mass: 40.76 kg in total" in out  # models/make_exo_sdf.py's links
     assert "(stands)" in out and "LP feasible" in out
+
+
+def _r10_with(tmp_path, edited_description, edit_urdf, name="edited.urdf"):
+    """A copy of exo_r10's description whose model is exo_r10.urdf after
+    `edit_urdf(text)`."""
+    urdf = tmp_path / name
+    urdf.write_text(edit_urdf((models_path() / "exo_r10.urdf").read_text()))
+    return edited_description(lambda d: d.update(model=str(urdf)), machine="exo_r10")
+
+
+def _errors(out):
+    return [line for line in out.splitlines() if line.startswith("error: ")]
+
+
+@pytest.mark.parametrize("mass", ["0", "-1.5"])
+def test_a_non_positive_inertial_mass_is_refused_by_name(
+    tmp_path, edited_description, capsys, mass
+):
+    """Drake replaces an <inertial> of mass <= 0 (with its inertia kept) by
+    its default 1 kg, a warning only: the check reads the file's number."""
+    start = '<link name="l_shank_link">'
+
+    def edit(urdf):
+        assert urdf.count('<mass value="2.4"/>') == 2  # both shanks
+        at = urdf.index(start)
+        block = urdf[at:].replace('<mass value="2.4"/>', f'<mass value="{mass}"/>', 1)
+        return urdf[:at] + block
+
+    status, out = _check(_r10_with(tmp_path, edited_description, edit), capsys)
+    assert status == 1
+    assert _errors(out) == [
+        f"error: model: link 'l_shank_link' has an <inertial> of mass "
+        f"{float(mass)} kg: it must be > 0 (a frame link has no <inertial>)"
+    ], out
+
+
+def test_a_massless_link_on_a_revolute_joint_is_refused(
+    tmp_path, edited_description, capsys
+):
+    """The ankle link without its <inertial> is massless on the revolute
+    ankle flexion joint: no frame, an error; the sole, toe and heel links,
+    massless too, stay frames (welded to the foot)."""
+
+    def edit(urdf):
+        at = urdf.index('<link name="l_ankle_link">')
+        start, end = urdf.index("<inertial>", at), urdf.index("</inertial>", at)
+        return urdf[:start] + urdf[end + len("</inertial>") :]
+
+    status, out = _check(_r10_with(tmp_path, edited_description, edit), capsys)
+    assert status == 1
+    assert _errors(out) == [
+        "error: model: body 'l_ankle_link' has no inertia (mass 0.0 kg) and "
+        "moves on the revolute joint 'l_ankle_fe_joint': a massless body is a "
+        "frame only welded (a fixed joint) to a body with mass"
+    ], out
+
+
+def test_a_standing_angle_outside_its_joints_limits_is_named(
+    edited_description, capsys
+):
+    """exo_r10's ankle inversion range is [-0.35, 0.35] rad in its URDF."""
+    limit = ET.parse(models_path() / "exo_r10.urdf").find(
+        "joint[@name='l_ankle_inv_joint']/limit"
+    )
+    low, high = float(limit.get("lower")), float(limit.get("upper"))
+    path = edited_description(
+        lambda d: d["standing"].__setitem__("angles", {"l_ankle_inv_joint": 0.5}),
+        machine="exo_r10",
+    )
+    status, out = _check(path, capsys)
+    assert status == 1
+    assert _errors(out) == [
+        f"error: standing: 'l_ankle_inv_joint' stands at 0.5 rad, outside its "
+        f"limits [{low:g}, {high:g}] rad (standing rule at knee bend 0.2 rad)"
+    ], out
+    # The knee stands at angles + bend x knee bend = -0.5 + 1.0 x 0.2 rad,
+    # below the URDF's lower limit.
+    lower = ET.parse(models_path() / "exo_r10.urdf").find(
+        "joint[@name='r_knee_joint']/limit"
+    )
+    assert float(lower.get("lower")) == 0.0
+    path = edited_description(
+        lambda d: d["standing"].__setitem__("angles", {"r_knee_joint": -0.5}),
+        machine="exo_r10",
+    )
+    status, out = _check(path, capsys)
+    assert status == 1
+    assert "error: standing: 'r_knee_joint' stands at -0.3 rad, outside its " in out
+
+
+def test_a_joint_without_damping_is_a_warning_not_an_error(
+    tmp_path, edited_description, capsys
+):
+    """exo_r10 with the left knee's <dynamics damping> at 0: one warning
+    line, the knee's 0 in the report, and the exit status stays 0 (a short
+    settle: the warning needs the whole check)."""
+
+    def edit(urdf):
+        at = urdf.index('<joint name="l_knee_joint"')
+        block = urdf[at:].replace('damping="0.8"', 'damping="0"', 1)
+        return urdf[:at] + block
+
+    path = _r10_with(tmp_path, edited_description, edit)
+    json_out = tmp_path / "report.json"
+    status = main(
+        ["check-model", str(path), "--settle", "0.05", "--json", str(json_out)]
+    )
+    out = capsys.readouterr().out
+    assert status == 0, out
+    warnings = [line for line in out.splitlines() if line.startswith("warning: ")]
+    assert warnings == [
+        "warning: joint 'l_knee_joint' has no damping (0 N m s/rad in the "
+        "model): a loop without joint damping may not settle before a "
+        "linearization"
+    ], out
+    assert "0 error(s), 1 warning(s)" in out
+    report = json.loads(json_out.read_text())
+    assert report["joint_damping"]["l_knee_joint"] == 0.0
+    assert report["joint_damping"]["r_knee_joint"] == 0.8  # the URDF's

@@ -468,3 +468,45 @@ def test_an_observer_changes_neither_the_settled_loop_nor_its_linearization():
     ):
         np.testing.assert_array_equal(a, b)
     assert without.kinks == with_monitor.kinks
+
+
+def test_the_settle_residual_is_the_oscillation_about_a_trend_and_its_growth():
+    """A sine of amplitude a about a ramp (sampled every 10 ms, as the
+    settle does): its peak to peak is 2a times the stiffness, the ramp (a
+    creep) is taken out and reported as the drift (its change over the
+    window);
+    an oscillation growing e-fold over the window grows by about e^(1/2)
+    from its first half to its second."""
+    from exo_drake.frequency.exo_linearization import settle_residual
+
+    t = np.linspace(0.0, 0.5, 51)
+    deflection = np.zeros((t.size, 6))
+    deflection[:, 1] = 5e-4 * np.sin(2 * np.pi * 5 * t) + 2e-3 * t  # ty, rad
+    deflection[:, 5] = 1e-4 * np.exp(2.0 * t) * np.sin(2 * np.pi * 5 * t)  # fz, m
+    stiffness = [400.0, 400.0, 300.0, 15000.0, 15000.0, 40000.0]
+    r = settle_residual(deflection, stiffness)
+    np.testing.assert_allclose(r.peak_to_peak[1], 2 * 400.0 * 5e-4, rtol=0.05)
+    np.testing.assert_allclose(r.drift[1], 400.0 * 2e-3 * 0.5, rtol=0.1)
+    assert r.peak_to_peak[0] == 0.0 and r.peak_to_peak[3] == 0.0
+    np.testing.assert_allclose(r.growth, np.exp(0.5), rtol=0.15)
+    assert r.offending_axes() == ["fz"]  # ~8 N > 3 N; ty 0.4 N m < 0.5
+    assert not r.settled
+
+
+@pytest.mark.slow
+def test_a_loop_linearized_before_it_settles_is_named_not_linearized():
+    """Single support linearized 0.1 s after its ramp ends (settle 0.7 s):
+    the last 0.5 s hold the weight shift, far above the band: one error
+    naming the point and the residual, and no linearization."""
+    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.frequency.exo_linearization import (
+        OPERATING_POINTS,
+        LoopNotSettledError,
+        OperatingPoint,
+    )
+
+    early = OperatingPoint(
+        "single_support", OPERATING_POINTS["single_support"].keyframes, 0.7
+    )
+    with pytest.raises(LoopNotSettledError, match="single_support did not settle"):
+        MakeExoLoopLinearizer("vi_d4_shared_slow.yaml", early)

@@ -145,3 +145,62 @@ def test_an_excluded_observers_kinks_do_not_shrink_the_step():
         else:
             assert lin.difference_steps[0] == 1e-4
             assert lin.nonsmooth_columns == []
+
+
+class _GuessingSolver(LeafSystem):
+    """x = [q, v]; each step solves v+ = a v + b u (+ c q) by accepting its
+    guess (the current v) when the residual |guess - (a v + b u + c q)| is
+    within `tolerance`, as SAP accepts a warm start; q+ = q + T v+."""
+
+    def __init__(self, a=0.9, b=2.0, c=-0.5, tolerance=1e-3):
+        super().__init__()
+        self.coefficients, self.tolerance = (a, b, c), tolerance
+        self.DeclareVectorInputPort("u", 1)
+        state = self.DeclareDiscreteState(2)
+        self.DeclarePeriodicDiscreteUpdateEvent(T, 0.0, self._Update)
+        self.DeclareStateOutputPort("x", state)
+
+    def _Update(self, context, discrete_state):
+        q, v = context.get_discrete_state_vector().CopyToVector()
+        u = self.get_input_port(0).Eval(context)[0]
+        a, b, c = self.coefficients
+        solution = a * v + b * u + c * q
+        v_next = v if abs(v - solution) <= self.tolerance else solution
+        discrete_state.set_value([q + T * v_next, v_next])
+
+
+def test_a_step_below_the_solvers_tolerance_grows_until_it_is_resolved():
+    """At rest (q = v = u = 0, the guess exact), a 1e-6 difference is
+    within the solver's 1e-3: without solver_guess B reads 0; with it the
+    step grows until the solver solves, and A, B are the closed form's."""
+    from exo_drake.frequency.linearization import SolverGuess
+
+    builder = DiagramBuilder()
+    solver = builder.AddNamedSystem("solver", _GuessingSolver())
+    builder.ExportInput(solver.get_input_port(0), "u")
+    builder.ExportOutput(solver.get_output_port(0), "x")
+    system = builder.Build()
+    context = system.CreateDefaultContext()
+    system.get_input_port(0).FixValue(context, [0.0])
+    blind = LinearizeByDifferences(system, context, "u", "x", step=1e-6)
+    np.testing.assert_array_equal(blind.B, 0.0)
+
+    def problem(root):  # the solver's input, the rest of its problem's data
+        return solver.get_input_port(0).Eval(solver.GetMyContextFromRoot(root))
+
+    guess = SolverGuess("solver", slice(1, 2), problem, 6)
+    ours = LinearizeByDifferences(
+        system, context, "u", "x", step=1e-6, solver_guess=guess
+    )
+    a, b, c = solver.coefficients
+    np.testing.assert_allclose(ours.A, [[1 + T * c, T * a], [c, a]], rtol=1e-9)
+    np.testing.assert_allclose(ours.B, [[T * b], [b]], rtol=1e-9)
+    assert ours.unresolved_columns == []
+    # The steps grew to the first power of ten the solver resolves.
+    assert ours.difference_steps[-1] == pytest.approx(1e-3, rel=1e-9)
+    # A solver that resolves nothing within max_growth decades is named.
+    stubborn = SolverGuess("solver", slice(1, 2), problem, 1)
+    rough = LinearizeByDifferences(
+        system, context, "u", "x", step=1e-6, solver_guess=stubborn
+    )
+    assert "u[0]" in rough.unresolved_columns

@@ -32,10 +32,11 @@ from dataclasses import dataclass, field
 
 import control
 import numpy as np
+from pydrake.multibody.tree import JointIndex
 from pydrake.systems.analysis import Simulator
 from scipy.linalg import schur
 
-from exo_drake.frequency.linearization import LinearizeByDifferences
+from exo_drake.frequency.linearization import LinearizeByDifferences, SolverGuess
 from exo_drake.frequency.margins import human_phase_margin
 from exo_drake.human.operator import Keyframe
 from exo_drake.human.stiffness import ComplexStiffnessHuman
@@ -61,6 +62,12 @@ __all__ = [
     "DEFAULT_BANDWIDTH_CEILING",
     "require_linearizable",
     "with_filter_dynamics",
+    "LoopNotSettledError",
+    "SettleResidual",
+    "settle_residual",
+    "SETTLE_TOLERANCE",
+    "SETTLE_WINDOW",
+    "SLOW_RADIUS",
 ]
 
 #: The amplified backpack axes a linearization reports (torque first).
@@ -126,6 +133,71 @@ OPERATING_POINTS = {
 #: The bandwidth a linearized loop is built at (and scaled down from), rad/s.
 DEFAULT_BANDWIDTH_CEILING = 10.0
 
+#: A loop is at rest for a linearization when, over the last SETTLE_WINDOW s
+#: of its settle (sampled every 10 ms), the operator spring's force (its
+#: stiffness times the backpack's deflection, per axis), its straight-line
+#: trend removed, varies by at most SETTLE_TOLERANCE peak to peak (N m for
+#: the torques, N for the forces). The band is 2 % of the 300 N the operator
+#: spring carries standing at zero torque (VI-D.1, models/exo_p5.yaml), and
+#: a torque band of the same share of 35 N m, rounded up (measured at 4 s:
+#: the VI-D.4 variant leaves fz 3.3 N, exo_s8 2.1 N; a machine without
+#: joint damping 11 N).
+SETTLE_WINDOW = 0.5
+SETTLE_TOLERANCE = (1.0, 1.0, 1.0, 6.0, 6.0, 6.0)
+
+
+class LoopNotSettledError(ValueError):
+    """The settle before a linearization did not reach rest: the
+    linearization would be taken on a moving trajectory, not at an
+    operating point."""
+
+
+@dataclass(frozen=True)
+class SettleResidual:
+    """The operator spring's force over the last SETTLE_WINDOW s of a
+    settle, its straight-line trend removed: its peak to peak per backpack
+    axis (N m, N), the growth (the second half's peak to peak over the
+    first half's, worst axis) and the trend's change over the window."""
+
+    peak_to_peak: tuple
+    growth: float
+    drift: tuple = ()
+
+    def offending_axes(self):
+        """The axes above SETTLE_TOLERANCE, or all when it grows."""
+        return [
+            axis
+            for axis, value, limit in zip(
+                BACKPACK_AXES, self.peak_to_peak, SETTLE_TOLERANCE, strict=True
+            )
+            if value > limit
+        ]
+
+    @property
+    def settled(self):
+        return not self.offending_axes()
+
+
+def settle_residual(samples, stiffness):
+    """SettleResidual of `samples` (n x 6 backpack deflections, rad and m,
+    evenly spaced over the window) for the operator's `stiffness` per axis.
+    The straight line through each axis's force is removed first: a slow
+    creep (a contact model's regularized stiction) is an operating point
+    that moves slowly, an oscillation is not one (its drift is `drift`)."""
+    force = np.asarray(samples, float) * np.asarray(stiffness, float)
+    t = np.linspace(0.0, 1.0, force.shape[0])
+    trend = np.polynomial.polynomial.polyfit(t, force, 1)
+    residual = force - np.polynomial.polynomial.polyval(t, trend).T
+    half = residual.shape[0] // 2
+    first, second = (np.ptp(p, axis=0) for p in (residual[:half], residual[half:]))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(first > 0.0, second / first, 1.0)
+    return SettleResidual(
+        tuple(np.ptp(residual, axis=0).tolist()),
+        float(ratio.max()),
+        tuple(trend[1].tolist()),
+    )
+
 
 def resolve_operating_point(operating_point):
     """An OperatingPoint, or the one of OPERATING_POINTS a name names."""
@@ -189,6 +261,7 @@ class ExoLoopLinearization:
     # at every bandwidth, so a linearizer shares one dict between its
     # linearizations.
     spring_responses: dict = field(default_factory=dict, repr=False)
+    _compliance_poles: dict = field(default_factory=dict, repr=False)
 
     @property
     def period(self):
@@ -254,27 +327,86 @@ class ExoLoopLinearization:
     def margin(self, axis, human=None, omega=None):
         """The human phase margin of `axis` (HumanPhaseMargin) against
         `human` (default: the scenario's ComplexStiffnessHuman of that axis;
-        DiscreteSpring(spring) for the simulated one)."""
+        DiscreteSpring(spring) for the simulated one), its sign the
+        encirclement count's with C_H's open-loop unstable poles outside the
+        slow disk (below the grid's lowest frequency, SLOW_RADIUS) counted."""
         i = BACKPACK_AXES.index(axis)
         omega = _grid(self.period) if omega is None else np.asarray(omega, float)
         response = self.compliance_response(axis, omega)
         human = self.humans[i] if human is None else human
-        return human_phase_margin(control.frd(response, omega), human, omega=omega)
+        growing = self.open_loop_unstable_poles(axis)
+        return human_phase_margin(
+            control.frd(response, omega),
+            human,
+            omega=omega,
+            open_loop_unstable_poles=int(np.sum(np.abs(growing) >= omega[0])),
+        )
 
     def open_loop_unstable_poles(self, axis):
         """Poles of C_H outside the unit circle (the human loop opened at
-        `axis`), as s-plane equivalents (1/s): Definition 2 presumes none."""
-        poles = self.compliance(axis).poles()
-        return np.log(poles[np.abs(poles) > 1.0 + 1e-9].astype(complex)) / self.period
+        `axis`), as s-plane equivalents (1/s)."""
+        if axis not in self._compliance_poles:
+            poles = self.compliance(axis).poles()
+            outside = poles[np.abs(poles) > 1.0 + 1e-9].astype(complex)
+            self._compliance_poles[axis] = np.log(outside) / self.period
+        return self._compliance_poles[axis].copy()
+
+    def unstable_poles(self, slow_radius=None):
+        """Closed-loop poles (s-plane equivalents, 1/s) that grow, outside
+        the slow disk |s| < slow_radius (default SLOW_RADIUS: the posture's
+        drift, the margins' indentation)."""
+        radius = SLOW_RADIUS if slow_radius is None else slow_radius
+        s = self.poles_s()
+        return s[(s.real > 0.0) & (np.abs(s) >= radius)]
+
+    @property
+    def stable(self):
+        """No closed-loop pole grows outside the slow disk: the verdict
+        every margin's sign must agree with (the margins' own count)."""
+        return self.unstable_poles().size == 0
 
     def margin_applicable(self, axis, min_frequency=1.0):
-        """Whether the human phase margin of `axis` decides stability: C_H
-        has no unstable pole oscillating at >= min_frequency rad/s. (Slow
-        real drift poles, rates < 0.3 /s far below the crossovers, are
-        tolerated; an unstable oscillating pole makes the phase wind the
-        other way and the margin meaningless.)"""
-        poles = self.open_loop_unstable_poles(axis)
-        return not np.any(np.abs(poles.imag) >= min_frequency)
+        """Kept for callers that ask: every margin decides now (its sign is
+        the encirclement count's, with C_H's unstable poles counted)."""
+        return True
+
+
+def contact_solver_guess(plant):
+    """The SolverGuess of a discrete MultibodyPlant: SAP (and its lagged and
+    similar approximations) start each step from the plant's velocities and
+    return them when they already meet its tolerance; its problem's data
+    beside the state are the plant's inputs."""
+    ports = [
+        plant.get_actuation_input_port(),
+        plant.get_applied_generalized_force_input_port(),
+    ]
+    spatial = plant.get_applied_spatial_force_input_port()
+
+    def problem(root_context):
+        context = plant.GetMyContextFromRoot(root_context)
+        parts = [
+            np.asarray(p.Eval(context), float) for p in ports if p.HasValue(context)
+        ]
+        if spatial.HasValue(context):
+            for force in spatial.Eval(context):
+                parts += [force.p_BoBq_B, force.F_Bq_W.get_coeffs()]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    nq = plant.num_positions()
+    return SolverGuess(plant.get_name(), slice(nq, None), problem)
+
+
+def undamped_joints(plant):
+    """Names of the plant's joints with a degree of freedom but no damping
+    (welds and the floating base left out)."""
+    names = []
+    for index in range(plant.num_joints()):
+        joint = plant.get_joint(JointIndex(index))
+        if joint.num_velocities() == 0 or joint.type_name() == "quaternion_floating":
+            continue
+        if not np.any(np.asarray(joint.default_damping_vector()) > 0.0):
+            names.append(joint.name())
+    return names
 
 
 def with_filter_dynamics(loop, rows, base, new, *, name="amplification filter"):
@@ -326,9 +458,17 @@ def with_filter_dynamics(loop, rows, base, new, *, name="amplification filter"):
     return out
 
 
+#: The slow disk, rad/s: closed-loop and C_H poles with |s| below it are the
+#: posture's drift (rates ~1e-3 /s), not the amplification's; the margins'
+#: frequency grid starts there and their encirclement count goes round it.
+SLOW_RADIUS = 0.1
+
+
 def _grid(period, points_per_decade=200):
     high = 0.95 * np.pi / period
-    return np.geomspace(0.1, high, int(np.log10(high / 0.1) * points_per_decade))
+    return np.geomspace(
+        SLOW_RADIUS, high, int(np.log10(high / SLOW_RADIUS) * points_per_decade)
+    )
 
 
 class ExoLoopLinearizer:
@@ -399,14 +539,51 @@ class ExoLoopLinearizer:
         self._differenced = None  # the loop differenced once
         self._spring_responses = {}  # shared by its linearizations
         self._set_bandwidth(settle_bandwidth)
-        simulator = Simulator(diagram, self.context)
-        simulator.AdvanceTo(point.settle_time)
+        self.settle_bandwidth = float(settle_bandwidth)
+        self.residual = self._settle(Simulator(diagram, self.context))
         spring = diagram.GetSubsystemByName("backpack_spring")
         self.springs = [
             spring.axis_state_space(i).to_control() for i in range(len(BACKPACK_AXES))
         ]
         h = self.scenario.human
         self.humans = [ComplexStiffnessHuman(k, h.phase_lag_deg) for k in h.stiffness]
+        if not self.residual.settled:
+            raise LoopNotSettledError(self._not_settled_message())
+
+    def _settle(self, simulator):
+        """Advances to the point's settle time, sampling the backpack's
+        deflection every 10 ms over the last SETTLE_WINDOW s (the same
+        trajectory as one AdvanceTo: the diagram is discrete)."""
+        end = self.operating_point.settle_time
+        output = self.exo.diagram.GetOutputPort(_OUTPUT)
+        times = end - SETTLE_WINDOW + 0.01 * np.arange(round(SETTLE_WINDOW / 0.01) + 1)
+        samples = []
+        for t in times[times > 0.0]:
+            simulator.AdvanceTo(float(t))
+            samples.append(np.array(output.Eval(self.context), float))
+        return settle_residual(samples, self.scenario.human.stiffness)
+
+    def _not_settled_message(self):
+        r = self.residual
+        worst = ", ".join(
+            f"{a} {r.peak_to_peak[BACKPACK_AXES.index(a)]:.3g}"
+            for a in r.offending_axes()
+        )
+        undamped = undamped_joints(self.exo.plant)
+        causes = [
+            f"joints without damping ({', '.join(undamped)})" if undamped else "",
+            f"the settle bandwidth {self.settle_bandwidth:g} rad/s above the "
+            "loop's limit",
+            "an operating point the machine cannot hold (check-model)",
+        ]
+        return (
+            f"the loop at {self.operating_point.name} did not settle in "
+            f"{self.operating_point.settle_time:g} s: the operator spring's force "
+            f"varies by {worst} (N m, N) peak to peak over the last "
+            f"{SETTLE_WINDOW:g} s (allowed {SETTLE_TOLERANCE[0]:g} N m, "
+            f"{SETTLE_TOLERANCE[3]:g} N), growth x{r.growth:.2f}; likely causes: "
+            + "; ".join(c for c in causes if c)
+        )
 
     def _set_bandwidth(self, bandwidth):
         if not 0.0 < bandwidth <= self.ceiling:
@@ -452,7 +629,7 @@ class ExoLoopLinearizer:
         return self._linearization(self._differences(), bandwidth)
 
     def _differences(self):
-        return LinearizeByDifferences(
+        loop = LinearizeByDifferences(
             self.exo.diagram,
             self.context,
             _INPUT,
@@ -460,7 +637,16 @@ class ExoLoopLinearizer:
             exclude=observer_states(self.exo.diagram),
             step=self.step,
             one_sided_tolerance=self.one_sided_tolerance,
+            solver_guess=contact_solver_guess(self.exo.plant),
         )
+        if loop.unresolved_columns:
+            raise ValueError(
+                f"the loop at {self.operating_point.name}: the contact solver "
+                f"returned its guess for {len(loop.unresolved_columns)} columns "
+                f"({', '.join(loop.unresolved_columns[:4])}, ...) even at steps "
+                "1000x the first: not linearizable there"
+            )
+        return loop
 
     @property
     def _filter_rows(self):
@@ -483,11 +669,12 @@ class ExoLoopLinearizer:
         self, low=0.5, high=None, *, min_frequency=1.0, rel_tol=0.01
     ):
         """(lambda_max, its ExoLoopLinearization or None): the bandwidth at
-        which a closed-loop mode oscillating at >= min_frequency rad/s starts
-        to grow: the geometric midpoint of the bracket that bisection in log
-        bandwidth (bisect_log) leaves once high / low - 1 <= `rel_tol`. Slow
-        real modes (the posture's drift, rates ~1e-3 /s at every bandwidth)
-        are not the amplification's and are left out by min_frequency.
+        which the loop stops being stable: a pole grows outside the slow
+        disk (`stable`, the margins' verdict; a real pole too) or a mode
+        oscillating at >= min_frequency rad/s grows: the geometric midpoint
+        of the bracket that bisection in log bandwidth (bisect_log) leaves
+        once high / low - 1 <= `rel_tol`. Slow modes (the posture's drift,
+        rates ~1e-3 /s at every bandwidth) are not the amplification's.
         Returns (high, None) when stable up to `high` (default: the
         ceiling), (low, None) when unstable already at `low`."""
         high = self.ceiling if high is None else high
@@ -495,7 +682,8 @@ class ExoLoopLinearizer:
         require_rel_tol(rel_tol)
 
         def stable(bandwidth):
-            return self.linearize(bandwidth).growth_rate(min_frequency) <= 0.0
+            lin = self.linearize(bandwidth)
+            return lin.stable and lin.growth_rate(min_frequency) <= 0.0
 
         if stable(high):
             return high, None

@@ -1,5 +1,8 @@
 """Linearizing Drake diagrams into python-control systems."""
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import control
 import numpy as np
 from pydrake.multibody.tree import JointIndex
@@ -7,7 +10,12 @@ from pydrake.systems.primitives import Linearize
 
 from exo_drake.math.system_tree import leaf_systems
 
-__all__ = ["LinearizePorts", "LinearizeDiscretePorts", "LinearizeByDifferences"]
+__all__ = [
+    "LinearizePorts",
+    "LinearizeDiscretePorts",
+    "LinearizeByDifferences",
+    "SolverGuess",
+]
 
 
 def LinearizePorts(system, context, input_name, output_name, *, fix_inputs=True):
@@ -93,6 +101,35 @@ def LinearizeDiscretePorts(system, context, input_name, output_name):
     )
 
 
+@dataclass(frozen=True)
+class SolverGuess:
+    """A solver inside the step that starts from a guess held in the state
+    and stops as soon as the guess meets its tolerance (SAP and its lagged
+    and similar approximations start a discrete MultibodyPlant's step from
+    its current velocities). A perturbation below that tolerance leaves the
+    guess accepted: the step does not move, and a difference quotient reads
+    zero. LinearizeByDifferences detects it and grows the step.
+
+    subsystem: the name of the leaf system whose discrete state holds the
+    solver's problem (the plant); guess: the entries of that state that are
+    the solver's guess (the plant's velocities, after its positions);
+    problem: root context -> the rest of its problem data as a vector (the
+    plant's inputs); max_growth: decades a step may grow to be resolved."""
+
+    subsystem: str
+    guess: slice
+    problem: Callable
+    max_growth: int = 3
+
+    def rows(self, owners):
+        """(state rows, guess rows) in a state vector whose entries belong
+        to `owners` (subsystem names, entry by entry)."""
+        state = np.flatnonzero(np.asarray(owners) == self.subsystem)
+        if not state.size:
+            raise ValueError(f"solver_guess: no subsystem state {self.subsystem!r}")
+        return state, state[self.guess]
+
+
 def LinearizeByDifferences(
     system,
     context,
@@ -103,14 +140,15 @@ def LinearizeByDifferences(
     step=1e-6,
     one_sided_tolerance=None,
     min_step=1e-8,
+    solver_guess=None,
 ):
     """The first-order model of `system` (a Diagram) from one named input
     port to one named output port by central differences of the whole
     diagram's step: its time derivatives (continuous state only) or its
     unique periodic discrete update (discrete state only, any number of
     groups). For diagrams that cannot be converted to AutoDiffXd; a solver
-    inside (an LP, a contact solver) must be piecewise smooth and converged
-    far below `step`.
+    inside (an LP, a contact solver) must be piecewise smooth and resolve
+    the steps taken (`solver_guess`).
 
     `exclude`: state left out, as a subsystem's name (all of its state: a
     monitor that only observes) or a (name, group) pair for one of its
@@ -119,7 +157,7 @@ def LinearizeByDifferences(
     quaternions of MultibodyPlant floating bodies are perturbed on their
     tangent space, so A has 3 rotation states per body
     (body-frame rotation vector, rad) and no redundant norm direction.
-    Steps are `step` x max(1, |value|).
+    Steps start at `step` x max(1, |value|).
 
     `one_sided_tolerance`: for a piecewise-smooth step (an LP's optimum is
     piecewise linear), each column's forward and backward quotients are
@@ -128,9 +166,17 @@ def LinearizeByDifferences(
     group of a kept system, a controller's LP basis, does); while they
     differ by more than this fraction of the column there (the step
     straddles a kink), the step shrinks tenfold, down to
-    `min_step`. The result's `difference_steps` holds each column's step
-    (states, then inputs) and `nonsmooth_columns` the labels of those that
-    never agreed (a kink at the operating point itself).
+    `min_step`.
+
+    `solver_guess` (SolverGuess): a perturbation that changes the solver's
+    problem but returns its guess to the bit was not resolved (below its
+    tolerance); the step then grows tenfold, up to max_growth decades, and
+    never shrinks below the smallest resolved step for a kink.
+
+    The result's `difference_steps` holds each column's step (states, then
+    inputs), `nonsmooth_columns` the labels of those whose quotients never
+    agreed (a kink at the operating point itself) and `unresolved_columns`
+    those the solver never resolved.
 
     Returns a python-control StateSpace (discrete with the update's period,
     or continuous) whose `state_labels` name each state
@@ -142,11 +188,22 @@ def LinearizeByDifferences(
     u0 = np.array(port.Eval(context), float)
     x0 = map_.x0
     work = context.Clone()
+    problem0 = None if solver_guess is None else solver_guess.problem(context)
+    if solver_guess is not None:
+        state_rows, guess_rows = solver_guess.rows(map_.owners)
 
     def evaluate(dx, du):
         map_.set(work, x0 + dx)
         port.FixValue(work, u0 + du)
-        return np.concatenate([map_.step(work), np.array(out_port.Eval(work), float)])
+        after = map_.step(work)
+        value = np.concatenate([after, np.array(out_port.Eval(work), float)])
+        if solver_guess is None:
+            return value, False
+        changed = np.any(dx[state_rows] != 0.0) or not np.array_equal(
+            solver_guess.problem(work), problem0
+        )
+        kept = np.array_equal(after[guess_rows], (x0 + dx)[guess_rows])
+        return value, bool(changed and kept)
 
     tangent, cotangent = map_.tangent()
     n_red, nu, nx = tangent.shape[1], u0.size, x0.size
@@ -154,34 +211,33 @@ def LinearizeByDifferences(
     directions += [(np.zeros(nx), e) for e in np.eye(nu)]
     if map_.excluded:  # all at once: a state that feeds nothing changes nothing
         directions.append((sum(map_.unit(i) for i in map_.excluded), np.zeros(nu)))
-    base = evaluate(np.zeros(nx), np.zeros(nu)) if one_sided_tolerance else None
-    # Every row but an excluded subsystem's judges a step: an observer's own
-    # kinks (a monitor's running maximum) must not shrink it, while an
-    # excluded group of a kept system (a controller's LP basis) still shows
-    # where that system's active set changes.
-    judged = None
-    if base is not None:
+    checks = None
+    if one_sided_tolerance:
+        # Every row but an excluded subsystem's judges a step: an observer's
+        # own kinks (a monitor's running maximum) must not shrink it, while
+        # an excluded group of a kept system (a controller's LP basis) still
+        # shows where that system's active set changes.
+        base = evaluate(np.zeros(nx), np.zeros(nu))[0]
         judged = np.setdiff1d(np.arange(base.size), map_.observers)
-    columns, steps, rough = [], [], []
+        # A base step that returned the solver's guess is off by up to its
+        # tolerance: the check then compares the slopes beyond +-h instead.
+        stalled = solver_guess is not None and np.array_equal(
+            base[guess_rows], x0[guess_rows]
+        )
+        checks = _Checks(
+            None if stalled else base, judged, one_sided_tolerance, min_step
+        )
+    growth = 0 if solver_guess is None else solver_guess.max_growth
+    columns, steps, verdicts = [], [], []
     for k, (dx, du) in enumerate(directions):
         weights = np.abs(np.concatenate([dx, du]))
         magnitude = np.abs(np.concatenate([x0, u0])) @ weights / weights.sum()
         h = step * max(1.0, float(magnitude))
-        while True:
-            plus, minus = evaluate(h * dx, h * du), evaluate(-h * dx, -h * du)
-            central = (plus - minus) / (2 * h)
-            if base is None or k >= n_red + nu:
-                break
-            curvature = (plus - base) - (base - minus)
-            gap = np.abs(curvature[judged]).max() / h
-            if gap <= one_sided_tolerance * max(np.abs(central[judged]).max(), 1e-300):
-                break
-            if h / 10 < min_step:
-                rough.append(k)
-                break
-            h /= 10
+        checked = checks if k < n_red + nu else None
+        central, h, verdict = _difference_column(evaluate, dx, du, h, checked, growth)
         columns.append(central)
         steps.append(h)
+        verdicts.append(verdict)
     map_.set(work, x0)
     J = np.array(columns).T
     F_kept, Y = cotangent @ J[:nx], J[nx:]
@@ -194,9 +250,58 @@ def LinearizeByDifferences(
     labels = map_.labels(n_red)
     linear = control.ss(A, B, C, D, map_.period, states=labels, name=system.get_name())
     linear.difference_steps = np.array(steps[: n_red + nu])
-    inputs = [f"{input_name}[{i}]" for i in range(nu)]
-    linear.nonsmooth_columns = [(labels + inputs)[k] for k in rough]
+    names = labels + [f"{input_name}[{i}]" for i in range(nu)]
+    named = list(zip(names, verdicts[: len(names)], strict=True))
+    linear.nonsmooth_columns = [n for n, v in named if v == "kink"]
+    linear.unresolved_columns = [n for n, v in named if v == "unresolved"]
     return linear
+
+
+@dataclass(frozen=True)
+class _Checks:
+    """The one-sided check of LinearizeByDifferences: the unperturbed step
+    (None where the solver returned its guess there), the rows that judge,
+    the tolerance and the smallest step."""
+
+    base: np.ndarray | None
+    judged: np.ndarray
+    tolerance: float
+    min_step: float
+
+
+def _difference_column(evaluate, dx, du, h, checks, max_growth):
+    """(central quotient, its step, verdict) of one direction: "smooth",
+    "kink" (the one-sided quotients never agreed) or "unresolved" (the
+    solver returned its guess even max_growth decades up)."""
+    resolved, grown = None, 0
+    while True:
+        (plus, stalled_plus), (minus, stalled_minus) = (
+            evaluate(h * dx, h * du),
+            evaluate(-h * dx, -h * du),
+        )
+        if stalled_plus or stalled_minus:
+            if resolved is not None:  # shrunk for a kink down to the resolution
+                return resolved[1], resolved[0], "kink"
+            if grown >= max_growth:
+                return (plus - minus) / (2 * h), h, "unresolved"
+            h, grown = h * 10.0, grown + 1
+            continue
+        central = (plus - minus) / (2 * h)
+        resolved = (h, central)
+        if checks is None:
+            return central, h, "smooth"
+        if checks.base is not None:
+            curvature = (plus - checks.base) - (checks.base - minus)
+        else:  # the slopes on (h, 2h) and (-2h, -h): the same piece's
+            far_plus, far_minus = (evaluate(f * h * dx, f * h * du)[0] for f in (2, -2))
+            curvature = (far_plus - plus) - (minus - far_minus)
+        gap = np.abs(curvature[checks.judged]).max() / h
+        scale = max(np.abs(central[checks.judged]).max(), 1e-300)
+        if gap <= checks.tolerance * scale:
+            return central, h, "smooth"
+        if h / 10 < checks.min_step:
+            return central, h, "kink"
+        h /= 10
 
 
 class _StepMap:

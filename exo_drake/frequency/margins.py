@@ -188,8 +188,10 @@ def human_phase_margin(compliance, human, omega=None, *, open_loop_unstable_pole
             interpolation (FRD); its lowest frequency is the radius of the
             slow disk the encirclement count goes round.
         open_loop_unstable_poles: for FrequencyResponseData, the number of
-            poles of C_H with growth outside the slow disk (default 0; an
-            LTI's are counted from its poles).
+            poles of C_H with growth outside the slow disk, which makes the
+            count possible (None, measured data: C_H is taken open-loop
+            stable and the worst crossover decides, as the paper reads a
+            measured margin; an LTI's poles are counted).
 
     Returns:
         HumanPhaseMargin: the crossovers with their margins in (-180, 180]
@@ -224,12 +226,15 @@ def human_phase_margin(compliance, human, omega=None, *, open_loop_unstable_pole
     crossovers = tuple(_crossovers(omega, C, H, evaluate, human))
     margins = [c.margin_deg for c in crossovers]
     try:
+        if evaluate is None and open_loop_unstable_poles is None:
+            raise ValueError("measured data: its poles are unknown")
         count = _EncirclementCount(compliance, human, omega, C, H, evaluate)
         unstable, P = count.closed_loop_unstable(open_loop_unstable_poles)
         reason = ""
     except ValueError as e:
-        # An FRD that ends where the loop's gain is still >= 1: no count;
-        # the margins decide, as for an open-loop stable C_H crossing once.
+        # FRD of unknown poles, or one that ends where the loop's gain is
+        # still >= 1: no count; C_H is taken open-loop stable (or as P says)
+        # and the worst crossover decides, as for one crossing once.
         P = int(open_loop_unstable_poles or 0)
         unstable = int(P > 0 or (bool(margins) and min(margins) <= 0.0))
         reason = f"no encirclement count ({e}); the worst crossover decides"

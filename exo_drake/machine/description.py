@@ -33,6 +33,7 @@ __all__ = [
     "ExoskeletonDescription",
     "LoadExoskeletonDescription",
     "resolve_description_path",
+    "description_not_found",
 ]
 
 #: The machine a scenario runs unless it names another: the paper's.
@@ -241,6 +242,14 @@ def resolve_description_path(location):
     return Path(location)
 
 
+def description_not_found(location, path):
+    """The FileNotFoundError of a description missing at `path` (resolved
+    from `location`): it says where it looked, as an absolute path."""
+    looked = Path(path).resolve()
+    given = "" if str(location) == str(looked) else f" (given as {location})"
+    return FileNotFoundError(f"exoskeleton description not found: {looked}{given}")
+
+
 def LoadExoskeletonDescription(location=DEFAULT_EXOSKELETON):
     """The validated description at `location` (package:// URL or path).
 
@@ -248,7 +257,7 @@ def LoadExoskeletonDescription(location=DEFAULT_EXOSKELETON):
     and the key for anything else."""
     path = resolve_description_path(location)
     if not path.is_file():
-        raise FileNotFoundError(f"exoskeleton description not found: {location}")
+        raise description_not_found(location, path)
     try:
         description = yaml_load_typed(schema=ExoskeletonDescription, filename=str(path))
     except (RuntimeError, yaml.YAMLError) as e:  # unknown keys, bad types; not YAML

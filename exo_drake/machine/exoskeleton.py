@@ -58,7 +58,8 @@ DISCRETE_CONTACT_APPROXIMATIONS = ("", "sap", "similar", "lagged")
 
 @dataclass
 class ExoPlantConfig:
-    # The machine: its description file (package://... or a path).
+    # The machine: its description file (package://..., or a path; a
+    # relative path in a scenario file is relative to that file's folder).
     exoskeleton: str = DEFAULT_EXOSKELETON
     # Drake's plant configuration: a discrete step, s (1 kHz like the paper's
     # controller), point contact at the soles' spheres solved by SAP

@@ -6,10 +6,11 @@ masses) and returns a Machine, the one object every part of the pipeline
 reads its facts from: the plant, the controller's own model, the
 inter-foot task, the sensors, the operator, the monitor and the tuning.
 machine_problems lists every inconsistency as one line naming the item,
-for `exo-drake check-model`.
+for `exo-drake check-model`. A massless body welded to a body with mass is
+a frame (a ROS export's sole or camera link), listed apart from the masses.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from pydrake.systems.framework import DiagramBuilder
 from exo_drake.machine.description import (
     DEFAULT_EXOSKELETON,
     LoadExoskeletonDescription,
+    description_not_found,
     resolve_description_path,
 )
 from exo_drake.machine.feet import SOLE_TOLERANCE, Foot, FootSole
@@ -57,7 +59,18 @@ class Machine:
     payload_frame: str
     payload_offset: np.ndarray
     payload_mass: float
-    masses: dict  # body name -> kg
+    masses: dict  # body name -> kg (bodies with mass)
+    # Massless bodies welded to a body with mass (a ROS export's sole, toe
+    # or camera links): frame -> that body.
+    frames: dict = field(default_factory=dict)
+    # Every one-degree joint's damping, N m s/rad (the model's).
+    joint_damping: dict = field(default_factory=dict)
+    # Each leg's hip flexion joint, and the hip frame's origin from the
+    # midpoint of their origins standing, in the hip frame, m.
+    hip_joints: tuple = ()
+    hip_frame_from_hip_joints: np.ndarray = field(
+        default_factory=lambda: np.full(3, np.nan)
+    )
 
     @property
     def knee_bend(self):
@@ -149,7 +162,7 @@ def LoadMachine(location=DEFAULT_EXOSKELETON):
     Raises ValueError listing the problems, FileNotFoundError if missing."""
     path = resolve_description_path(location)
     if not path.is_file():
-        raise FileNotFoundError(f"exoskeleton description not found: {location}")
+        raise description_not_found(location, path)
     path = path.resolve()
     mtime = path.stat().st_mtime_ns
     model_mtime = _model_mtime(_description(str(path), mtime))

@@ -3,13 +3,23 @@
 check_model reads each item the description names from the finalized
 model and returns (the Machine's fields, [problem, ...]); each problem is
 one line that names the item (the key in the description, the body or
-joint in the model) and what is wrong with it.
+joint in the model) and what is wrong with it. The bodies' and joints' own
+checks (masses and frame links, damping, limits standing, the hip frame's
+place) are exo_drake.machine.body_checks.
 """
 
 import numpy as np
 from pydrake.geometry import Box, Sphere
 from pydrake.math import RigidTransform
 
+from exo_drake.machine.body_checks import (
+    check_bodies,
+    check_standing_limits,
+    declared_masses,
+    hip_frame_from_hip_joints,
+    joint_damping,
+)
+from exo_drake.machine.description import resolve_description_path
 from exo_drake.machine.feet import SOLE_TOLERANCE, Foot, FootSole
 
 __all__ = ["check_model", "standing_positions", "foot_contact_points"]
@@ -21,7 +31,8 @@ def check_model(description, plant, scene_graph, instance):
     interface, hip = _check_interface(description, plant, instance, problems)
     _check_joints(description, plant, instance, problems)
     actuated, effort = _check_actuators(description, plant, instance, problems)
-    masses = _check_bodies(plant, instance, problems)
+    declared = declared_masses(_model_path(description))
+    masses, frames = check_bodies(plant, instance, declared, problems)
     feet = _check_feet(description, plant, scene_graph, instance, problems)
     payload = description.payload
     if payload.frame and not plant.HasFrameNamed(payload.frame, instance):
@@ -31,10 +42,15 @@ def check_model(description, plant, scene_graph, instance):
             f"legs[].joints: {len(joints)} leg joints; the Shared-Body "
             "Controller's statics take at most twelve (six per leg)"
         )
+    hip_joints, hip_offset = (), np.full(3, np.nan)
     if not problems:
         _check_chains(description, plant, instance, hip, problems)
+        check_standing_limits(description, plant, instance, problems)
     if not problems:
-        _check_standing(description, plant, feet, interface, hip, problems)
+        context = _check_standing(description, plant, feet, interface, hip, problems)
+        hip_joints, hip_offset = hip_frame_from_hip_joints(
+            description, plant, context, hip
+        )
     facts = dict(
         model_name=plant.GetModelInstanceName(instance),
         joints=tuple(joints),
@@ -51,8 +67,18 @@ def check_model(description, plant, scene_graph, instance):
         payload_offset=_frozen(payload.offset),
         payload_mass=float(payload.mass),
         masses=masses,
+        frames=frames,
+        joint_damping=joint_damping(plant, instance),
+        hip_joints=tuple(hip_joints),
+        hip_frame_from_hip_joints=_frozen(hip_offset),
     )
     return facts, problems
+
+
+def _model_path(description):
+    """The model file's path (a package URL resolved)."""
+    kind, location = description.model_location()
+    return resolve_description_path(location) if kind == "url" else location
 
 
 def _check_chains(description, plant, instance, hip, problems):
@@ -165,21 +191,6 @@ def _check_actuators(description, plant, instance, problems):
         if name not in actuated:
             problems.append(f"effort_limits.{name}: not an actuated joint")
     return actuated, effort
-
-
-def _check_bodies(plant, instance, problems):
-    masses = {}
-    for index in plant.GetBodyIndices(instance):
-        body = plant.get_body(index)
-        mass = body.default_mass()
-        inertia = body.default_rotational_inertia().CopyToFullMatrix3()
-        if not mass > 0 or not np.all(np.linalg.eigvalsh(inertia) > 0):
-            problems.append(
-                f"model: body {body.name()!r} has no inertia (mass {mass} kg, "
-                "rotational inertia not positive definite)"
-            )
-        masses[body.name()] = float(mass)
-    return masses
 
 
 def _check_feet(description, plant, scene_graph, instance, problems):
@@ -304,6 +315,8 @@ def _angle_deg(R):
 
 
 def _check_standing(description, plant, feet, interface, hip, problems):
+    """Appends what is wrong with the standing rule's pose; returns the
+    plant context at it."""
     context = plant.CreateDefaultContext()
     standing = description.standing
     standing_positions(plant, standing, standing.knee_bend, context, interface, feet)
@@ -337,6 +350,7 @@ def _check_standing(description, plant, feet, interface, hip, problems):
             "standing.bend: the soles are at different heights "
             f"({heights[0]:.4f}, {heights[1]:.4f} m) standing"
         )
+    return context
 
 
 def foot_friction(plant, scene_graph, body):
