@@ -343,3 +343,26 @@ def test_a_negative_low_frequency_gain_takes_the_minus_180_branch():
     assert not margin.stable
     poles = np.roots(np.polyadd([1.0, 2.0, 1.0], [-10.0]))
     np.testing.assert_allclose(poles.max(), -1.0 + math.sqrt(10.0), rtol=1e-12)
+
+
+@pytest.mark.parametrize("phase_lag_deg", [-10.0, -35.0, -60.0, -85.0])
+def test_slow_poles_inside_the_grid_and_a_constant_phase_human_count_stable(
+    phase_lag_deg,
+):
+    """C = 1/(M s (s + 0.084)) from 0.1 rad/s up: both poles in the slow
+    disk, C's phase -140 deg at its edge, the human's constant phase turning
+    by 2 phi round the arc. One crossover near sqrt(K/M), margin about
+    -phi: open-loop stable and crossing once, the loop is stable. Measured
+    (FRD, P given as 0) and rational (LTI) say the same."""
+    M, K = 10.0, 1000.0
+    C = control.tf([1.0], [M, 0.084 * M, 0.0])
+    omega = np.geomspace(0.1, 1e3, 1600)
+    frd = control.frd(C(1j * omega), omega)
+    human = ComplexStiffnessHuman(K, phase_lag_deg)
+    for m in (
+        human_phase_margin(frd, human, omega=omega, open_loop_unstable_poles=0),
+        human_phase_margin(C, human, omega=omega),
+    ):
+        assert m.stable and m.closed_loop_unstable_poles == 0
+        assert len(m.crossovers) == 1
+        np.testing.assert_allclose(m.margin_deg, -phase_lag_deg, atol=1.0)

@@ -45,12 +45,16 @@ def test_the_tutorial_runs_and_the_machine_checks_clean(tmp_path):
         found = re.search(rf"{axis} margin (\S+) deg .*applicable: True", text)
         assert found and float(found.group(1)) > 10.0, axis
     # The coarse grid 0.1, 0.63, 4 rad/s: standing with the payload, every
-    # operator keeps 30 deg at 0.63 (linearize: 1.29 on its 14-point grid).
-    for axis in ("ty", "fx", "fz"):
+    # operator keeps 30 deg at 0.63 on every axis, and ty's still at 4 (SAP
+    # contact: the worst margins at 4 rad/s are ty 32.3, fx 20.4, fz 25.9).
+    for axis, recommended in (("ty", 4.0), ("fx", 0.632), ("fz", 0.632)):
         found = re.search(rf"{axis}: recommended (\S+) rad/s", text)
-        np.testing.assert_allclose(float(found.group(1)), 0.632, atol=1e-3)
+        np.testing.assert_allclose(float(found.group(1)), recommended, atol=1e-3)
+    # Stable over the whole search, 1.29 to 4 x 1.29 rad/s (linearized
+    # limit 6.6 rad/s standing with the payload; the simulated onset is in
+    # the closing note of the current-Drake change).
     limit = float(re.search(r"stable up to ~(\S+) rad/s", text).group(1))
-    assert 2.5 < limit < 4.5, limit
+    np.testing.assert_allclose(limit, 4 * 1.2856, rtol=1e-3)
     assert not any(
         output.get("output_type") == "error"
         for cell in notebook.cells

@@ -296,8 +296,11 @@ class _EncirclementCount:
     slow disk, and the closure at the top (L -> 0 beyond a continuous
     system's grid; the point e^{j pi} of a discrete one's, where L is real).
     The arc's change is 2 arg(1 + L(j omega_0)) up to whole turns: nearest
-    -n pi when |L| >= 1 there (L ~ c s^-n with n the slow disk's poles less
-    its zeros), nearest 0 when |L| < 1 (1 + L then stays off zero)."""
+    -n pi - 2 arg H(j omega_0) when |L| >= 1 there (L ~ c s^-n / H with n
+    the slow disk's poles less its zeros, and a constant-phase human H ~
+    s^(arg H / 90 deg), analytic in the right half plane, whose phase turns
+    by 2 arg H round the arc; 0 for a spring), nearest 0 when |L| < 1
+    (1 + L then stays off zero)."""
 
     _MAX_STEP = math.pi / 4  # rad of arg(1 + L) between samples (LTI: refined)
 
@@ -356,7 +359,10 @@ class _EncirclementCount:
         F = 1.0 + self.L
         delta = float(np.unwrap(np.angle(F))[-1] - np.unwrap(np.angle(F))[0])
         start, end = float(np.angle(F[0])), float(np.angle(F[-1]))
-        target = -self.slow_order * math.pi if abs(self.L[0]) >= 1.0 else 0.0
+        target = 0.0
+        if abs(self.L[0]) >= 1.0:  # L ~ c s^-n / H, H ~ s^(arg H / 90 deg)
+            human_phase = float(np.angle(self.human.compliance(self.omega[:1])[0]))
+            target = -self.slow_order * math.pi - 2.0 * human_phase
         arc = 2 * start + 2 * math.pi * round((target - 2 * start) / (2 * math.pi))
         discrete_top = self.system is not None and self.system.isdtime(strict=True)
         if abs(self.L[-1]) >= 1.0 and not discrete_top:
