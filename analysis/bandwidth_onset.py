@@ -12,7 +12,8 @@ bisection between a settling and an oscillating trial. With --protocol
 step a trial instead settles at 0.8 rad/s for 3 s, steps to its bandwidth
 and oscillates when the Fz peak-to-peak grows from 1 s after the step (the
 small-signal question the linearization answers, without the start-up
-transient's large motion); --unsampled runs the plant's outputs unsampled
+transient's large motion), or when it has already saturated into a limit
+cycle (the start-up protocol's test, from 1 s after the step); --unsampled runs the plant's outputs unsampled
 as the linearized diagram has them.
 Beside it: the one-DOF prediction at the task-space inertia
 (exo_drake.frequency.tuning) for the same operator. Trials run through any
@@ -56,9 +57,13 @@ def oscillates(log, *, start=2.0, window=1.0):
 def grows_after_step(log, *, step_time, window=1.0):
     """(oscillating, rate 1/s) of a step trial: the slope of log(Fz
     peak-to-peak) over the 1 s windows from 1 s after the step; growing
-    (rate > 0) is oscillating."""
-    _, rate = _fz_growth(log, step_time + 1.0, window, floor=1e-12)
-    return rate > 0.0, rate
+    (rate > 0) is oscillating, and so is a limit cycle the growth has
+    already reached (the last window above SETTLED_FZ_P2P_N and not below
+    half the largest since: it saturated within a window or two, and its
+    falling peak-to-peak reads as a negative rate)."""
+    p2p, rate = _fz_growth(log, step_time + 1.0, window, floor=1e-12)
+    saturated = bool(p2p[-1] > SETTLED_FZ_P2P_N and p2p[-1] > 0.5 * p2p.max())
+    return rate > 0.0 or saturated, rate
 
 
 def _fz_growth(log, start, window, *, floor):

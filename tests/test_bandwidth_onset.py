@@ -61,3 +61,15 @@ def test_step_verdict_is_the_sign_of_the_growth_after_the_step():
         growing, measured = bandwidth_onset.grows_after_step(log, step_time=1.0)
         assert growing == (rate > 0)
         np.testing.assert_allclose(measured, rate, atol=0.05)
+
+
+def test_a_step_trial_that_saturated_into_a_limit_cycle_oscillates():
+    """Growth that saturates within the first windows (a 300 N limit cycle
+    whose peak-to-peak then falls back to 200 N): the rate is negative, the
+    trial still oscillates; the same decay to below SETTLED_FZ_P2P_N
+    settles."""
+    cycle = _log(lambda t: 150.0 + 150.0 * np.exp(-0.5 * np.maximum(t - 2.5, 0.0)))
+    growing, rate = bandwidth_onset.grows_after_step(cycle, step_time=1.0)
+    assert rate < 0.0 and growing
+    settling = _log(lambda t: 4.0 * np.exp(-0.3 * t))
+    assert not bandwidth_onset.grows_after_step(settling, step_time=1.0)[0]

@@ -234,6 +234,11 @@ class DiscreteSpring:
         z = np.exp(1j * np.asarray(omega, float) * self.system.dt)
         return np.atleast_1d(np.squeeze(self.system(z)))
 
+    def compliance_at_s(self, s):
+        """1 / K(e^{s T}) at complex s (1/s): the spring off the axis."""
+        z = np.exp(np.asarray(s, complex) * self.system.dt)
+        return 1.0 / np.atleast_1d(np.squeeze(self.system(z)))
+
     def compliance(self, omega):
         return 1.0 / self.stiffness_response(omega)
 
@@ -340,7 +345,15 @@ class ExoLoopLinearization:
             human,
             omega=omega,
             open_loop_unstable_poles=int(np.sum(np.abs(growing) >= omega[0])),
+            arc=lambda s: self._compliance_at_s(i, s),
         )
+
+    def _compliance_at_s(self, i, s):
+        """C_H of axis i at complex s (1/s), off the frequency axis (the
+        encirclement count's arc round the slow disk)."""
+        z = np.exp(np.asarray(s, complex) * self.period)
+        K = np.atleast_1d(np.squeeze(self.springs[i](z)))
+        return compliance_from_closed_loop(self._loop_response(i, z), K)
 
     def open_loop_unstable_poles(self, axis):
         """Poles of C_H outside the unit circle (the human loop opened at

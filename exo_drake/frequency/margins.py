@@ -174,7 +174,9 @@ def principal_deg(angle_deg):
     return wrapped
 
 
-def human_phase_margin(compliance, human, omega=None, *, open_loop_unstable_poles=None):
+def human_phase_margin(
+    compliance, human, omega=None, *, open_loop_unstable_poles=None, arc=None
+):
     """The human phase margin of a human-side compliance against a human.
 
     Args:
@@ -192,6 +194,10 @@ def human_phase_margin(compliance, human, omega=None, *, open_loop_unstable_pole
             count possible (None, measured data: C_H is taken open-loop
             stable and the worst crossover decides, as the paper reads a
             measured margin; an LTI's poles are counted).
+        arc: for FrequencyResponseData of a known model, s -> C_H(s) at
+            complex s (1/s): the count then follows 1 + C_H/H round the slow
+            disk's arc itself instead of from its asymptote (H continued as
+            `arc_human` says).
 
     Returns:
         HumanPhaseMargin: the crossovers with their margins in (-180, 180]
@@ -228,7 +234,7 @@ def human_phase_margin(compliance, human, omega=None, *, open_loop_unstable_pole
     try:
         if evaluate is None and open_loop_unstable_poles is None:
             raise ValueError("measured data: its poles are unknown")
-        count = _EncirclementCount(compliance, human, omega, C, H, evaluate)
+        count = _EncirclementCount(compliance, human, omega, C, H, evaluate, arc)
         unstable, P = count.closed_loop_unstable(open_loop_unstable_poles)
         reason = ""
     except ValueError as e:
@@ -304,8 +310,8 @@ class _EncirclementCount:
 
     _MAX_STEP = math.pi / 4  # rad of arg(1 + L) between samples (LTI: refined)
 
-    def __init__(self, compliance, human, omega, C, H, evaluate):
-        self.human, self.evaluate = human, evaluate
+    def __init__(self, compliance, human, omega, C, H, evaluate, arc=None):
+        self.human, self.evaluate, self.arc = human, evaluate, arc
         self.radius = float(omega[0])
         if evaluate is None:
             self.omega, self.L = omega, C / H
@@ -314,10 +320,12 @@ class _EncirclementCount:
             return
         self.system = compliance
         roots = _s_plane(compliance)
-        self.slow_order = int(
-            np.sum(np.abs(roots["poles"]) < self.radius)
-            - np.sum(np.abs(roots["zeros"]) < self.radius)
-        )
+        self.radius = _slow_radius(roots, self.radius)
+        # The disk's poles less its zeros, from the response's slope at its
+        # edge (a decade from any root): a non-minimal state space's
+        # computed zeros need not cancel its poles to the digit.
+        edge = self.radius * np.array([1.0, 1.05])
+        self.slow_order = _low_frequency_order(edge, evaluate(edge))
         self.omega = self._count_grid(compliance, omega, roots)
         self.L = evaluate(self.omega) / np.asarray(human.compliance(self.omega))
         self._refine()
@@ -347,6 +355,15 @@ class _EncirclementCount:
             self.omega = np.concatenate([self.omega, middle])[order]
             self.L = np.concatenate([self.L, L])[order]
 
+    def _arc_change(self):
+        """The change of arg(1 + L) along the arc s = r e^{j theta}, theta
+        from -90 to 90 deg, with C_H from `arc` and H by arc_human."""
+        theta = np.linspace(-0.5 * np.pi, 0.5 * np.pi, 721)
+        s = self.radius * np.exp(1j * theta)
+        L = np.asarray(self.arc(s)) / arc_human(self.human, self.radius, theta)
+        phase = np.unwrap(np.angle(1.0 + L))
+        return float(phase[-1] - phase[0])
+
     def open_loop_unstable(self, given):
         if self.system is None:
             return int(given or 0)
@@ -359,11 +376,14 @@ class _EncirclementCount:
         F = 1.0 + self.L
         delta = float(np.unwrap(np.angle(F))[-1] - np.unwrap(np.angle(F))[0])
         start, end = float(np.angle(F[0])), float(np.angle(F[-1]))
-        target = 0.0
-        if abs(self.L[0]) >= 1.0:  # L ~ c s^-n / H, H ~ s^(arg H / 90 deg)
-            human_phase = float(np.angle(self.human.compliance(self.omega[:1])[0]))
-            target = -self.slow_order * math.pi - 2.0 * human_phase
-        arc = 2 * start + 2 * math.pi * round((target - 2 * start) / (2 * math.pi))
+        if self.arc is not None:
+            arc = self._arc_change()
+        else:
+            target = 0.0
+            if abs(self.L[0]) >= 1.0:  # L ~ c s^-n / H, H ~ s^(arg H / 90 deg)
+                human = self.human.compliance(self.omega[:1])[0]
+                target = -self.slow_order * math.pi - 2.0 * float(np.angle(human))
+            arc = 2 * start + 2 * math.pi * round((target - 2 * start) / (2 * math.pi))
         discrete_top = self.system is not None and self.system.isdtime(strict=True)
         if abs(self.L[-1]) >= 1.0 and not discrete_top:
             raise ValueError(
@@ -380,6 +400,35 @@ class _EncirclementCount:
                 "number: the frequency grid is too coarse near the critical point"
             )
         return int(round(Z)), P
+
+
+def arc_human(human, radius, theta):
+    """The human's compliance on the arc s = radius e^{j theta}: its own
+    `compliance_at_s` where it has one (a rational spring), else the
+    constant-phase continuation |H| e^{j arg H (2 theta / pi)} of its value
+    at j radius (the complex-stiffness human, ~ s^(arg H / 90 deg))."""
+    theta = np.asarray(theta, float)
+    if hasattr(human, "compliance_at_s"):
+        return np.asarray(human.compliance_at_s(radius * np.exp(1j * theta)))
+    H = complex(np.asarray(human.compliance(np.array([radius])))[0])
+    return abs(H) * np.exp(1j * np.angle(H) * (2.0 * theta / np.pi))
+
+
+def _slow_radius(roots, near):
+    """The slow disk's radius for an LTI: the geometric middle of the
+    highest gap of at least a decade between its poles' and zeros'
+    magnitudes that lies below `near` (the grid's lowest frequency), so
+    that no root sits near the indentation; `near` when there is none."""
+    magnitude = np.abs(np.concatenate([roots["poles"], roots["zeros"]]))
+    magnitude = np.sort(magnitude[np.isfinite(magnitude) & (magnitude > 1e-9)])
+    edges = np.concatenate([[1e-9], magnitude])
+    gaps = [
+        math.sqrt(a * b)
+        for a, b in zip(edges[:-1], edges[1:], strict=True)
+        if b >= 10 * a
+    ]
+    gaps = [r for r in gaps if r <= near]  # the disk lies below the grid
+    return float(max(gaps)) if gaps else float(near)
 
 
 def _s_plane(system):
