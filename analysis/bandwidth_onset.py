@@ -13,8 +13,9 @@ step a trial instead settles at 0.8 rad/s for 3 s, steps to its bandwidth
 and oscillates when the Fz peak-to-peak grows from 1 s after the step (the
 small-signal question the linearization answers, without the start-up
 transient's large motion), or when it has already saturated into a limit
-cycle (the start-up protocol's test, from 1 s after the step); --unsampled runs the plant's outputs unsampled
-as the linearized diagram has them.
+cycle (the start-up protocol's test, from 1 s after the step);
+--unsampled runs the plant's outputs unsampled as the linearized diagram
+has them.
 Beside it: the one-DOF prediction at the task-space inertia
 (exo_drake.frequency.tuning) for the same operator. Trials run through any
 concurrent.futures.Executor (a process pool by default; a Dask cluster
