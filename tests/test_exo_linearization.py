@@ -204,18 +204,15 @@ def test_linearized_limit_with_all_three_axes_is_the_simulated_onset(
 @pytest.mark.slow
 def test_margin_sign_agrees_with_the_closed_loop_eigenvalues(standing_linearizer):
     """Against the simulated (realized) spring, whose loop the eigenvalues
-    are of: stable (no mode oscillating at >= 1 rad/s grows) exactly when
-    every applicable axis's margin is positive. An axis is applicable when
-    its C_H has no unstable oscillating pole (Definition 2 presumes a stable
-    human-removed loop; C_H's slow real drift poles, < 0.3 /s, are far
-    below the crossovers)."""
+    are of: stable (no pole grows outside the slow disk, 0.1 rad/s) exactly
+    when every axis's margin is positive, C_H's own unstable poles counted
+    by the margin's encirclement count."""
     verdicts = []
     for bandwidth in (1.2, 2.2, 2.6, 2.9, 3.4, 4.5):
         lin = standing_linearizer.linearize(bandwidth)
-        stable = lin.growth_rate(min_frequency=1.0) <= 0.0
+        stable = lin.stable
+        assert stable == (lin.growth_rate(min_frequency=1.0) <= 0.0)
         for axis in LINEARIZED_AXES:
-            if not lin.margin_applicable(axis):
-                continue
             spring = DiscreteSpring(lin.springs[AXES.index(axis)])
             margin = lin.margin(axis, spring).margin_deg
             verdicts.append((bandwidth, axis, margin, stable))
