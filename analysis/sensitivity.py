@@ -143,24 +143,30 @@ def _parent(parameter):
 
 
 def job(args):
-    """(label, value, lambda_max rad/s, {axis: margin deg at the scenario's
-    bandwidth (NaN: not applicable)}) of one parameter value."""
+    """(label, lambda_max rad/s, {axis: margin deg at the scenario's
+    bandwidth}) of one parameter value; (label, NaN, -inf margins) where the
+    loop does not settle at the linearizer's settle bandwidth."""
     from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
-    from exo_drake.frequency.exo_linearization import DEFAULT_BANDWIDTH_CEILING
+    from exo_drake.frequency.exo_linearization import (
+        DEFAULT_BANDWIDTH_CEILING,
+        LoopNotSettledError,
+    )
 
     scenario_file, text, label, value_text, bandwidth = args
     # Differenced at the bandwidth the margins are taken at.
-    linearizer = MakeExoLoopLinearizer(
-        scenario_file,
-        data=[text, value_text],
-        differenced_bandwidth=min(bandwidth, DEFAULT_BANDWIDTH_CEILING),
-    )
+    try:
+        linearizer = MakeExoLoopLinearizer(
+            scenario_file,
+            data=[text, value_text],
+            differenced_bandwidth=min(bandwidth, DEFAULT_BANDWIDTH_CEILING),
+        )
+    except LoopNotSettledError:
+        # The loop does not come to rest at the settle bandwidth with this
+        # value: no limit to linearize (NaN) and unstable there (-inf).
+        return label, math.nan, {axis: -math.inf for axis in SAGITTAL}
     lambda_max, _ = linearizer.max_stable_bandwidth(LOWEST, rel_tol=0.02)
     lin = linearizer.linearize(linearizer.differenced_bandwidth)
-    margins = {}
-    for axis in SAGITTAL:
-        applicable = lin.margin_applicable(axis)
-        margins[axis] = lin.margin(axis).margin_deg if applicable else math.nan
+    margins = {axis: lin.margin(axis).margin_deg for axis in SAGITTAL}
     return label, float(lambda_max), margins
 
 
