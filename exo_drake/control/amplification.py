@@ -9,6 +9,7 @@ measurement to the desired amplification task force (eqs. 16-17):
 
 import functools
 import math
+import sys
 from dataclasses import dataclass
 
 import control
@@ -133,7 +134,7 @@ def _filter_matrices(shapes, period, discretization):
     return matrices
 
 
-@TemplateSystem.define("AmplificationFilter_")
+@TemplateSystem.define("AmplificationFilter_", scope=sys.modules[__name__])
 def AmplificationFilter_(T):
     class Impl(StateSpaceLeafMixin, LeafSystem_[T]):
         """A diagonal bank of amplification filters K_i(s) (eqs. 16-17).

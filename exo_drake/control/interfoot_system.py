@@ -1,6 +1,7 @@
 """InterFootTask: the inter-foot force task as a Drake system (Sec. IV)."""
 
 import enum
+import sys
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem_, ValueProducer
@@ -46,7 +47,7 @@ _INPUT_FAULTS = (
 )
 
 
-@TemplateSystem.define("InterFootTask_")
+@TemplateSystem.define("InterFootTask_", scope=sys.modules[__name__])
 def InterFootTask_(T):
     class Impl(LeafSystem_[T]):
         """The virtual single-foot split and the inter-foot error map.

@@ -1,6 +1,7 @@
 """SharedBodyController: the LP of exo_drake.control.sbc as a discrete Drake system."""
 
 import enum
+import sys
 
 import numpy as np
 from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
@@ -229,7 +230,7 @@ class _ControllerCore:
         return np.concatenate([tau[self.active], forces, errors])
 
 
-@TemplateSystem.define("SharedBodyController_")
+@TemplateSystem.define("SharedBodyController_", scope=sys.modules[__name__])
 def SharedBodyController_(T):
     class Impl(LeafSystem_[T]):
         """The Shared-Body Controller (paper Sec. V) at the control rate.

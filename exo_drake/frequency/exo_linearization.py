@@ -47,6 +47,7 @@ from exo_drake.math.bisection import (
     require_rel_tol,
 )
 from exo_drake.math.spatial_force import BACKPACK_AXES
+from exo_drake.math.state_space import response_at
 
 __all__ = [
     "OperatingPoint",
@@ -232,12 +233,12 @@ class DiscreteSpring:
 
     def stiffness_response(self, omega):
         z = np.exp(1j * np.asarray(omega, float) * self.system.dt)
-        return np.atleast_1d(np.squeeze(self.system(z)))
+        return response_at(self.system, z)
 
     def compliance_at_s(self, s):
         """1 / K(e^{s T}) at complex s (1/s): the spring off the axis."""
         z = np.exp(np.asarray(s, complex) * self.system.dt)
-        return 1.0 / np.atleast_1d(np.squeeze(self.system(z)))
+        return 1.0 / response_at(self.system, z)
 
     def compliance(self, omega):
         return 1.0 / self.stiffness_response(omega)

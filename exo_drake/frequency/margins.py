@@ -32,6 +32,7 @@ from scipy.optimize import brentq
 
 from exo_drake.control.amplification import AmplificationShape
 from exo_drake.math.bisection import bisect_log, require_rel_tol
+from exo_drake.math.state_space import response_at
 from exo_drake.math.validation import require_in_range
 
 __all__ = [
@@ -129,8 +130,10 @@ def _evaluator(system):
         )
     if system.isdtime(strict=True):
         dt = system.dt
-        return lambda w: np.squeeze(system(np.exp(1j * np.asarray(w) * dt)))
-    return lambda w: np.squeeze(system(1j * np.asarray(w)))
+        return lambda w: np.squeeze(
+            response_at(system, np.exp(1j * np.asarray(w) * dt))
+        )
+    return lambda w: np.squeeze(response_at(system, 1j * np.asarray(w)))
 
 
 def _low_frequency_order(omega, response):

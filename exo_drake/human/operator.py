@@ -7,6 +7,7 @@ weight on the two foot plates, shared by a centre-of-pressure schedule, and
 foot straps that lift an exoskeleton foot during swing.
 """
 
+import sys
 from bisect import bisect_right
 from dataclasses import dataclass, field
 
@@ -157,7 +158,7 @@ class OperatorSchedule(LeafSystem):
         output.SetFromVector(self._now.Eval(context)[9:11])
 
 
-@TemplateSystem.define("BackpackPoseError_")
+@TemplateSystem.define("BackpackPoseError_", scope=sys.modules[__name__])
 def BackpackPoseError_(T):
     class Impl(LeafSystem_[T]):
         """Pose of the backpack interface relative to the pelvis reference.
@@ -207,7 +208,7 @@ def BackpackPoseError_(T):
 BackpackPoseError = BackpackPoseError_[None]
 
 
-@TemplateSystem.define("BackpackWrenchToGeneralizedForce_")
+@TemplateSystem.define("BackpackWrenchToGeneralizedForce_", scope=sys.modules[__name__])
 def BackpackWrenchToGeneralizedForce_(T):
     class Impl(LeafSystem_[T]):
         """The operator's backpack wrench as generalized forces.

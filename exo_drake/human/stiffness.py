@@ -25,6 +25,7 @@ accuracy.
 """
 
 import math
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -285,7 +286,7 @@ class ConstantPhaseStiffness:
         )
 
 
-@TemplateSystem.define("HumanSpring_")
+@TemplateSystem.define("HumanSpring_", scope=sys.modules[__name__])
 def HumanSpring_(T):
     class Impl(StateSpaceLeafMixin, LeafSystem_[T]):
         """The operator's force on the interface, n decoupled axes.

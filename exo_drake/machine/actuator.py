@@ -13,6 +13,7 @@ register of tau / period samples (tau must be a whole number of periods).
 """
 
 import math
+import sys
 from dataclasses import dataclass
 
 import control
@@ -156,7 +157,7 @@ class ActuatorConfig:
         )
 
 
-@TemplateSystem.define("ActuatorDynamics_")
+@TemplateSystem.define("ActuatorDynamics_", scope=sys.modules[__name__])
 def ActuatorDynamics_(T):
     class Impl(StateSpaceLeafMixin, LeafSystem_[T]):
         """Actuators realizing eta(s) per axis (eq. 8), decoupled.

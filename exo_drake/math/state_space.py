@@ -15,7 +15,7 @@ import numpy as np
 from scipy.linalg import block_diag
 from scipy.signal import cont2discrete
 
-__all__ = ["StateSpaceMatrices", "DISCRETIZATION_METHODS"]
+__all__ = ["StateSpaceMatrices", "DISCRETIZATION_METHODS", "response_at"]
 
 # scipy.signal.cont2discrete names: "zoh" is exact for piecewise-constant
 # (sample-and-hold) inputs; "bilinear" is Tustin.
@@ -188,3 +188,27 @@ class StateSpaceLeafMixin:
         u = self._state_space_input(context)
         A, B = self._state_space_dynamics(context)
         discrete_state.get_mutable_vector().SetFromVector(self._affine(A, x, B, u))
+
+
+def response_at(system, points):
+    """A SISO python-control StateSpace evaluated at complex `points` (s, or
+    z for a discrete system): C (x I - A)^-1 B + D, one batched LAPACK solve
+    for all points. python-control's `system(points)` solves point by point
+    in a Python loop (without slycot), the same LU per point: this gives its
+    numbers at a fraction of the time. A singular point (a pole) falls back
+    to python-control, for its inf / nan convention. Array, complex."""
+    if system.ninputs != 1 or system.noutputs != 1:
+        raise ValueError(
+            f"response_at: a SISO system, got {system.noutputs}x{system.ninputs}"
+        )
+    points = np.atleast_1d(np.asarray(points, complex))
+    if not isinstance(system, control.StateSpace) or system.nstates <= 1:
+        return np.atleast_1d(np.squeeze(system(points)))
+    eye = np.eye(system.nstates)
+    shifted = points[:, None, None] * eye - system.A
+    try:
+        B = np.broadcast_to(system.B, (points.size,) + system.B.shape)
+        x = np.linalg.solve(shifted, B)
+    except np.linalg.LinAlgError:
+        return np.atleast_1d(np.squeeze(system(points)))
+    return (system.C @ x + system.D)[:, 0, 0]
