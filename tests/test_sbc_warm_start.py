@@ -13,8 +13,12 @@ from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
 from exo_drake.diagrams.scenario import LoadScenario
 
 # The slow weight shift from 1.0 s: the transfer to one foot, where the
-# active set changes (standing, it does not).
-SCENARIO, START, DURATION = "weight_shift_slow.yaml", 1.0, 0.4
+# active set changes (standing, it does not). And exo_s8 standing: eight
+# joints, so four compatibility rows (equalities) in its LP.
+RUNS = {
+    "exo_p5": ("weight_shift_slow.yaml", 1.0, 0.4),
+    "exo_s8": ("exo_s8_d2.yaml", 1.0, 0.4),
+}
 
 
 def _cold(lp):
@@ -24,9 +28,10 @@ def _cold(lp):
     return result.get_x_val()[lp._x_index], result.get_optimal_cost()
 
 
-@pytest.fixture(scope="module")
-def closed_loop_ticks():
+@pytest.fixture(scope="module", params=sorted(RUNS))
+def closed_loop_ticks(request):
     """Per tick of the closed loop: (warm solution, Clp's cold x and cost)."""
+    scenario, start, duration = RUNS[request.param]
     ticks = []
     solve = SharedBodyLP.solve_weighted
 
@@ -38,11 +43,11 @@ def closed_loop_ticks():
 
     SharedBodyLP.solve_weighted = recorded
     try:
-        exo = MakeExoskeletonDiagram(LoadScenario(SCENARIO))
+        exo = MakeExoskeletonDiagram(LoadScenario(scenario))
         simulator = Simulator(exo.diagram, exo.create_context())
-        simulator.AdvanceTo(START)
+        simulator.AdvanceTo(start)
         ticks.clear()
-        simulator.AdvanceTo(START + DURATION)
+        simulator.AdvanceTo(start + duration)
     finally:
         SharedBodyLP.solve_weighted = solve
     return ticks
@@ -52,7 +57,8 @@ def test_each_certified_vertex_is_clps_optimum(closed_loop_ticks):
     warm = [t for t in closed_loop_ticks if t[0].warm]
     assert len(closed_loop_ticks) == 400
     # Acceptance: the warm start spares Clp on most ticks (measured: 99.7 %
-    # of 3000 ticks of this run; here 0.4 s of it).
+    # of 3000 ticks of exo_p5's run; exo_s8 standing 99.9 % of 2000, 13 %
+    # before its equality rows had Clp's primal tolerance; here 0.4 s).
     assert len(warm) >= 0.9 * len(closed_loop_ticks)
     for solution, x, cost in warm:
         np.testing.assert_allclose(solution.cost, cost, rtol=1e-9, atol=1e-9)
@@ -182,13 +188,16 @@ def test_each_certified_level_of_the_lexicographic_sequence_is_optimal(monkeypat
         return level
 
     monkeypatch.setattr(LexicographicLP, "_solve_level", recorded)
-    scenario = LoadScenario(SCENARIO, data="{controller: {priorities: lexicographic}}")
+    scenario_file, start, duration = RUNS["exo_p5"]
+    scenario = LoadScenario(
+        scenario_file, data="{controller: {priorities: lexicographic}}"
+    )
     exo = MakeExoskeletonDiagram(scenario)
     simulator = Simulator(exo.diagram, exo.create_context())
-    simulator.AdvanceTo(START)
+    simulator.AdvanceTo(start)
     checked.clear()
     given.clear()
-    simulator.AdvanceTo(START + DURATION)
+    simulator.AdvanceTo(start + duration)
     # Acceptance: of the levels that had a basis from the last tick, most
     # keep it, because the bases that Clp's multipliers order
     # (optimal_basis) are the optimum's: 549 of 558 in this window. With

@@ -130,6 +130,13 @@ def tick_rows(
 #: certified vertices of the closed-loop runs matched Clp's to 1e-13.
 PRIMAL_TOLERANCE = 1e-9
 DUAL_TOLERANCE = 1e-9
+#: An equality row's (the compatibility rows, lower = upper) primal
+#: tolerance: Clp's own primal tolerance (1e-7), which its answer would
+#: meet. A vertex of the column bounds alone (a standing tick) meets them
+#: only to the roundoff of their right-hand side, -Z^T C f_0 (from an SVD
+#: each tick): on exo_s8 1e-9 to 2e-7, which failed 87 % of its ticks'
+#: certifications at PRIMAL_TOLERANCE and sent them to Clp.
+EQUALITY_TOLERANCE = 1e-7
 
 
 @njit(cache=True)
@@ -228,9 +235,10 @@ def certified_vertex(A, lower, upper, col_upper, cost, basis):
             return False, x
     ax = A @ x
     for r in range(m):
-        if ax[r] < lower[r] - PRIMAL_TOLERANCE * (1.0 + abs(lower[r])):
+        tolerance = EQUALITY_TOLERANCE if lower[r] == upper[r] else PRIMAL_TOLERANCE
+        if ax[r] < lower[r] - tolerance * (1.0 + abs(lower[r])):
             return False, x
-        if ax[r] > upper[r] + PRIMAL_TOLERANCE * (1.0 + abs(upper[r])):
+        if ax[r] > upper[r] + tolerance * (1.0 + abs(upper[r])):
             return False, x
     for j in range(n):
         if x[j] < -PRIMAL_TOLERANCE:
