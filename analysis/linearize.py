@@ -27,7 +27,9 @@ Linearizes the exoskeleton diagram that is simulated
    no amplification bandwidth causes its growth. `kinks` counts the
    columns whose step has a kink at the operating point (the LP's active
    set changes there): where there are any, the linearization is not a
-   small-signal model.
+   small-signal model. A point whose settle does not reach rest stops the
+   run, one line naming it (or, with run(unsettled="report"), is a row
+   saying why, left out of the recommendation).
 3. DIR/linearized_compliance.png: per axis, C_H of the linearized loop at
    the scenario's bandwidth for every operating point against the
    operators' compliances (dashed: 1/K_h; dotted: phi - 180 deg); and
@@ -121,21 +123,31 @@ def _operators(scenario, i):
 
 def point_job(args):
     """Margins, recommendation and C_H of one operating point (dict)."""
-    from exo_drake.frequency.exo_linearization import LINEARIZED_AXES, DiscreteSpring
+    from exo_drake.frequency.exo_linearization import (
+        LINEARIZED_AXES,
+        DiscreteSpring,
+        LoopNotSettledError,
+    )
 
-    scenario_file, text, point, payload, grid, target, omega = args
+    scenario_file, text, point, payload, grid, target, omega, unsettled = args
     # The scenario's own bandwidth (the linearizer's copy is built at its
     # ceiling), where the margins are reported: differenced there.
     nominal = LoadScenario(scenario_file, data=text).controller.bandwidth
-    linearizer = _linearizer(
-        scenario_file,
-        text,
-        LINEARIZED_AXES,
-        point,
-        payload,
-        differenced_bandwidth=nominal,
-    )
     out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
+    try:
+        linearizer = _linearizer(
+            scenario_file,
+            text,
+            LINEARIZED_AXES,
+            point,
+            payload,
+            differenced_bandwidth=nominal,
+        )
+    except LoopNotSettledError as error:
+        if unsettled != "report":
+            raise
+        return {**out, "settled": False, "not_settled": str(error)}
+    out["settled"] = True
     lin = linearizer.linearize(nominal)
     out["growth_rate"] = lin.growth_rate(1.0)
     out["dominant_pole"] = _dominant(lin)
@@ -327,14 +339,23 @@ def run(
     scheduler=None,
     scenario_text=None,
     grid_points=GRID_POINTS,
+    unsettled="stop",
 ):
+    """Runs the linearizations and writes DIR (module docstring); returns
+    (figures, rows). `unsettled`: "stop" (a point whose settle does not
+    reach rest stops the run, LoopNotSettledError naming it) or "report"
+    (its row says why, `settled_<point>_<payload>` is 0 and it is left out
+    of the recommendation: exo-drake machine-runs, whose report gives it a
+    FAIL)."""
+    if unsettled not in ("stop", "report"):
+        raise ValueError(f"unsettled must be 'stop' or 'report', got {unsettled!r}")
     check_output_folder(out_dir)  # before the linearizations, not after
     grid = bandwidth_grid(grid_points)
     omega = np.geomspace(0.3, 300.0, 300)
     text = scenario_text
     jobs = [(scenario_file, text, a, p) for p in onset_points for a in AXIS_SETS]
     point_jobs = [
-        (scenario_file, text, p, payload, grid, target_margin_deg, omega)
+        (scenario_file, text, p, payload, grid, target_margin_deg, omega, unsettled)
         for p in points
         for payload in (False, True)
     ]
@@ -363,7 +384,11 @@ def run(
             figures[f"simulated_onset_{name}"] = mid
             linear = figures[f"linearized_lambda_max_standing_{name}"]
             figures[f"linearized_over_simulated_{name}"] = linear / mid
+    settled = [row for row in rows if row["settled"]]
     for row in rows:
+        tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
+        figures[f"settled_{tag}"] = int(row["settled"])
+    for row in settled:
         tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
         figures[f"growth_rate_{tag}"] = row["growth_rate"]
         for axis in ("ty", "fx", "fz"):
@@ -377,7 +402,7 @@ def run(
     # Points whose loop is unstable at every bandwidth (growth no bandwidth
     # causes) are reported and left out of the recommendation.
     usable = []
-    for row in rows:
+    for row in settled:
         tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
         figures[f"kinks_{tag}"] = len(row["kinks"])
         if not row["unstable_at_every_bandwidth"]:
@@ -395,8 +420,9 @@ def run(
             out / "linearize.json",
         )
         write_records(records, out / "limits.yaml")
-        plot_compliances(rows, omega, out)
-        plot_stability_maps(rows, grid, out)
+        if settled:
+            plot_compliances(settled, omega, out)
+            plot_stability_maps(settled, grid, out)
     return figures, rows
 
 

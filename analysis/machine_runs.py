@@ -138,6 +138,26 @@ def _bandwidth_rows(prefix, recommended_linearized, recommended_tune):
     return rows
 
 
+def _settle_rows(points):
+    """One row per linearized operating point: whether its settle reached
+    rest (a point that did not is left out of the recommendation; the
+    reason is in linearize/linearize.json and printed here)."""
+    rows = []
+    for row in points:
+        load = "payload" if row["payload"] else "no payload"
+        if not row["settled"]:
+            print(f"linearize: {row['not_settled']} ({load})", flush=True)
+        rows.append(
+            (
+                f"linearize: the loop settles at {row['point']}, {load}",
+                float(row["settled"]),
+                "== 1 (else left out of the recommendation)",
+                row["settled"],
+            )
+        )
+    return rows
+
+
 def write_report(prefix, results, out_dir):
     lines = [
         f"# {prefix}: the pipeline from its scenario files",
@@ -195,14 +215,16 @@ def _run(out, prefix, duration, replay, linearize_points, analyses, grid_points)
         recommended, _ = tune.run(
             scenario_file=f"{prefix}_d4.yaml", out_dir=out / "tune"
         )
-        figures, _ = linearize.run(
+        figures, points = linearize.run(
             scenario_file=f"{prefix}_d4.yaml",
             out_dir=out / "linearize",
             points=tuple(linearize_points),
             onset_points=(),
             grid_points=grid_points or linearize.GRID_POINTS,
+            unsettled="report",
         )
         linearized = {a: figures[f"recommended_bandwidth_{a}"] for a in recommended}
+        results["rows"] += _settle_rows(points)
         results["rows"] += _bandwidth_rows(prefix, linearized, recommended)
     results["rows"] = [
         dict(quantity=q, ours=o, criterion=c, passed=p)

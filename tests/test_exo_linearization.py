@@ -507,3 +507,33 @@ def test_a_loop_linearized_before_it_settles_is_named_not_linearized():
     )
     with pytest.raises(LoopNotSettledError, match="single_support did not settle"):
         MakeExoLoopLinearizer("vi_d4_shared_slow.yaml", early)
+
+
+def test_an_unsettled_point_is_a_reported_row_or_stops_the_run(monkeypatch):
+    """linearize's point job: a point whose settle does not reach rest (as
+    above) stops the run by default and, with unsettled="report" (exo-drake
+    machine-runs), is a row saying why, which machine-runs reports as the
+    FAIL of that point."""
+    from exo_drake.analysis import linearize, machine_runs
+    from exo_drake.frequency import exo_linearization
+    from exo_drake.frequency.exo_linearization import (
+        OPERATING_POINTS,
+        LoopNotSettledError,
+        OperatingPoint,
+    )
+
+    early = OperatingPoint(
+        "single_support", OPERATING_POINTS["single_support"].keyframes, 0.7
+    )
+    monkeypatch.setitem(exo_linearization.OPERATING_POINTS, "single_support", early)
+    job = ["vi_d4_shared_slow.yaml", None, "single_support", True]
+    job += [linearize.bandwidth_grid(2), 30.0, np.geomspace(1.0, 10.0, 3)]
+    with pytest.raises(LoopNotSettledError, match="single_support did not settle"):
+        linearize.point_job((*job, "stop"))
+    row = linearize.point_job((*job, "report"))
+    assert row["settled"] is False and row["point"] == "single_support"
+    assert "single_support did not settle" in row["not_settled"]
+    assert "recommended_bandwidth" not in str(row)  # nothing linearized
+    [(quantity, value, _, passed)] = machine_runs._settle_rows([row])
+    assert quantity == "linearize: the loop settles at single_support, payload"
+    assert (value, passed) == (0.0, False)
