@@ -470,6 +470,13 @@ def add_arguments(parser):
         default=GRID_POINTS,
         help="bandwidths of the recommendation's grid, 0.1 to 4 rad/s",
     )
+    parser.add_argument(
+        "--unsettled",
+        choices=("stop", "report"),
+        default="stop",
+        help="a point whose settle does not reach rest stops the run (stop), or "
+        "is a row saying why, left out of the recommendation (report)",
+    )
     parser.add_argument("--scheduler", help="Dask scheduler address (else local)")
     parser.add_argument(
         "--out", dest="out_dir", default="out/linearize", help="output directory"
