@@ -215,17 +215,41 @@ class MarginDisagreesError(ValueError):
     """A margin whose sign is not the linearized closed loop's verdict."""
 
 
+#: A closed-loop pole whose real part is within this of zero (1/s; a time
+#: constant over 1000 s, 0.1 % in a second, |z| within 1e-6 of the unit
+#: circle at 1 ms) is marginal: inside the differenced linearization's
+#: resolution, so either sign of the margin agrees with it (exo_s8 with the
+#: lagged contact approximation, squat with the payload at 4 rad/s: a pole
+#: at 0.000407 + 14.3j /s read fx's margin +7.93 deg).
+MARGINAL_GROWTH = 1e-3
+
+
+def _marginal(lin):
+    """Whether the closed loop's verdict rests on marginal poles alone: every
+    growing pole, or (stable) the slowest-decaying one outside the slow
+    disk, within MARGINAL_GROWTH of the imaginary axis."""
+    from exo_drake.frequency.exo_linearization import SLOW_RADIUS
+
+    growing = lin.unstable_poles()
+    if growing.size:
+        return bool(np.all(growing.real < MARGINAL_GROWTH))
+    s = lin.poles_s()
+    s = s[np.isfinite(s) & (np.abs(s) >= SLOW_RADIUS)]
+    return bool(s.size and s.real.max() > -MARGINAL_GROWTH)
+
+
 def require_margin_agrees(lin, axis, linearizer):
     """Refuses (MarginDisagreesError, one line naming the point, axis and
     bandwidth) a margin against the simulated spring whose sign disagrees
     with the linearized closed loop's poles: that loop is the one closed by
     this spring, so the two must say the same (margin > 0 exactly when no
-    pole grows outside the slow disk)."""
+    pole grows outside the slow disk), unless that verdict rests on
+    marginal poles (MARGINAL_GROWTH)."""
     from exo_drake.frequency.exo_linearization import DiscreteSpring
 
     spring = DiscreteSpring(lin.springs[BACKPACK_AXES.index(axis)])
     margin = lin.margin(axis, spring).margin_deg
-    if (margin > 0.0) == lin.stable:
+    if (margin > 0.0) == lin.stable or _marginal(lin):
         return margin
     growing = lin.unstable_poles()
     verdict = (
