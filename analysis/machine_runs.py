@@ -58,12 +58,22 @@ def _rows(prefix, logs, mean, spread):
     log4, scenario4 = logs[f"{prefix}_d4"]
     alpha0 = scenario4.controller.alpha0
     ratio = (m("d4", "fz") - m("d2", "fz")) / (m("d3", "fz") - m("d2", "fz"))
+    ty_ratio = (m("d4", "ty") - m("d2", "ty")) / (m("d3", "ty") - m("d2", "ty"))
     rows += [
         (
             f"amplification alpha0 {alpha0:g}: Fz ratio (D4-D2)/(D3-D2)",
             ratio,
             f"within 10 % of 1/{alpha0:g}",
             abs(ratio * alpha0 - 1.0) <= 0.1,
+        ),
+        # Reported, not judged: on SAP contact exo_s8_d4 settles after its
+        # start-up into an asymmetric standing equilibrium whose Ty is not
+        # amplified (ratio 0.89; 0.35 on TAMSI), an open finding.
+        (
+            f"amplification alpha0 {alpha0:g}: Ty ratio (D4-D2)/(D3-D2)",
+            ty_ratio,
+            f"reported (1/{alpha0:g} expected)",
+            None,
         ),
         (
             "amplification: Fz peak-to-peak, standing window (N)",
