@@ -537,3 +537,34 @@ def test_an_unsettled_point_is_a_reported_row_or_stops_the_run(monkeypatch):
     [(quantity, value, _, passed)] = machine_runs._settle_rows([row])
     assert quantity == "linearize: the loop settles at single_support, payload"
     assert (value, passed) == (0.0, False)
+
+
+@pytest.mark.slow
+def test_the_lps_active_set_is_held_so_the_contact_models_agree_at_a_kink():
+    """exo_r10 standing with its payload settles where the LP's optimal
+    active set changes (kink columns on SAP). Differences that re-solved the
+    LP there straddled two pieces and read a growth of 61 /s, margins of
+    -22/-19/-54 deg, against a simulation at rest (machine-runs' exo_r10_d4
+    at 1 rad/s: Fz 0.015 N peak to peak); with the settled active set held
+    the loop is that piece's, stable, and the lagged contact approximation
+    (no kink there) gives the same margins within 2 deg."""
+    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.diagrams.scenario import ScenarioOverrides
+
+    margins = {}
+    for approximation in ("sap", "lagged"):
+        contact = {"discrete_contact_approximation": approximation}
+        text = ScenarioOverrides(plant={"multibody": contact})
+        linearizer = MakeExoLoopLinearizer(
+            "exo_r10_d4.yaml", "standing", data=text, differenced_bandwidth=1.0
+        )
+        sbc = linearizer.exo.diagram.GetSubsystemByName("shared_body_controller")
+        inner = sbc.GetMyContextFromRoot(linearizer.context)
+        lin = linearizer.linearize(1.0)
+        assert sbc.get_active_set(inner) == "optimal"  # held for the differences only
+        assert lin.stable and lin.growth_rate(1.0) < 0.0
+        margins[approximation] = [lin.margin(a).margin_deg for a in LINEARIZED_AXES]
+        if approximation == "sap":
+            assert lin.kinks  # the active set changes at this point
+    np.testing.assert_allclose(margins["sap"], margins["lagged"], rtol=0, atol=2.0)
+    assert min(margins["sap"]) > 0.0

@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 
 from exo_drake.control import sbc_kernel
 from exo_drake.control.sbc import NUM_COLUMNS, SharedBodyLP
-from exo_drake.control.sbc_kernel import basis_at, certified_vertex
+from exo_drake.control.sbc_kernel import basis_at, basis_vertex, certified_vertex
 from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
 from exo_drake.diagrams.scenario import LoadScenario
 
@@ -35,8 +35,8 @@ def closed_loop_ticks(request):
     ticks = []
     solve = SharedBodyLP.solve_weighted
 
-    def recorded(self, basis=None):
-        solution = solve(self, basis)
+    def recorded(self, basis=None, *, hold=False):
+        solution = solve(self, basis, hold=hold)
         if solution.success:
             ticks.append((solution, *_cold(self)))
         return solution
@@ -112,6 +112,63 @@ def test_a_basis_that_is_not_optimal_is_refused_and_clp_answers():
         solution = lp.solve_weighted(bad)  # unknown; singular (one row 36 times)
         assert not solution.warm and solution.success
         np.testing.assert_allclose(solution.cost, cost, rtol=1e-12)
+
+
+def test_a_held_active_set_is_its_basis_vertex_optimal_or_not():
+    """hold=True (a linearization's held active set): the basis's vertex for
+    this tick's data, M x = b on its constraints exactly, whether or not it
+    is optimal; Clp only where the basis is no vertex (singular, unknown).
+    The controller's mode is a Context parameter, refused for a bad value
+    and for the lexicographic LP."""
+    sbc, context = _standing_lp()
+    sbc.EvalUniquePeriodicDiscreteUpdate(context)
+    lp = sbc.lp
+    _, cost = _cold(lp)
+    A, lower, upper = lp._lp_rows
+    optimal = lp.solve_weighted().basis
+    held = lp.solve_weighted(optimal, hold=True)
+    assert held.warm and held.cost == lp.solve_weighted(optimal).cost
+    residual_x = lp.solve_weighted().columns
+    residual = np.concatenate(
+        [A @ residual_x - lower, upper - A @ residual_x, residual_x]
+    )
+    finite = np.flatnonzero(np.isfinite(residual) & (residual > 1e-6))
+    swaps = 0
+    for k in finite[np.argsort(-residual[finite])]:
+        wrong = optimal.copy()
+        wrong[0] = k
+        x = basis_vertex(A, lower, upper, lp._upper, wrong)
+        if x is None:
+            continue
+        solution = lp.solve_weighted(wrong, hold=True)
+        # Another vertex (infeasible or worse), returned as it is.
+        assert solution.warm and abs(solution.cost - cost) > 1e-6 * (1 + abs(cost))
+        np.testing.assert_array_equal(solution.columns, x)
+        M, b, _ = sbc_kernel._basis_rows(A, lower, upper, lp._upper, wrong)
+        np.testing.assert_allclose(M @ x, b, rtol=0, atol=1e-9 * (1 + abs(b).max()))
+        swaps += 1
+        if swaps == 3:
+            break
+    assert swaps == 3
+    singular = np.zeros(NUM_COLUMNS, int)
+    assert basis_vertex(A, lower, upper, lp._upper, singular) is None
+    solution = lp.solve_weighted(singular, hold=True)
+    assert not solution.warm and solution.success
+    np.testing.assert_allclose(solution.cost, cost, rtol=1e-12)
+    assert sbc.get_active_set(context) == "optimal"
+    sbc.set_active_set(context, "held")
+    assert sbc.get_active_set(context) == "held"
+    with pytest.raises(ValueError, match="active set must be one of"):
+        sbc.set_active_set(context, "frozen")
+    strict = MakeExoskeletonDiagram(
+        LoadScenario(
+            "vi_d4_shared_slow.yaml", data="{controller: {priorities: lexicographic}}"
+        )
+    )
+    controller = strict.diagram.GetSubsystemByName("shared_body_controller")
+    inner = controller.GetMyMutableContextFromRoot(strict.create_context())
+    with pytest.raises(ValueError, match="weighted LP only"):
+        controller.set_active_set(inner, "held")
 
 
 def test_the_basis_is_active_and_independent_at_clps_optimum():

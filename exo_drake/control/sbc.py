@@ -64,6 +64,7 @@ import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
 from exo_drake.control.sbc_kernel import (
+    basis_vertex,
     certified_vertex,
     optimal_basis,
     tick_rows,
@@ -471,11 +472,18 @@ class SharedBodyLP:
             return 1 + len(self.lexicographic.levels)
         return 1
 
-    def solve(self, bases=None):
+    def solve(self, bases=None, *, hold=False):
         """The optimum for the data of the last update(), by `priorities`
         (unusable data: solve_weighted's failure). `bases`: the last tick's
         LPSolution.basis (num_bases x NUM_COLUMNS indices, -1 for none;
-        flat), the warm start; the solution's basis is the next tick's."""
+        flat), the warm start; the solution's basis is the next tick's.
+        `hold`: the weighted LP's basis held (solve_weighted); refused with
+        priorities "lexicographic", whose levels would each need theirs."""
+        if hold and self.priorities == "lexicographic":
+            raise ValueError(
+                "an active set is held for the weighted LP only (priorities: "
+                "weighted), not for the lexicographic levels"
+            )
         if bases is None:
             known = [None] * self.num_bases
         elif self.num_bases == 1:  # the weighted LP's own
@@ -497,18 +505,21 @@ class SharedBodyLP:
                 lp_solves=weighted.lp_solves + lex.solves,
                 basis=_packed([weighted.basis, *lex.bases]),
             )
-        solution = self.solve_weighted(known[0])
+        solution = self.solve_weighted(known[0], hold=hold)
         if self.priorities == "lexicographic":  # unusable data: keep them
             return replace(solution, basis=_packed(known))
         return solution
 
-    def solve_weighted(self, basis=None):
+    def solve_weighted(self, basis=None, *, hold=False):
         """The weighted LP of eq. 40 (one solve). With `basis` (the last
         tick's LPSolution.basis) its vertex for this tick's data, when
         sbc_kernel.certified_vertex proves it optimal (primal and dual
         feasible to 1e-9: an exact optimum, no pivot); else Clp, cold, whose
         optimum (within Clp's own tolerances, 1e-7 on its scaled model)
-        and multipliers give the basis for the next tick."""
+        and multipliers give the basis for the next tick. With `hold` the
+        basis's vertex whether or not it is optimal (its active set held:
+        the LP's solution on that piece, affine in the data, which a
+        linearization differentiates; Clp only where it is singular)."""
         if not self._finite:  # non-finite data: Clp would "solve" it
             return self._failure()
         A, lower, upper = self._lp_rows
@@ -519,6 +530,9 @@ class SharedBodyLP:
                 )
             except (ZeroDivisionError, np.linalg.LinAlgError):  # a singular basis
                 certified = False
+            if hold and not certified:
+                x = basis_vertex(A, lower, upper, self._upper, basis)
+                certified = x is not None
             if certified:
                 cost = float(self._cost_vector @ x)
                 return self._solution(x, cost, 1, basis=basis, warm=True)

@@ -248,6 +248,28 @@ def certified_vertex(A, lower, upper, col_upper, cost, basis):
     return True, x
 
 
+def basis_vertex(A, lower, upper, col_upper, basis):
+    """The vertex of `basis` (as certified_vertex computes it) whether or
+    not it is feasible or optimal, or None: a basis with an invalid index,
+    an infinite bound or a singular matrix. The LP's solution with its
+    active set held (SharedBodyLP.solve_weighted's `hold`)."""
+    m, n = A.shape
+    basis = np.asarray(basis)
+    if basis.shape != (n,) or np.any((basis < 0) | (basis >= 2 * (m + n))):
+        return None
+    x, _ = _bound_vertex(m, n, col_upper, np.zeros(n), basis)
+    if x.size:
+        return x
+    M, b, finite = _basis_rows(A, lower, upper, col_upper, basis)
+    if not finite:
+        return None
+    try:
+        x = np.linalg.inv(M) @ b
+    except np.linalg.LinAlgError:
+        return None
+    return x if np.isfinite(x).all() else None
+
+
 @njit(cache=True)
 def basis_at(A, lower, upper, col_upper, x, multipliers):
     """n linearly independent constraints active at x (indices as in

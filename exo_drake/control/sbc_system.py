@@ -49,6 +49,8 @@ class SbcStatus(enum.IntEnum):
 #: takes the exoskeleton's weight over decay_time). analysis/faults.py
 #: compares the two; the README gives the figures behind the default.
 FALLBACKS = ("gravity_compensation", "decay_to_zero")
+#: How a tick solves the LP (SharedBodyController.set_active_set).
+ACTIVE_SET_MODES = ("optimal", "held")
 
 
 # The tick's values as they are computed (held command of the machine's
@@ -166,6 +168,7 @@ class _ControllerCore:
         operator,
         basis=None,
         fallback=None,
+        hold=False,
     ):
         """(status, outputs (36 + n_a) or None, the LP's columns or None,
         this tick's diagnostics [priority inversion 0/1, lexicographic
@@ -174,12 +177,13 @@ class _ControllerCore:
         `operator`: the operator's foot wrenches (12) or None; `basis`: the
         last tick's, the warm start (SharedBodyLP.solve_weighted);
         `fallback` (FALLBACKS; default the core's): which target a hold
-        will decay toward."""
+        will decay toward; `hold`: the basis's active set held
+        (SharedBodyLP.solve_weighted)."""
         fallback = self.fallback if fallback is None else fallback
         solves = 0
         for level, contacts in ((SbcStatus.OPTIMAL, True), (SbcStatus.RELAXED, False)):
             self._update(x, wrench, g_inv, dead_zone, loaded, contacts, operator)
-            solution = self.lp.solve(basis)
+            solution = self.lp.solve(basis, hold=hold)
             solves += solution.lp_solves
             if solution.success:
                 # The limits are LP bounds, met to Clp's tolerance on the
@@ -361,6 +365,11 @@ def SharedBodyController_(T):
             self._fallback_index = self.DeclareAbstractParameter(
                 AbstractValue.Make(str(self._core.fallback))
             )
+            # "optimal" (each tick's optimum) or "held" (the last basis's
+            # active set held: set_active_set, for a linearization).
+            self._active_set_index = self.DeclareAbstractParameter(
+                AbstractValue.Make("optimal")
+            )
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Update)
             for name, group, entries in self._core.outputs:
                 index = self._groups[group]
@@ -429,6 +438,34 @@ def SharedBodyController_(T):
                 target = context.get_mutable_discrete_state(self._groups["fallback"])
                 target.SetZero()
 
+        def get_active_set(self, context):
+            """The context's active-set mode: "optimal" (the default) or
+            "held"."""
+            return context.get_abstract_parameter(self._active_set_index).get_value()
+
+        def set_active_set(self, context, mode):
+            """Sets how the context's ticks solve the LP: "optimal" (each
+            tick's optimum, warm-started from the last basis) or "held" (the
+            last basis's vertex for this tick's data, optimal or not: the
+            LP's solution on the piece of its active set, affine in the
+            data). A linearization holds it (ExoLoopLinearizer): where the
+            settled optimum sits where the active set changes, differences
+            that re-solve straddle two pieces, and a growth rate read off
+            such a kink is neither piece's (exo_r10 standing with its
+            payload: 61 /s, 12 kink columns, against a settled simulation).
+            The weighted LP only (priorities: weighted)."""
+            if mode not in ACTIVE_SET_MODES:
+                raise ValueError(
+                    f"active set must be one of {ACTIVE_SET_MODES}, got {mode!r}"
+                )
+            if mode == "held" and self._core.lp.priorities != "weighted":
+                raise ValueError(
+                    "an active set is held for the weighted LP only (priorities: "
+                    f"weighted), got priorities {self._core.lp.priorities!r}"
+                )
+            parameter = context.get_mutable_abstract_parameter(self._active_set_index)
+            parameter.set_value(mode)
+
         @property
         def basis_state_group(self):
             """Index of the group of the LP's last optimal basis (36
@@ -475,7 +512,7 @@ def SharedBodyController_(T):
                 self._loaded_port.Eval(context),
             ]
 
-        def _tick(self, held, inputs, operator, fallback):
+        def _tick(self, held, inputs, operator, fallback, hold=False):
             """(new state values, status, the LP's columns or None, whether
             the task wrench was replaced by zeros) in double."""
             new, layout = held.copy(), self._core.layout
@@ -502,6 +539,7 @@ def SharedBodyController_(T):
                             operator,
                             basis,
                             fallback,
+                            hold,
                         )
                     )
                 except (np.linalg.LinAlgError, ZeroDivisionError, RuntimeError):
@@ -542,14 +580,15 @@ def SharedBodyController_(T):
             inputs = self._inputs(context)
             operator = self._operator_wrenches(context)
             fallback = self.get_fallback(context)
+            hold = self.get_active_set(context) == "held"
             if T is float:
-                new, *_ = self._tick(held, inputs, operator, fallback)
+                new, *_ = self._tick(held, inputs, operator, fallback, hold)
                 self._store(discrete_state, new)
                 return
-            new = self._autodiff_tick(held, inputs, operator, fallback)
+            new = self._autodiff_tick(held, inputs, operator, fallback, hold)
             self._store(discrete_state, new)
 
-        def _autodiff_tick(self, held, inputs, operator, fallback):
+        def _autodiff_tick(self, held, inputs, operator, fallback, hold=False):
             values = [ExtractValue(v).ravel() for v in inputs]
             gradients = [ExtractGradient(v) for v in inputs]
             held_value = ExtractValue(held).ravel()
@@ -560,7 +599,7 @@ def SharedBodyController_(T):
                 return g if g.shape[1] == width else np.zeros((n, width))
 
             new, status, columns, degraded = self._tick(
-                held_value, values, operator, fallback
+                held_value, values, operator, fallback, hold
             )
             layout, n = self._core.layout, new.size
             command, held_target = layout["command"], layout["fallback_target"]

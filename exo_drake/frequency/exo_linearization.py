@@ -643,16 +643,25 @@ class ExoLoopLinearizer:
         return self._linearization(self._differences(), bandwidth)
 
     def _differences(self):
-        loop = LinearizeByDifferences(
-            self.exo.diagram,
-            self.context,
-            _INPUT,
-            _OUTPUT,
-            exclude=observer_states(self.exo.diagram),
-            step=self.step,
-            one_sided_tolerance=self.one_sided_tolerance,
-            solver_guess=contact_solver_guess(self.exo.plant),
-        )
+        """The loop differenced with the LP's active set held (the settled
+        basis: SharedBodyController.set_active_set), so that every
+        perturbed step solves on the piece the loop rests on."""
+        sbc = self.exo.diagram.GetSubsystemByName("shared_body_controller")
+        sbc_context = sbc.GetMyMutableContextFromRoot(self.context)
+        sbc.set_active_set(sbc_context, "held")
+        try:
+            loop = LinearizeByDifferences(
+                self.exo.diagram,
+                self.context,
+                _INPUT,
+                _OUTPUT,
+                exclude=observer_states(self.exo.diagram),
+                step=self.step,
+                one_sided_tolerance=self.one_sided_tolerance,
+                solver_guess=contact_solver_guess(self.exo.plant),
+            )
+        finally:
+            sbc.set_active_set(sbc_context, "optimal")
         if loop.unresolved_columns:
             raise ValueError(
                 f"the loop at {self.operating_point.name}: the contact solver "
