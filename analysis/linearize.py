@@ -25,9 +25,10 @@ Linearizes the exoskeleton diagram that is simulated
    loop is unstable at every bandwidth of the grid is reported (growth
    rate, dominant pole) and left out of the overall recommendation, since
    no amplification bandwidth causes its growth. `kinks` counts the
-   columns whose step has a kink at the operating point (the LP's active
-   set changes there): where there are any, the linearization is not a
-   small-signal model. A point whose settle does not reach rest stops the
+   columns whose step has a kink at the operating point: the LP's active
+   set is held while the loop is differenced (the settled basis, so the
+   linearization is the piece the loop rests on), and a kink shows where
+   that set stops being optimal. A point whose settle does not reach rest stops the
    run, one line naming it (or, with run(unsettled="report"), is a row
    saying why, left out of the recommendation).
 3. DIR/linearized_compliance.png: per axis, C_H of the linearized loop at
