@@ -68,7 +68,7 @@ def _rows(prefix, logs, mean, spread):
         ),
         # Reported, not judged: on SAP contact exo_s8_d4 settles after its
         # start-up into an asymmetric standing equilibrium whose Ty is not
-        # amplified (ratio 0.89; 0.35 on TAMSI), an open finding.
+        # amplified (ratio 0.89; 0.35 before the move to SAP), an open finding.
         (
             f"amplification alpha0 {alpha0:g}: Ty ratio (D4-D2)/(D3-D2)",
             ty_ratio,
