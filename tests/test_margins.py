@@ -99,7 +99,9 @@ def test_against_control_stability_margins_of_the_rational_loop():
     # Exact human: angle C_H - phi + 180 equals the ordinary phase margin of
     # the rational loop K_h C_H, minus phi.
     K_h, phi = scenario.human.stiffness[0], scenario.human.phase_lag_deg
-    omega = np.geomspace(0.01, 1e4, 40000)
+    # 8000 points: python-control's FRD margins then agree with ours to
+    # 5e-11 deg and 1e-12 of the crossover (40000 took 18 s for the same).
+    omega = np.geomspace(0.01, 1e4, 8000)
     _, pm, _, _, wc, _ = control.stability_margins(
         control.frd(K_h * C_H, omega), returnall=True
     )
