@@ -353,6 +353,11 @@ def plot_compliances(points, omega, out_dir):
     return save_figure(fig, out_dir, "linearized_compliance.png")
 
 
+def _point_tag(row):
+    """A result row's figure suffix: <point>_payload or <point>_no_payload."""
+    return f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
+
+
 def run(
     *,
     scenario_file=VI_D4_VARIANT,
@@ -411,10 +416,10 @@ def run(
             figures[f"linearized_over_simulated_{name}"] = linear / mid
     settled = [row for row in rows if row["settled"]]
     for row in rows:
-        tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
+        tag = _point_tag(row)
         figures[f"settled_{tag}"] = int(row["settled"])
     for row in settled:
-        tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
+        tag = _point_tag(row)
         figures[f"growth_rate_{tag}"] = row["growth_rate"]
         for axis in ("ty", "fx", "fz"):
             applicable = row[axis]["applicable"]
@@ -428,7 +433,7 @@ def run(
     # causes) are reported and left out of the recommendation.
     usable = []
     for row in settled:
-        tag = f"{row['point']}_{'payload' if row['payload'] else 'no_payload'}"
+        tag = _point_tag(row)
         figures[f"kinks_{tag}"] = len(row["kinks"])
         if not row["unstable_at_every_bandwidth"]:
             usable.append(row)

@@ -479,11 +479,8 @@ class SharedBodyLP:
         flat), the warm start; the solution's basis is the next tick's.
         `hold`: the weighted LP's basis held (solve_weighted); refused with
         priorities "lexicographic", whose levels would each need theirs."""
-        if hold and self.priorities == "lexicographic":
-            raise ValueError(
-                "an active set is held for the weighted LP only (priorities: "
-                "weighted), not for the lexicographic levels"
-            )
+        if hold:
+            self.require_holdable()
         if bases is None:
             known = [None] * self.num_bases
         elif self.num_bases == 1:  # the weighted LP's own
@@ -509,6 +506,15 @@ class SharedBodyLP:
         if self.priorities == "lexicographic":  # unusable data: keep them
             return replace(solution, basis=_packed(known))
         return solution
+
+    def require_holdable(self):
+        """Raises ValueError unless an active set can be held: the weighted
+        LP only (the lexicographic levels would each need their own)."""
+        if self.priorities != "weighted":
+            raise ValueError(
+                "an active set is held for the weighted LP only (priorities: "
+                f"weighted), got priorities {self.priorities!r}"
+            )
 
     def solve_weighted(self, basis=None, *, hold=False):
         """The weighted LP of eq. 40 (one solve). With `basis` (the last

@@ -458,11 +458,8 @@ def SharedBodyController_(T):
                 raise ValueError(
                     f"active set must be one of {ACTIVE_SET_MODES}, got {mode!r}"
                 )
-            if mode == "held" and self._core.lp.priorities != "weighted":
-                raise ValueError(
-                    "an active set is held for the weighted LP only (priorities: "
-                    f"weighted), got priorities {self._core.lp.priorities!r}"
-                )
+            if mode == "held":
+                self._core.lp.require_holdable()
             parameter = context.get_mutable_abstract_parameter(self._active_set_index)
             parameter.set_value(mode)
 
