@@ -70,7 +70,7 @@ INFEASIBLE = (
     "controller: {limits: {min_normal_force: 100.0, count_operator_weight: false}}}"
 )
 #: The faults that end in a fallback, run again with the other one
-#: (controller.fallback) for the README's choice of the default.
+#: (controller.fallback) for docs/command-line.md's choice of the default.
 COMPARED_FALLBACK = "decay_to_zero"
 FALLBACK_FAULTS = ("ft_nan", "encoder_nan")
 DETECT_TICKS = 5

@@ -9,7 +9,7 @@ model parameter of PARAMETERS moves to the low and the high end of its
 plausible range while the others keep their defaults, and the elasticity
 d ln(lambda_max) / d ln(p) at the default (central differences at p (1 +-
 ELASTICITY_STEP), numeric parameters only). The ranges and their sources
-are the README's parameter table.
+are the parameter table of docs/model.md.
 
 Jobs (one linearizer each) run on a local process pool or a Dask cluster
 (--scheduler), as `exo-drake tune`. Writes DIR/sensitivity.json and
@@ -49,7 +49,7 @@ SAGITTAL = ("ty", "fx", "fz")
 @dataclass(frozen=True)
 class Parameter:
     """A model parameter, where a scenario sets it, and its plausible range
-    (the README's parameter table gives the sources)."""
+    (the parameter table of docs/model.md gives the sources)."""
 
     name: str
     unit: str

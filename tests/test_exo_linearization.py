@@ -189,7 +189,7 @@ def test_linearized_limit_with_all_three_axes_is_the_simulated_onset(
     lin = standing_linearizer
     bandwidth, _ = lin.max_stable_bandwidth(0.5, lin.ceiling)
     assert 2.709 <= bandwidth <= 2.828, bandwidth
-    # The limit on record for this loop (diagrams/records, the README's 2.75
+    # The limit on record for this loop (diagrams/records, docs/command-line.md's 2.75
     # rad/s, and the load-time warning's) is this one, within the bisection's
     # 1 %.
     record = next(r for r in load_records() if r.scenario == "vi_d4_shared_slow.yaml")

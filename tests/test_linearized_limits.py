@@ -58,9 +58,10 @@ def test_a_bandwidth_beyond_the_limit_of_its_axes_warns_at_load():
 
 
 def test_the_readme_states_the_recorded_limits():
-    """The README's table of linearized limits gives the record's figures."""
+    """The documentation's table of linearized limits (docs/command-line.md)
+    gives the record's figures."""
     limits = next(r for r in RECORDS if r.scenario == SHARED).limits
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    readme = (Path(__file__).parents[1] / "docs" / "command-line.md").read_text()
     for key, row in (
         ("ty", "ty"),
         ("fx", "fx"),

@@ -121,7 +121,7 @@ def _standing_mean(log, scenario, axis, window=2.0):
 @pytest.mark.slow
 def test_table_vi_verdicts_the_readme_states():
     """From whole runs of VI-D.1-3 and the VI-D.4 variant, the Table VI
-    verdicts the README reports: gravity compensation removes >= 90 % of
+    verdicts docs/command-line.md reports: gravity compensation removes >= 90 % of
     VI-D.1's Fz and Ty (VI-D.2, its LP solved at every tick), and the
     variant's Fz and Ty ratios (D4-D2)/(D3-D2) are within 10 % of
     1/alpha0, standing without oscillation; and the variant amplifies

@@ -1,7 +1,7 @@
 """exo-drake sensitivity (issue 16): the overrides set exactly one
 parameter, the elasticity is the log-log slope, the outputs are whole. (Its
 linearizations are ExoLoopLinearizer's, tested in test_exo_linearization.py;
-a run of all 43 takes ~15 min, measured in the README.)"""
+a run of all 43 takes ~15 min, measured in docs/model.md.)"""
 
 import json
 

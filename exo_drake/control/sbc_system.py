@@ -47,7 +47,7 @@ class SbcStatus(enum.IntEnum):
 #: last good tick (SharedBodyLP.gravity_compensation_torques).
 #: "decay_to_zero": every hold decays toward zero torque (the operator
 #: takes the exoskeleton's weight over decay_time). analysis/faults.py
-#: compares the two; the README gives the figures behind the default.
+#: compares the two; docs/command-line.md gives the figures behind the default.
 FALLBACKS = ("gravity_compensation", "decay_to_zero")
 #: How a tick solves the LP (SharedBodyController.set_active_set).
 ACTIVE_SET_MODES = ("optimal", "held")
