@@ -45,6 +45,10 @@ from exo_drake.math.bisection import LogBracket, require_log_bracket
 from exo_drake.math.validation import require_int_in_range
 
 SETTLE_BANDWIDTH, STEP_TIME = 0.8, 3.0  # rad/s, s (the "step" protocol)
+#: A step trial whose Fz peak-to-peak grows by this factor from its first
+#: window oscillates, whatever it does after (grows_after_step): a
+#: settling loop's response to the step does not double.
+GROWTH_FACTOR = 2.0
 
 
 def oscillates(log, *, start=2.0, window=1.0):
@@ -56,22 +60,37 @@ def oscillates(log, *, start=2.0, window=1.0):
 
 
 def grows_after_step(log, *, step_time, window=1.0):
-    """(oscillating, rate 1/s) of a step trial: the slope of log(Fz
-    peak-to-peak) over the 1 s windows from 1 s after the step; growing
-    (rate > 0) is oscillating, and so is a limit cycle the growth has
-    already reached (the last window above SETTLED_FZ_P2P_N and not below
-    half the largest since: it saturated within a window or two, and its
-    falling peak-to-peak reads as a negative rate)."""
-    p2p, rate = _fz_growth(log, step_time + 1.0, window, floor=1e-12)
+    """(oscillating, rate 1/s) of a step trial, over the 1 s windows of Fz
+    peak-to-peak from 1 s after the step. Oscillating: it grows (the slope
+    of log peak-to-peak > 0); or it has already saturated into a limit cycle
+    (the last window above SETTLED_FZ_P2P_N and not below half the largest
+    since: its falling peak-to-peak reads as a negative rate); or it grew by
+    GROWTH_FACTOR or more and then left (a loop unstable about its
+    equilibrium that moved on to another one and settled there: exo_r10
+    standing at 4.5 rad/s, all three axes, grew from 19 to 289 N in 5 s and
+    then fell to 5 N). The rate is that of the growth phase (the windows up
+    to the largest) when it grew, else of all windows."""
+    starts, p2p = log.windowed_peak_to_peak(
+        "backpack_fz", start=step_time + 1.0, window=window
+    )
     saturated = bool(p2p[-1] > SETTLED_FZ_P2P_N and p2p[-1] > 0.5 * p2p.max())
-    return rate > 0.0 or saturated, rate
+    largest = int(np.argmax(p2p))
+    grew = largest > 0 and p2p[largest] >= GROWTH_FACTOR * p2p[0]
+    phase = slice(0, largest + 1) if grew else slice(None)
+    rate = _log_slope(starts[phase], p2p[phase], floor=1e-12)
+    return rate > 0.0 or saturated or grew, rate
 
 
 def _fz_growth(log, start, window, *, floor):
-    """(Fz peak-to-peak per window from `start`, the slope of its log, 1/s;
-    peak-to-peaks below `floor` N count as `floor`)."""
+    """(Fz peak-to-peak per window from `start`, the slope of its log, 1/s)."""
     starts, p2p = log.windowed_peak_to_peak("backpack_fz", start=start, window=window)
-    return p2p, float(np.polyfit(starts, np.log(np.maximum(p2p, floor)), 1)[0])
+    return p2p, _log_slope(starts, p2p, floor=floor)
+
+
+def _log_slope(starts, p2p, *, floor):
+    """The slope of log(peak-to-peak) over the window starts, 1/s;
+    peak-to-peaks below `floor` N count as `floor`."""
+    return float(np.polyfit(starts, np.log(np.maximum(p2p, floor)), 1)[0])
 
 
 def trial(args):

@@ -73,3 +73,31 @@ def test_a_step_trial_that_saturated_into_a_limit_cycle_oscillates():
     assert rate < 0.0 and growing
     settling = _log(lambda t: 4.0 * np.exp(-0.3 * t))
     assert not bandwidth_onset.grows_after_step(settling, step_time=1.0)[0]
+
+
+def test_a_step_trial_that_grew_and_then_left_its_equilibrium_oscillates():
+    """Growth at 0.7 /s for 4.5 s (19 -> 290 N, as exo_r10 at 4.5 rad/s on
+    SAP's near-rigid contact) that then collapses to 1 N, the loop
+    settled at another equilibrium: unstable about the one it started at,
+    so oscillating, with the growth phase's rate; the fit over every window
+    would read about zero. A settling response that only beats (never
+    doubles) stays settled."""
+    t0, t1 = 4.0, 8.5  # the growth phase (the step at 3 s)
+
+    def envelope(t):
+        rise = 9.5 * np.exp(0.7 * (np.minimum(t, t1) - t0))
+        return np.where(t < t1, rise, 0.5)
+
+    t = np.arange(0.0, 12.0, 0.01)
+    fz = envelope(t) * np.sin(2 * np.pi * 1.6 * t)
+    escaped = SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
+    growing, rate = bandwidth_onset.grows_after_step(escaped, step_time=3.0)
+    assert growing
+    np.testing.assert_allclose(rate, 0.7, atol=0.08)
+    starts, p2p = escaped.windowed_peak_to_peak("backpack_fz", start=4.0)
+    every_window = np.polyfit(starts, np.log(p2p), 1)[0]
+    assert every_window < 0.0  # over every window it reads as settling
+    beating = 30.0 * np.exp(-0.3 * t) * (1.0 + 0.4 * np.cos(2 * np.pi * 0.15 * t))
+    fz = beating * np.sin(2 * np.pi * 1.6 * t)
+    beat = SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
+    assert not bandwidth_onset.grows_after_step(beat, step_time=3.0)[0]
