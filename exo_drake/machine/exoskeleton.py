@@ -67,9 +67,21 @@ class ExoPlantConfig:
     # reaction and contact forces of the last step, held in abstract state;
     # False: computed from the current state and inputs, no abstract state,
     # as linearization needs, the forces one tick earlier than sampled).
+    # SAP's near-rigid regime off (sap_near_rigid_threshold 0; Drake's
+    # default 1.0): with it on, SAP softens each stiff contact to a stiffness
+    # set by that contact's Delassus diagonal instead of the soles' point
+    # stiffness, which the SBC's compatibility rows and lagged/similar
+    # contact keep. On exo_s8 standing with ty amplified that mismatch made
+    # the symmetric equilibrium unstable in a left-right mode (44 /s from
+    # roundoff), so a symmetric scenario settled with feet at 128/164 N; at
+    # 0 it settles at 146/146 N, as lagged. Drake's documentation of the
+    # field names 0 as the remedy for "artificial softening".
     multibody: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
-            time_step=0.001, contact_model="point", discrete_contact_approximation="sap"
+            time_step=0.001,
+            contact_model="point",
+            discrete_contact_approximation="sap",
+            sap_near_rigid_threshold=0.0,
         )
     )
     # Ground friction coefficient (the soles carry theirs in the SDF).
@@ -113,6 +125,11 @@ class ExoPlantConfig:
                     f"{prefix}multibody.{name} must be one of {allowed}, "
                     f"got {getattr(m, name)!r}"
                 )
+        require_in_range(
+            f"{prefix}multibody.sap_near_rigid_threshold",
+            m.sap_near_rigid_threshold,
+            low=0.0,
+        )
         require_in_range(f"{prefix}ground_friction", self.ground_friction, low=0.0)
         if self.payload_mass is not None:
             require_in_range(f"{prefix}payload_mass", self.payload_mass, low=0.0)
