@@ -216,13 +216,15 @@ class MarginDisagreesError(ValueError):
     """A margin whose sign is not the linearized closed loop's verdict."""
 
 
-#: A closed-loop pole whose real part is within this of zero (1/s; a time
-#: constant over 1000 s, 0.1 % in a second, |z| within 1e-6 of the unit
-#: circle at 1 ms) is marginal: inside the differenced linearization's
-#: resolution, so either sign of the margin agrees with it (exo_s8 with the
-#: lagged contact approximation, squat with the payload at 4 rad/s: a pole
-#: at 0.000407 + 14.3j /s read fx's margin +7.93 deg).
-MARGINAL_GROWTH = 1e-3
+#: A closed-loop pole whose real part is within this of zero (1/s: a time
+#: constant over 100 s, under 8 % over an onset trial's 8 s, |z| within
+#: 1e-5 of the unit circle at 1 ms) is marginal: no run of this project
+#: tells it from neutral, so either sign of the margin agrees with it.
+#: exo_s8 squat with the payload at 4 rad/s has such a mode at 0.00218 +
+#: 14.3j /s on SAP (0.000407 on lagged), the same at steps 3e-5, 1e-4 and
+#: 3e-4: its eigenvector is in the actuators' and the SBC's command states,
+#: so the human loop's margins (fx +7.9 deg) do not see it.
+MARGINAL_GROWTH = 1e-2
 
 
 def _marginal(lin):

@@ -59,14 +59,14 @@ def test_a_margin_against_the_poles_is_refused_unless_they_are_marginal():
         match=r"fx margin at squat \(payload\), 4 rad/s is 7.93 deg .* unstable",
     ):
         linearize.require_margin_agrees(_Loop(7.93, growing), "fx", linearizer)
-    # exo_s8, lagged contact, squat with the payload at 4 rad/s: a pole at
-    # 0.000407 + 14.3j /s, below MARGINAL_GROWTH: either sign agrees.
-    marginal = [*decaying, 0.000407 + 14.3j, 0.000407 - 14.3j]
-    assert 0.000407 < linearize.MARGINAL_GROWTH
+    # exo_s8, SAP contact, squat with the payload at 4 rad/s: a pole at
+    # 0.00218 + 14.3j /s, below MARGINAL_GROWTH: either sign agrees.
+    marginal = [*decaying, 0.00218 + 14.3j, 0.00218 - 14.3j]
+    assert 0.00218 < linearize.MARGINAL_GROWTH
     assert linearize.require_margin_agrees(_Loop(7.93, marginal), "fx", linearizer)
     assert linearize.require_margin_agrees(_Loop(-3.0, marginal), "fx", linearizer)
     # And a stable loop whose slowest mode decays within it.
-    barely = [*decaying, -0.0005 + 9.0j, -0.0005 - 9.0j]
+    barely = [*decaying, -0.005 + 9.0j, -0.005 - 9.0j]
     assert linearize.require_margin_agrees(_Loop(-1.0, barely), "fx", linearizer)
     with pytest.raises(linearize.MarginDisagreesError, match="is stable"):
         linearize.require_margin_agrees(_Loop(-1.0, decaying), "fx", linearizer)

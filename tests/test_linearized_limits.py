@@ -84,7 +84,8 @@ def test_simulate_warns_in_one_line_and_programs_trials_do_not(tmp_path, capsys)
         for line in capsys.readouterr().err.splitlines()
         if line.startswith("exo-drake: warning:")
     ]
-    assert len(warned) == 1 and "linearized limit 2.75 rad/s" in warned[0]
+    limit = next(r for r in RECORDS if r.scenario == SHARED).limits["ty_fx_fz"]
+    assert len(warned) == 1 and f"linearized limit {limit:.3g} rad/s" in warned[0]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         LoadScenario(SHARED, data="{controller: {bandwidth: 3.0}}")  # a trial
