@@ -45,9 +45,9 @@ from exo_drake.math.bisection import LogBracket, require_log_bracket
 from exo_drake.math.validation import require_int_in_range
 
 SETTLE_BANDWIDTH, STEP_TIME = 0.8, 3.0  # rad/s, s (the "step" protocol)
-#: A step trial whose Fz peak-to-peak grows by this factor from its first
-#: window oscillates, whatever it does after (grows_after_step): a
-#: settling loop's response to the step does not double.
+#: A step trial whose Fz peak-to-peak grows to this factor times the window
+#: before the step oscillates, whatever it does after (grows_after_step):
+#: a settling loop's motion does not double after the step.
 GROWTH_FACTOR = 2.0
 
 
@@ -64,19 +64,26 @@ def grows_after_step(log, *, step_time, window=1.0):
     peak-to-peak from 1 s after the step. Oscillating: it grows (the slope
     of log peak-to-peak > 0); or it has already saturated into a limit cycle
     (the last window above SETTLED_FZ_P2P_N and not below half the largest
-    since: its falling peak-to-peak reads as a negative rate); or it grew by
-    GROWTH_FACTOR or more and then left (a loop unstable about its
-    equilibrium that moved on to another one and settled there: exo_r10
-    standing at 4.5 rad/s, all three axes, grew from 19 to 289 N in 5 s and
-    then fell to 5 N). The rate is that of the growth phase (the windows up
-    to the largest) when it grew, else of all windows."""
+    since: its falling peak-to-peak reads as a negative rate); or, from the
+    step on, it grew above SETTLED_FZ_P2P_N and to GROWTH_FACTOR times the
+    window before the step, whatever it did next: a loop unstable about its
+    equilibrium that left for another one and settled there (exo_r10
+    standing at 4.5 rad/s, all three axes, grew from 19 to 289 N in 5 s,
+    then fell to 5 N; exo_s8 at 12 rad/s rose from 1 to 3400 N in the
+    first second and then held 700 N, under half its peak). The
+    rate is that of the growth phase (the windows up to the largest) when
+    it grew, else of all windows."""
     starts, p2p = log.windowed_peak_to_peak(
         "backpack_fz", start=step_time + 1.0, window=window
     )
     saturated = bool(p2p[-1] > SETTLED_FZ_P2P_N and p2p[-1] > 0.5 * p2p.max())
+    _, before = log.windowed_peak_to_peak(
+        "backpack_fz", start=step_time - window, window=window
+    )
+    peak = before[1:].max()  # the windows from the step on
+    grew = bool(peak > SETTLED_FZ_P2P_N and peak >= GROWTH_FACTOR * before[0])
     largest = int(np.argmax(p2p))
-    grew = largest > 0 and p2p[largest] >= GROWTH_FACTOR * p2p[0]
-    phase = slice(0, largest + 1) if grew else slice(None)
+    phase = slice(0, largest + 1) if grew and largest > 0 else slice(None)
     rate = _log_slope(starts[phase], p2p[phase], floor=1e-12)
     return rate > 0.0 or saturated or grew, rate
 

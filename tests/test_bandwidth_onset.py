@@ -101,3 +101,24 @@ def test_a_step_trial_that_grew_and_then_left_its_equilibrium_oscillates():
     fz = beating * np.sin(2 * np.pi * 1.6 * t)
     beat = SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
     assert not bandwidth_onset.grows_after_step(beat, step_time=3.0)[0]
+
+
+def test_a_step_trial_that_rose_and_left_within_a_second_oscillates():
+    """Growth at 3 /s from the step (5 -> 100 N of amplitude in the first
+    second, as exo_s8 with all three axes at 12 rad/s rose), then 1 N decaying: the
+    windows from 1 s after the step see only the settled second state, the
+    window of the step and the one before it show the rise."""
+
+    def envelope(t):
+        rise = 5.0 * np.exp(3.0 * (t - 3.0))
+        tail = 0.5 * np.exp(-0.5 * (t - 4.0))
+        return np.where(t < 3.0, 5.0, np.where(t < 4.0, rise, tail))
+
+    t = np.arange(0.0, 11.0, 0.01)
+    fz = envelope(t) * np.sin(2 * np.pi * 1.6 * t)
+    log = SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
+    growing, rate = bandwidth_onset.grows_after_step(log, step_time=3.0)
+    assert growing
+    assert rate < 0.0  # from 1 s after the step on it decays
+    steady = SimulationLog(t, {"backpack_fz": 3.0 * np.sin(2 * np.pi * 1.6 * t)})
+    assert not bandwidth_onset.grows_after_step(steady, step_time=3.0)[0]
