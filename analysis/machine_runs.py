@@ -66,14 +66,14 @@ def _rows(prefix, logs, mean, spread):
             f"within 10 % of 1/{alpha0:g}",
             abs(ratio * alpha0 - 1.0) <= 0.1,
         ),
-        # Reported, not judged: on SAP contact exo_s8_d4 settles after its
-        # start-up into an asymmetric standing equilibrium whose Ty is not
-        # amplified (ratio 0.89; 0.35 before the move to SAP), an open finding.
+        # Judged since the contact is the soles' own compliance: on SAP's
+        # near-rigid contact exo_s8_d4 settled into an asymmetric standing
+        # equilibrium whose Ty was not amplified (ratio 0.89; 0.345 now).
         (
             f"amplification alpha0 {alpha0:g}: Ty ratio (D4-D2)/(D3-D2)",
             ty_ratio,
-            f"reported (1/{alpha0:g} expected)",
-            None,
+            f"within 10 % of 1/{alpha0:g}",
+            abs(ty_ratio * alpha0 - 1.0) <= 0.1,
         ),
         (
             "amplification: Fz peak-to-peak, standing window (N)",

@@ -1,25 +1,21 @@
 # exo_r10 (10 joints, 8 actuated) in the VI-D.4 setting: amplification
-# alpha0 = 3 on the sagittal axes with the description's 11 kg payload.
-# Its own linearization (`exo-drake machine-runs --prefix exo_r10`, SAP
-# contact, the LP's active set held) recommends ty 1.286, fx 1.286, fz
-# 2.268 rad/s from the points whose loop settles: standing with and without
-# the payload and the squat with it. The squat without the payload keeps a
-# lateral limit cycle (fy 18-29 N peak to peak: the LP plans ankle-inversion
-# torque within the operator's 12 N m share, which no simulated operator
-# applies) and single support does not hold (the passive ankle inversion
-# carries the machine's weight moment only through the operator's legs,
-# which the model does not couple yet): machine-runs reports both as FAIL.
-# The run is at 1.0 rad/s, below the recommendation (started at 2.268
-# rad/s the start-up transient, Fz 115 N at 1 s, ends at another standing
-# equilibrium: Fz 49 N, Ty 26.8 N m, the amplification ratio 0.485 against
-# 1/3, a large-signal effect the linearization does not claim).
+# alpha0 = 3 on the sagittal axes with the description's 11 kg payload, at
+# the bandwidth its own linearization recommends (`exo-drake machine-runs
+# --prefix exo_r10`, SAP contact): ty 1.286, fx 1.286, fz 2.268 rad/s, the
+# same on lagged and similar, from the points whose loop settles: standing
+# and the squat, with and without the payload. Single support does not hold
+# (the passive ankle inversion carries the machine's weight moment only through
+# the operator's legs, which the model does not couple yet): machine-runs
+# reports it as FAIL. (On SAP's near-rigid contact the run at 2.268 rad/s
+# ended at another standing equilibrium, ratio 0.485; on the soles' own
+# compliance it gives 0.354 at 1.0, 1.286 and 2.268 rad/s.)
 plant:
   exoskeleton: package://exo_drake_models/exo_r10.yaml
   payload_attached: true
 controller:
   enabled: true
   alpha0: 3.0
-  bandwidth: 1.0
+  bandwidth: 1.2856372747686624
   amplified_axes: [ty, fx, fz]
 simulation:
   duration: 8.0

@@ -2,9 +2,10 @@
 # sagittal axes with the 11 kg payload, at the bandwidth exo_s8's own
 # `exo-drake linearize --scenario exo_s8_d4.yaml` recommends: the largest on
 # its grid at which every operator of the sweep keeps 30 deg of human phase
-# margin at every operating point (SAP contact: ty 2.268, fx 1.286, fz 3.012
-# rad/s, fx the smallest; the linearized loop with all three amplified is
-# stable to 6.62 rad/s standing, the simulated onset between 6.5 and 6.7).
+# margin at every operating point (SAP contact: ty 1.286, fx 1.286, fz 2.268
+# rad/s, the same on lagged and similar; the linearized loop with all three
+# amplified is stable to 3.78 rad/s standing, ty alone to 4.50, the
+# simulated onset of ty alone between 4.38 and 4.63).
 plant:
   exoskeleton: package://exo_drake_models/exo_s8.yaml
   payload_attached: true

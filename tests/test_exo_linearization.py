@@ -541,22 +541,28 @@ def test_an_unsettled_point_is_a_reported_row_or_stops_the_run(monkeypatch):
 
 @pytest.mark.slow
 def test_the_lps_active_set_is_held_so_the_contact_models_agree_at_a_kink():
-    """exo_r10 standing with its payload settles where the LP's optimal
-    active set changes (kink columns on SAP). Differences that re-solved the
-    LP there straddled two pieces and read a growth of 61 /s, margins of
-    -22/-19/-54 deg, against a simulation at rest (machine-runs' exo_r10_d4
-    at 1 rad/s: Fz 0.015 N peak to peak); with the settled active set held
-    the loop is that piece's, stable, and the lagged contact approximation
-    (no kink there) gives the same margins within 2 deg."""
+    """exo_r10 standing with its payload, on SAP with its near-rigid regime
+    on (sap_near_rigid_threshold 1.0, Drake's default; the project's is 0),
+    settles where the LP's optimal active set changes (kink columns).
+    Differences that re-solved the LP there straddled two pieces and read a
+    growth of 61 /s, margins of -22/-19/-54 deg, against a simulation at
+    rest (exo_r10_d4 at 1 rad/s: Fz 0.015 N peak to peak); with the settled
+    active set held the loop is that piece's, stable, and the lagged contact
+    approximation (no kink there) gives the same margins within 2 deg."""
     from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
     from exo_drake.diagrams.scenario import ScenarioOverrides
 
     margins = {}
     for approximation in ("sap", "lagged"):
         contact = {"discrete_contact_approximation": approximation}
+        if approximation == "sap":
+            contact["sap_near_rigid_threshold"] = 1.0
         text = ScenarioOverrides(plant={"multibody": contact})
         linearizer = MakeExoLoopLinearizer(
-            "exo_r10_d4.yaml", "standing", data=text, differenced_bandwidth=1.0
+            "exo_r10_d4.yaml",
+            "standing",
+            data=[text, "{controller: {bandwidth: 1.0}}"],
+            differenced_bandwidth=1.0,
         )
         sbc = linearizer.exo.diagram.GetSubsystemByName("shared_body_controller")
         inner = sbc.GetMyContextFromRoot(linearizer.context)

@@ -124,6 +124,27 @@ def test_gravity_compensation_and_the_predicted_split_at_a_short_duration():
     assert 0.5 < share <= 0.7 + 1e-9
 
 
+@pytest.mark.slow
+def test_a_symmetric_scenario_stays_symmetric_on_the_soles_own_compliance():
+    """exo_s8_d4 (ty, fx, fz amplified, the payload, standing still) is
+    mirror-symmetric. On the soles' own compliance (the default,
+    sap_near_rigid_threshold 0) both feet carry the same load at 1.5 s, to
+    roundoff; with SAP's near-rigid regime on (1.0) a left-right mode grows
+    from roundoff at ~44 /s from 0.6 s and the LP's predicted split is 30 N
+    or more apart by then (the equilibrium it settles in: 128 / 164 N)."""
+    gaps = {}
+    for threshold in (0.0, 1.0):
+        scenario = LoadScenario(
+            "exo_s8_d4.yaml",
+            data="{simulation: {duration: 1.5, meshcat_replay: false}, plant: "
+            f"{{multibody: {{sap_near_rigid_threshold: {threshold}}}}}}}",
+        )
+        log, _ = SimulateScenario(scenario)
+        gaps[threshold] = abs(log["sbc_f_left_fz"][-1] - log["sbc_f_right_fz"][-1])
+    assert gaps[0.0] < 1e-3, gaps
+    assert gaps[1.0] > 30.0, gaps
+
+
 def test_task_space_inertia_is_inf_along_the_axes_the_legs_block():
     """With both feet down, exo_s8's legs leave the hip its three sagittal
     motions (x, z, pitch); across the body (y, roll, yaw) the structure

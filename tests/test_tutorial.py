@@ -2,7 +2,7 @@
 from top to bottom, at a short duration, and reaches its conclusions: the
 second machine checks clean, and linearized at its recommended bandwidth
 (exo_s8_d4, 1.286 rad/s) its loop is stable with a human phase margin on
-each amplified axis, and stays stable to about 3.3 rad/s (linearize's
+each amplified axis, and stays stable to about 3.8 rad/s (linearize's
 limit with all three axes amplified)."""
 
 import os
@@ -45,16 +45,16 @@ def test_the_tutorial_runs_and_the_machine_checks_clean(tmp_path):
         found = re.search(rf"{axis} margin (\S+) deg .*applicable: True", text)
         assert found and float(found.group(1)) > 10.0, axis
     # The coarse grid 0.1, 0.63, 4 rad/s: standing with the payload, every
-    # operator keeps 30 deg at 0.63 on every axis, and ty's still at 4 (SAP
-    # contact: the worst margins at 4 rad/s are ty 32.3, fx 20.4, fz 25.9).
-    for axis, recommended in (("ty", 4.0), ("fx", 0.632), ("fz", 0.632)):
+    # operator keeps 30 deg at 0.63 on every axis and not at 4 (ty alone is
+    # stable to 4.50 rad/s there, so its margins at 4 are small).
+    for axis in ("ty", "fx", "fz"):
         found = re.search(rf"{axis}: recommended (\S+) rad/s", text)
-        np.testing.assert_allclose(float(found.group(1)), recommended, atol=1e-3)
-    # Stable over the whole search, 1.29 to 4 x 1.29 rad/s (linearized
-    # limit 6.6 rad/s standing with the payload; the simulated onset is in
-    # the closing note of the current-Drake change).
+        np.testing.assert_allclose(float(found.group(1)), 0.632, atol=1e-3)
+    # The search from 1.29 rad/s at the notebook's relative tolerance (0.3
+    # here) against `exo-drake linearize`'s limit with all three amplified,
+    # standing with the payload: 3.775 rad/s.
     limit = float(re.search(r"stable up to ~(\S+) rad/s", text).group(1))
-    np.testing.assert_allclose(limit, 4 * 1.2856, rtol=1e-3)
+    np.testing.assert_allclose(limit, 3.775, rtol=0.3)
     assert not any(
         output.get("output_type") == "error"
         for cell in notebook.cells
