@@ -185,30 +185,35 @@ def MakeExoskeletonDiagram(
     zero6 = builder.AddNamedSystem(
         "human_equilibrium", ConstantVectorSource(np.zeros(6))
     )
-    builder.Connect(plant.get_state_output_port(), error.get_input_port(0))
+    builder.Connect(plant.get_state_output_port(), error.GetInputPort("plant_state"))
     builder.Connect(
-        schedule.GetOutputPort("pelvis_reference_W"), error.get_input_port(1)
+        schedule.GetOutputPort("pelvis_reference_W"),
+        error.GetInputPort("pelvis_reference_W"),
     )
-    builder.Connect(zero6.get_output_port(), spring.get_input_port(0))
-    builder.Connect(error.get_output_port(), spring.get_input_port(1))
-    builder.Connect(plant.get_state_output_port(), wrench.get_input_port(0))
-    operator_wrench = spring.get_output_port()
+    pose_error = error.GetOutputPort("pose_error_H")
+    builder.Connect(
+        zero6.get_output_port(), spring.get_human_equilibrium_position_input_port()
+    )
+    builder.Connect(pose_error, spring.get_interface_position_input_port())
+    builder.Connect(plant.get_state_output_port(), wrench.GetInputPort("plant_state"))
+    operator_wrench = spring.get_human_force_output_port()
     if scenario.probe.axis:  # the operator's force plus the probe's
         probe = builder.AddNamedSystem("probe", MultisineProbe(scenario.probe))
         total = builder.AddNamedSystem("probe_adder", Adder(2, 6))
-        builder.Connect(operator_wrench, total.get_input_port(0))
-        builder.Connect(probe.get_output_port(), total.get_input_port(1))
-        operator_wrench = total.get_output_port()
-        builder.ExportOutput(probe.get_output_port(), "probe_wrench_H")
+        builder.Connect(operator_wrench, total.GetInputPort("u0"))
+        builder.Connect(probe.GetOutputPort("probe_wrench_H"), total.GetInputPort("u1"))
+        operator_wrench = total.GetOutputPort("sum")
+        builder.ExportOutput(probe.GetOutputPort("probe_wrench_H"), "probe_wrench_H")
     if operator_wrench_input:  # a force added to the operator's (linearization)
         total = builder.AddNamedSystem("operator_wrench_adder", Adder(2, 6))
-        builder.Connect(operator_wrench, total.get_input_port(0))
-        builder.ExportInput(total.get_input_port(1), "operator_wrench_perturbation_H")
-        operator_wrench = total.get_output_port()
-    builder.ExportOutput(error.get_output_port(), "backpack_pose_error_H")
-    builder.Connect(operator_wrench, wrench.get_input_port(1))
+        builder.Connect(operator_wrench, total.GetInputPort("u0"))
+        builder.ExportInput(total.GetInputPort("u1"), "operator_wrench_perturbation_H")
+        operator_wrench = total.GetOutputPort("sum")
+    builder.ExportOutput(pose_error, "backpack_pose_error_H")
+    builder.Connect(operator_wrench, wrench.GetInputPort("wrench_H"))
     builder.Connect(
-        wrench.get_output_port(), plant.get_applied_generalized_force_input_port()
+        wrench.GetOutputPort("generalized_force"),
+        plant.get_applied_generalized_force_input_port(),
     )
 
     feet = builder.AddNamedSystem(
@@ -249,9 +254,9 @@ def MakeExoskeletonDiagram(
         mux = builder.AddNamedSystem(
             "spatial_force_mux", ExternallyAppliedSpatialForceMultiplexer(2)
         )
-        builder.Connect(spatial_forces, mux.get_input_port(0))
-        builder.Connect(pusher.get_output_port(), mux.get_input_port(1))
-        spatial_forces = mux.get_output_port()
+        builder.Connect(spatial_forces, mux.GetInputPort("u0"))
+        builder.Connect(pusher.GetOutputPort("spatial_forces"), mux.GetInputPort("u1"))
+        spatial_forces = mux.GetOutputPort("y0")
     builder.Connect(spatial_forces, plant.get_applied_spatial_force_input_port())
 
     actuators, saturation, effort_limits = _add_actuators(builder, exo, scenario)
@@ -263,24 +268,29 @@ def MakeExoskeletonDiagram(
         cop=sensors["cop"],
         state=plant.get_state_output_port(),  # what the controller reads
     )
-    _add_faults(builder, scenario, read)
-    sensors.update(read)
+    sensors = sensors | _add_faults(builder, scenario, read)
     # The true sole poses: the InterFootTask's input, and logged (slip, tip).
     soles = builder.AddNamedSystem("foot_sole_poses", FootSolePoses(plant, machine))
-    builder.Connect(plant.get_body_poses_output_port(), soles.get_input_port())
+    builder.Connect(
+        plant.get_body_poses_output_port(), soles.GetInputPort("body_poses")
+    )
     for name, side in (("pose_WF1", "left"), ("pose_WF2", "right")):
         builder.ExportOutput(soles.GetOutputPort(name), f"sole_pose_{side}_W")
     controller = None
     if scenario.controller.enabled:
         controller = _add_controller(builder, exo, scenario, actuators, sensors, soles)
     else:
-        builder.ExportInput(actuators.get_input_port(), "actuator_torque_command")
+        builder.ExportInput(
+            actuators.get_effort_command_input_port(), "actuator_torque_command"
+        )
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     grf = builder.AddNamedSystem(
         "foot_contact_forces", FootContactForces(plant, machine)
     )
-    builder.Connect(plant.get_contact_results_output_port(), grf.get_input_port())
+    builder.Connect(
+        plant.get_contact_results_output_port(), grf.GetInputPort("contact_results")
+    )
     builder.ExportOutput(
         grf.GetOutputPort("foot_contact_forces_W"), "foot_contact_forces_W"
     )
@@ -292,7 +302,9 @@ def MakeExoskeletonDiagram(
     builder.ExportOutput(
         schedule.GetOutputPort("foot_weight_shares"), "foot_weight_shares"
     )
-    builder.ExportOutput(spring.get_output_port(), "backpack_spring_wrench_H")
+    builder.ExportOutput(
+        spring.get_human_force_output_port(), "backpack_spring_wrench_H"
+    )
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer
@@ -328,9 +340,9 @@ def _add_actuators(builder, exo, scenario):
     )
     limits = np.array(machine.effort_limits)
     saturation = builder.AddNamedSystem("torque_limits", Saturation(-limits, limits))
-    builder.Connect(actuators.get_output_port(), saturation.get_input_port())
-    applied = {"actuator": saturation.get_output_port()}
-    _add_faults(builder, scenario, applied)  # a fault between them and the plant
+    builder.Connect(actuators.get_effort_output_port(), saturation.get_input_port())
+    # A fault between them and the plant.
+    applied = _add_faults(builder, scenario, {"actuator": saturation.get_output_port()})
     builder.Connect(applied["actuator"], plant.get_actuation_input_port())
     builder.ExportOutput(applied["actuator"], "actuator_torque_applied")
     reading = AddSensorChannel(
@@ -349,7 +361,10 @@ def _add_sensors(builder, exo, scenario, schedule):
         "backpack_force_sensor",
         BackpackForceSensor(plant, machine, sensors.force_leak),
     )
-    builder.Connect(plant.get_reaction_forces_output_port(), backpack.get_input_port())
+    builder.Connect(
+        plant.get_reaction_forces_output_port(),
+        backpack.GetInputPort("reaction_forces"),
+    )
     builder.ExportOutput(
         backpack.GetOutputPort("backpack_wrench_true_H"), "backpack_wrench_true_H"
     )
@@ -368,16 +383,14 @@ def _add_sensors(builder, exo, scenario, schedule):
     for name in ("foot_weight_shares", "foot_cop_offsets", "swing_heights"):
         builder.Connect(schedule.GetOutputPort(name), fsr.GetInputPort(name))
     fsr_reading = AddSensorChannel(
-        builder, "fsr_sensor", fsr.get_output_port(), sensors.fsr
+        builder, "fsr_sensor", fsr.GetOutputPort("fsr_forces"), sensors.fsr
     )
-    faulted = dict(fsr=fsr_reading)
-    _add_faults(builder, scenario, faulted)
-    fsr_reading = faulted["fsr"]
+    fsr_reading = _add_faults(builder, scenario, dict(fsr=fsr_reading))["fsr"]
     cop = builder.AddNamedSystem("cop_estimator", CopEstimator(plant, machine))
     builder.Connect(fsr_reading, cop.GetInputPort("fsr_forces"))
     builder.Connect(plant.get_body_poses_output_port(), cop.GetInputPort("body_poses"))
     builder.ExportOutput(fsr_reading, "fsr_forces")
-    builder.ExportOutput(cop.get_output_port(), "human_cop_W")
+    builder.ExportOutput(cop.GetOutputPort("human_cop_W"), "human_cop_W")
 
     rows = exo.joint_position_indices()
     selector = np.zeros((len(rows), plant.num_multibody_states()))
@@ -394,23 +407,27 @@ def _add_sensors(builder, exo, scenario, schedule):
     base_pose = builder.AddNamedSystem("base_pose_selector", MatrixGain(base))
     builder.Connect(plant.get_state_output_port(), base_pose.get_input_port())
     builder.ExportOutput(base_pose.get_output_port(), "base_pose_W")
-    return dict(backpack=backpack_reading, cop=cop.get_output_port(), fsr=fsr_reading)
+    return dict(
+        backpack=backpack_reading, cop=cop.GetOutputPort("human_cop_W"), fsr=fsr_reading
+    )
 
 
 def _add_faults(builder, scenario, signals):
     """Puts a FaultInjector after each signal (a port of `signals`, by the
-    name of FAULT_SIGNALS) a scenario fault names; `signals` then holds the
-    faulted ports."""
+    name of FAULT_SIGNALS) a scenario fault names; returns a new dict of
+    the ports, the faulted ones replaced (`signals` is left as it is)."""
+    faulted = dict(signals)
     for i, fault in enumerate(scenario.faults):
-        if fault.signal not in signals:
+        if fault.signal not in faulted:
             continue
-        port = signals[fault.signal]
+        port = faulted[fault.signal]
         injector = builder.AddNamedSystem(
             f"fault_{i}_{fault.signal}_{fault.kind}",
             FaultInjector(port.size(), fault, scenario.plant.time_step),
         )
-        builder.Connect(port, injector.get_input_port())
-        signals[fault.signal] = injector.get_output_port()
+        builder.Connect(port, injector.GetInputPort("u"))
+        faulted[fault.signal] = injector.GetOutputPort("y")
+    return faulted
 
 
 def _add_controller(builder, exo, scenario, actuators, sensors, soles):
@@ -437,7 +454,7 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
         )
         builder.Connect(
             amplification.get_desired_task_wrench_output_port(),
-            watchdog.get_input_port(),
+            watchdog.GetInputPort("desired_task_wrench"),
         )
         builder.Connect(
             watchdog.GetOutputPort("bandwidth_scale"),
@@ -490,7 +507,8 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     operator = AddOperatorFootWrenches(builder, exo.machine, sensors["fsr"])
     builder.Connect(operator, sbc.GetInputPort("operator_foot_wrenches"))
     builder.Connect(
-        sbc.GetOutputPort("actuator_torque_command"), actuators.get_input_port()
+        sbc.GetOutputPort("actuator_torque_command"),
+        actuators.get_effort_command_input_port(),
     )
     for name in (
         "predicted_reaction_forces",
@@ -544,7 +562,7 @@ def _add_monitor(builder, exo, scenario, actuation, grf, soles, controller):
             monitor.GetInputPort("operator_foot_wrenches"),
         )
     builder.Connect(torque, monitor.GetInputPort("actuator_torques"))
-    builder.ExportOutput(monitor.get_output_port(), "safety_worst_case")
+    builder.ExportOutput(monitor.GetOutputPort("worst_case"), "safety_worst_case")
 
 
 def MakeExoLoopLinearizer(
