@@ -102,13 +102,24 @@ SENSOR_READINGS = (
 
 @dataclass
 class ExoDiagram:
-    """What MakeExoskeletonDiagram built."""
+    """What MakeExoskeletonDiagram built, with handles on the systems and
+    ports an analysis uses (so that none looks them up by name)."""
 
     diagram: object
     exo: object  # ExoskeletonPlant
     scenario: ExoScenario
     initial_positions: np.ndarray
     visualizer: object = None  # MeshcatVisualizer, when a Meshcat was given
+    operator_spring: object = None  # HumanSpring (the backpack's 6 axes)
+    amplification: object = None  # AmplificationFilter, with a controller
+    controller: object = None  # SharedBodyController, with a controller
+    monitor: object = None  # SafetyMonitor, unless built without
+    # The diagram's input of a force added to the operator's (hip frame,
+    # [N m x3; N x3]; with operator_wrench_input) and its output of the
+    # backpack's pose error (the spring's deflection): where a linearization
+    # opens the human loop and what it reads.
+    wrench_perturbation_input: object = None
+    pose_error_output: object = None
 
     @property
     def plant(self):
@@ -204,12 +215,15 @@ def MakeExoskeletonDiagram(
         builder.Connect(probe.GetOutputPort("probe_wrench_H"), total.GetInputPort("u1"))
         operator_wrench = total.GetOutputPort("sum")
         builder.ExportOutput(probe.GetOutputPort("probe_wrench_H"), "probe_wrench_H")
+    perturbation = None
     if operator_wrench_input:  # a force added to the operator's (linearization)
         total = builder.AddNamedSystem("operator_wrench_adder", Adder(2, 6))
         builder.Connect(operator_wrench, total.GetInputPort("u0"))
-        builder.ExportInput(total.GetInputPort("u1"), "operator_wrench_perturbation_H")
+        perturbation = builder.ExportInput(
+            total.GetInputPort("u1"), "operator_wrench_perturbation_H"
+        )
         operator_wrench = total.GetOutputPort("sum")
-    builder.ExportOutput(pose_error, "backpack_pose_error_H")
+    pose_error_index = builder.ExportOutput(pose_error, "backpack_pose_error_H")
     builder.Connect(operator_wrench, wrench.GetInputPort("wrench_H"))
     builder.Connect(
         wrench.GetOutputPort("generalized_force"),
@@ -295,8 +309,9 @@ def MakeExoskeletonDiagram(
         grf.GetOutputPort("foot_contact_forces_W"), "foot_contact_forces_W"
     )
     builder.ExportOutput(grf.GetOutputPort("foot_cops_W"), "foot_cops_W")
+    monitor = None
     if safety_monitor:
-        _add_monitor(
+        monitor = _add_monitor(
             builder, exo, scenario, (saturation, effort_limits), grf, soles, controller
         )
     builder.ExportOutput(
@@ -327,7 +342,22 @@ def MakeExoskeletonDiagram(
         )
     diagram = builder.Build()
     diagram.set_name(scenario.name)
-    return ExoDiagram(diagram, exo, scenario, q0, visualizer)
+    controller = controller or {}
+    return ExoDiagram(
+        diagram,
+        exo,
+        scenario,
+        q0,
+        visualizer,
+        operator_spring=spring,
+        amplification=controller.get("amplification"),
+        controller=controller.get("sbc"),
+        monitor=monitor,
+        wrench_perturbation_input=(
+            None if perturbation is None else diagram.get_input_port(perturbation)
+        ),
+        pose_error_output=diagram.get_output_port(pose_error_index),
+    )
 
 
 def _add_actuators(builder, exo, scenario):
@@ -520,7 +550,9 @@ def _add_controller(builder, exo, scenario, actuators, sensors, soles):
     ):
         builder.ExportOutput(sbc.GetOutputPort(name), f"sbc_{name}")
     builder.ExportOutput(interfoot.GetOutputPort("status"), "inter_foot_status")
-    return dict(sbc=sbc, interfoot=interfoot, operator=operator)
+    return dict(
+        sbc=sbc, interfoot=interfoot, operator=operator, amplification=amplification
+    )
 
 
 def _add_monitor(builder, exo, scenario, actuation, grf, soles, controller):
@@ -563,6 +595,7 @@ def _add_monitor(builder, exo, scenario, actuation, grf, soles, controller):
         )
     builder.Connect(torque, monitor.GetInputPort("actuator_torques"))
     builder.ExportOutput(monitor.GetOutputPort("worst_case"), "safety_worst_case")
+    return monitor
 
 
 def MakeExoLoopLinearizer(

@@ -145,8 +145,8 @@ def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     ]
     # The linearizer's loop has no monitor; a simulated diagram has one.
     assert not exo.diagram.HasSubsystemNamed("safety_monitor")
-    assert observer_states(exo.diagram) == controller_groups
-    monitored = MakeExoskeletonDiagram(standing_linearizer.scenario).diagram
+    assert observer_states(exo) == controller_groups
+    monitored = MakeExoskeletonDiagram(standing_linearizer.scenario)
     assert observer_states(monitored) == ["safety_monitor", *controller_groups]
     context = standing_linearizer.context
     with pytest.raises(ValueError, match="feed the kept states"):

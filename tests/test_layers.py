@@ -129,3 +129,47 @@ def test_a_violating_import_is_reported(tmp_path, folder, source, fragment):
     violations = layer_violations(tmp_path)
     assert len(violations) == 1, violations
     assert fragment in violations[0]
+
+
+#: Drake's lookups of a subsystem or port by its name.
+NAME_LOOKUPS = {
+    "GetSubsystemByName",
+    "HasSubsystemNamed",
+    "GetInputPort",
+    "GetOutputPort",
+    "HasInputPort",
+    "HasOutputPort",
+}
+
+
+def named_lookups(source):
+    """(line, method) of every call of a NAME_LOOKUPS method with a string
+    literal argument: a dependency on how some diagram named its parts,
+    which no import shows."""
+    return [
+        (node.lineno, node.func.attr)
+        for node in ast.walk(ast.parse(source))
+        if isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Attribute)
+        and node.func.attr in NAME_LOOKUPS
+        and any(
+            isinstance(a, ast.Constant) and isinstance(a.value, str) for a in node.args
+        )
+    ]
+
+
+def test_the_library_looks_up_no_subsystem_or_port_by_a_name_it_spells():
+    """exo_drake/ takes the systems and ports it needs as handles (the
+    linearizer: ExoDiagram's controller, amplification, operator_spring,
+    monitor, wrench_perturbation_input, pose_error_output); a system's own
+    ports come from the getters of the ports it declares."""
+    found = {
+        str(path.relative_to(ROOT)): hits
+        for path in sorted((ROOT / "exo_drake").rglob("*.py"))
+        if (hits := named_lookups(path.read_text()))
+    }
+    assert not found, found
+    # And the check finds one.
+    assert named_lookups('d.GetSubsystemByName("shared_body_controller")') == [
+        (1, "GetSubsystemByName")
+    ]

@@ -73,26 +73,26 @@ __all__ = [
 
 #: The amplified backpack axes a linearization reports (torque first).
 LINEARIZED_AXES = ("ty", "fx", "fz")
-_INPUT, _OUTPUT = "operator_wrench_perturbation_H", "backpack_pose_error_H"
 
 
-def observer_states(diagram):
+def observer_states(loop):
     """The state that feeds nothing back, for LinearizeByDifferences'
-    `exclude`: the safety monitor (where there is one), and the Shared-Body
+    `exclude`, from the handles of a built loop (`loop.monitor`, None where
+    there is none, and `loop.controller`): the safety monitor, and the Shared-Body
     Controller's held predicted forces and task errors and its priority diagnostics (its
     prediction and diagnostics groups: logged only), its fallback target
     (read only on a hold, which a linearization does not take) and its
     LP's basis (a warm start; the differences round back to the settled
     basis, so every perturbed step solves on it while it stays optimal,
     see SharedBodyController.basis_state_group)."""
-    sbc = diagram.GetSubsystemByName("shared_body_controller")
-    monitor = ["safety_monitor"] if diagram.HasSubsystemNamed("safety_monitor") else []
+    sbc, name = loop.controller, loop.controller.get_name()
+    monitor = [] if loop.monitor is None else [loop.monitor.get_name()]
     return [
         *monitor,
-        ("shared_body_controller", sbc.prediction_state_group),
-        ("shared_body_controller", sbc.diagnostics_state_group),
-        ("shared_body_controller", sbc.fallback_state_group),
-        ("shared_body_controller", sbc.basis_state_group),
+        (name, sbc.prediction_state_group),
+        (name, sbc.diagnostics_state_group),
+        (name, sbc.fallback_state_group),
+        (name, sbc.basis_state_group),
     ]
 
 
@@ -492,10 +492,13 @@ class ExoLoopLinearizer:
     layer's MakeExoLoopLinearizer loads it so).
 
     `make_diagram(scenario, *, operator_wrench_input)` builds the closed
-    loop (diagrams' `MakeExoskeletonDiagram`): an object with `diagram` and
-    `create_context()` whose diagram has the `operator_wrench_perturbation_H`
-    input, `backpack_pose_error_H` output and the subsystems
-    `amplification_filter` and `backpack_spring`.
+    loop (diagrams' `MakeExoskeletonDiagram`): an object with `diagram`,
+    `plant`, `create_context()` and the handles the linearizer uses, never
+    a name: `wrench_perturbation_input` (the diagram's input of a force
+    added to the operator's), `pose_error_output` (the spring's
+    deflection), `amplification` (the AmplificationFilter),
+    `operator_spring` (the HumanSpring), `controller` (the
+    SharedBodyController) and `monitor` (a SafetyMonitor, or None).
 
     `step`, `one_sided_tolerance`: the differences start at 1e-4 (rad, m,
     rad/s, m/s; relative above magnitude 1) and shrink tenfold while a
@@ -548,14 +551,14 @@ class ExoLoopLinearizer:
         self.exo = make_diagram(self.scenario, operator_wrench_input=True)
         diagram = self.exo.diagram
         self.context = self.exo.create_context()
-        self._filter = diagram.GetSubsystemByName("amplification_filter")
+        self._filter = self.exo.amplification
         self._filter_context = self._filter.GetMyMutableContextFromRoot(self.context)
         self._differenced = None  # the loop differenced once
         self._spring_responses = {}  # shared by its linearizations
         self._set_bandwidth(settle_bandwidth)
         self.settle_bandwidth = float(settle_bandwidth)
         self.residual = self._settle(Simulator(diagram, self.context))
-        spring = diagram.GetSubsystemByName("backpack_spring")
+        spring = self.exo.operator_spring
         self.springs = [
             spring.axis_state_space(i).to_control() for i in range(len(BACKPACK_AXES))
         ]
@@ -569,7 +572,7 @@ class ExoLoopLinearizer:
         deflection every 10 ms over the last SETTLE_WINDOW s (the same
         trajectory as one AdvanceTo: the diagram is discrete)."""
         end = self.operating_point.settle_time
-        output = self.exo.diagram.GetOutputPort(_OUTPUT)
+        output = self.exo.pose_error_output
         times = end - SETTLE_WINDOW + 0.01 * np.arange(round(SETTLE_WINDOW / 0.01) + 1)
         samples = []
         for t in times[times > 0.0]:
@@ -646,16 +649,16 @@ class ExoLoopLinearizer:
         """The loop differenced with the LP's active set held (the settled
         basis: SharedBodyController.set_active_set), so that every
         perturbed step solves on the piece the loop rests on."""
-        sbc = self.exo.diagram.GetSubsystemByName("shared_body_controller")
+        sbc = self.exo.controller
         sbc_context = sbc.GetMyMutableContextFromRoot(self.context)
         sbc.set_active_set(sbc_context, "held")
         try:
             loop = LinearizeByDifferences(
                 self.exo.diagram,
                 self.context,
-                _INPUT,
-                _OUTPUT,
-                exclude=observer_states(self.exo.diagram),
+                self.exo.wrench_perturbation_input.get_name(),
+                self.exo.pose_error_output.get_name(),
+                exclude=observer_states(self.exo),
                 step=self.step,
                 one_sided_tolerance=self.one_sided_tolerance,
                 solver_guess=contact_solver_guess(self.exo.plant),
