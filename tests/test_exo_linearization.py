@@ -136,7 +136,7 @@ def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     from exo_drake.frequency.exo_linearization import observer_states
 
     exo = standing_linearizer.exo
-    sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
+    sbc = exo.controller
     controller_groups = [
         ("shared_body_controller", sbc.prediction_state_group),
         ("shared_body_controller", sbc.diagnostics_state_group),
@@ -233,8 +233,7 @@ def test_lp_jacobian_on_the_exoskeleton_loop_matches_re_solved_differences(
     of two step sizes agree)."""
     from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
 
-    diagram = standing_linearizer.exo.diagram
-    sbc = diagram.GetSubsystemByName("shared_body_controller")
+    sbc = standing_linearizer.exo.controller
     root = standing_linearizer.context
     context = sbc.GetMyContextFromRoot(root)
     names = [sbc.get_input_port(i).get_name() for i in range(sbc.num_input_ports())]
@@ -564,7 +563,7 @@ def test_the_lps_active_set_is_held_so_the_contact_models_agree_at_a_kink():
             data=[text, "{controller: {bandwidth: 1.0}}"],
             differenced_bandwidth=1.0,
         )
-        sbc = linearizer.exo.diagram.GetSubsystemByName("shared_body_controller")
+        sbc = linearizer.exo.controller
         inner = sbc.GetMyContextFromRoot(linearizer.context)
         lin = linearizer.linearize(1.0)
         assert sbc.get_active_set(inner) == "optimal"  # held for the differences only

@@ -348,7 +348,7 @@ def test_the_controller_models_the_scenarios_machine(tmp_path, edited_descriptio
         if description:
             scenario.plant.exoskeleton = str(description)
         exo = MakeExoskeletonDiagram(scenario)
-        sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
+        sbc = exo.controller
         model = sbc.controller_model_plant()
         np.testing.assert_allclose(
             model.CalcTotalMass(model.CreateDefaultContext()),

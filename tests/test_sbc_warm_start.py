@@ -71,7 +71,7 @@ def _standing_lp():
     exo = MakeExoskeletonDiagram(LoadScenario("vi_d4_shared_slow.yaml"))
     context = exo.create_context()
     Simulator(exo.diagram, context).AdvanceTo(0.3)
-    sbc = exo.diagram.GetSubsystemByName("shared_body_controller")
+    sbc = exo.controller
     return sbc, sbc.GetMyContextFromRoot(context)
 
 
@@ -165,7 +165,7 @@ def test_a_held_active_set_is_its_basis_vertex_optimal_or_not():
             "vi_d4_shared_slow.yaml", data="{controller: {priorities: lexicographic}}"
         )
     )
-    controller = strict.diagram.GetSubsystemByName("shared_body_controller")
+    controller = strict.controller
     inner = controller.GetMyMutableContextFromRoot(strict.create_context())
     with pytest.raises(ValueError, match="weighted LP only"):
         controller.set_active_set(inner, "held")
