@@ -13,8 +13,9 @@ LP) over one second of its run, beside its machine's plant with the
 operator and sensors alone (each machine's zero-torque standing scenario,
 sensors read), the two alternating run by run, and prints each
 `closed_loop_rtf_<scenario>`, the plant's `plant_operator_rtf_beside_<scenario>`
-and `closed_loop_over_plant_<scenario>` = their ratio, and the smallest of
-each. Each figure is the median of `repeat` runs; simulated time excludes
+and `closed_loop_over_plant_<scenario>` = the median of the ratios of
+adjacent runs, and the smallest of each. Each figure is the median of
+`repeat` runs (5 for the closed loops); simulated time excludes
 building the diagram.
 """
 
@@ -73,15 +74,21 @@ def _built_rtf(make, scenario, duration, repeat, start=0.0):
 
 
 def _paired_rtf(closed_loop, plant, duration, repeat, start):
-    """(closed-loop rtf, plant rtf): medians of `repeat` runs of each, the
-    two alternating (plant, closed loop, plant, ...), so that a drift of
-    the machine's speed during the benchmark (this shared machine's speed
-    drifts by 10-20 % within minutes) reaches both figures of a ratio alike."""
+    """(closed-loop rtf, plant rtf, their ratio): medians of `repeat` runs of
+    each, the two alternating (plant, closed loop, plant, ...), and the
+    median of each adjacent pair's ratio, so that a drift of the machine's
+    speed during the benchmark (this shared machine's speed drifts by 10-20 %
+    within minutes) reaches both figures of a ratio alike."""
     closed, alone = [], []
     for _ in range(repeat):
         alone.append(_timed_run(plant, duration))
         closed.append(_timed_run(closed_loop, duration, start))
-    return statistics.median(closed), statistics.median(alone)
+    ratios = [c / a for c, a in zip(closed, alone, strict=True)]
+    return (
+        statistics.median(closed),
+        statistics.median(alone),
+        statistics.median(ratios),
+    )
 
 
 def _bare_rtf(scenario, duration, repeat):
@@ -132,7 +139,7 @@ def closed_loop_scenarios():
     return found
 
 
-def run_closed_loop(*, duration=1.0, repeat=3):
+def run_closed_loop(*, duration=1.0, repeat=5):
     """closed_loop_rtf per closed-loop scenario and, beside it, its
     machine's plant_operator_rtf, their runs alternating (_paired_rtf: the
     ratio holds across machines and through a drift of this one's speed);
@@ -151,10 +158,9 @@ def run_closed_loop(*, duration=1.0, repeat=3):
         key = name.removesuffix(".yaml")
         machine = machines[key] = _machine(scenario)
         start = STARTS.get(name, DEFAULT_START)
-        rtf[key], plant[key] = _paired_rtf(
+        rtf[key], plant[key], over[key] = _paired_rtf(
             MakeExoskeletonDiagram(scenario), sampled[machine], duration, repeat, start
         )
-        over[key] = rtf[key] / plant[key]
         over_unread[key] = rtf[key] / unread[machine]
     for machine in PLANT_ONLY:  # over the runs beside its scenarios
         beside = [plant[k] for k in rtf if machines[k] == machine]
