@@ -342,7 +342,7 @@ def MakeExoskeletonDiagram(
         )
     diagram = builder.Build()
     diagram.set_name(scenario.name)
-    controller = controller or {}
+    parts = controller or {}  # _add_controller's systems, or none
     return ExoDiagram(
         diagram,
         exo,
@@ -350,8 +350,8 @@ def MakeExoskeletonDiagram(
         q0,
         visualizer,
         operator_spring=spring,
-        amplification=controller.get("amplification"),
-        controller=controller.get("sbc"),
+        amplification=parts.get("amplification"),
+        controller=parts.get("sbc"),
         monitor=monitor,
         wrench_perturbation_input=(
             None if perturbation is None else diagram.get_input_port(perturbation)

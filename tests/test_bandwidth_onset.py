@@ -9,8 +9,8 @@ from exo_drake.analysis import bandwidth_onset
 from exo_drake.diagrams.simulate_exo import SimulationLog
 
 
-def _log(envelope):
-    t = np.arange(0.0, 8.0, 0.01)
+def _log(envelope, duration=8.0):
+    t = np.arange(0.0, duration, 0.01)
     fz = envelope(t) * np.sin(2 * np.pi * 1.6 * t)
     return SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
 
@@ -88,18 +88,17 @@ def test_a_step_trial_that_grew_and_then_left_its_equilibrium_oscillates():
         rise = 9.5 * np.exp(0.7 * (np.minimum(t, t1) - t0))
         return np.where(t < t1, rise, 0.5)
 
-    t = np.arange(0.0, 12.0, 0.01)
-    fz = envelope(t) * np.sin(2 * np.pi * 1.6 * t)
-    escaped = SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
+    escaped = _log(envelope, 12.0)
     growing, rate = bandwidth_onset.grows_after_step(escaped, step_time=3.0)
     assert growing
     np.testing.assert_allclose(rate, 0.7, atol=0.08)
     starts, p2p = escaped.windowed_peak_to_peak("backpack_fz", start=4.0)
     every_window = np.polyfit(starts, np.log(p2p), 1)[0]
     assert every_window < 0.0  # over every window it reads as settling
-    beating = 30.0 * np.exp(-0.3 * t) * (1.0 + 0.4 * np.cos(2 * np.pi * 0.15 * t))
-    fz = beating * np.sin(2 * np.pi * 1.6 * t)
-    beat = SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
+    beat = _log(
+        lambda t: 30.0 * np.exp(-0.3 * t) * (1.0 + 0.4 * np.cos(2 * np.pi * 0.15 * t)),
+        12.0,
+    )
     assert not bandwidth_onset.grows_after_step(beat, step_time=3.0)[0]
 
 
@@ -114,11 +113,10 @@ def test_a_step_trial_that_rose_and_left_within_a_second_oscillates():
         tail = 0.5 * np.exp(-0.5 * (t - 4.0))
         return np.where(t < 3.0, 5.0, np.where(t < 4.0, rise, tail))
 
-    t = np.arange(0.0, 11.0, 0.01)
-    fz = envelope(t) * np.sin(2 * np.pi * 1.6 * t)
-    log = SimulationLog(t, {"backpack_fz": fz, "backpack_ty": 0.1 * fz})
-    growing, rate = bandwidth_onset.grows_after_step(log, step_time=3.0)
+    growing, rate = bandwidth_onset.grows_after_step(
+        _log(envelope, 11.0), step_time=3.0
+    )
     assert growing
     assert rate < 0.0  # from 1 s after the step on it decays
-    steady = SimulationLog(t, {"backpack_fz": 3.0 * np.sin(2 * np.pi * 1.6 * t)})
+    steady = _log(lambda t: 3.0 + 0.0 * t, 11.0)
     assert not bandwidth_onset.grows_after_step(steady, step_time=3.0)[0]
