@@ -240,3 +240,22 @@ def _evaluated(system, *inputs):
     for i, value in enumerate(inputs):
         system.get_input_port(i).FixValue(context, value)
     return system.get_output_port().Eval(context)
+
+
+def test_the_compiled_null_space_spans_what_the_svd_spans():
+    """null_space (Householder QR) against numpy's SVD: orthonormal columns,
+    J^T Z = 0, and the same orthogonal projector Z Z^T as the last right
+    singular vectors, for the shapes of machines of 6 to 11 leg joints
+    (J^T of 12 to 17 rows, 18 columns) and a badly scaled one."""
+    from exo_drake.control.sbc_kernel import null_space
+
+    for n in range(12, 18):
+        for scale in (1.0, 1e-4):
+            JT = RNG.normal(size=(n, 18)) * np.logspace(0, np.log10(scale), 18)
+            Z = null_space(JT)
+            _, _, Vt = np.linalg.svd(JT)
+            V = Vt[n:].T
+            assert Z.shape == (18, 18 - n)
+            np.testing.assert_allclose(Z.T @ Z, np.eye(18 - n), rtol=0, atol=1e-14)
+            np.testing.assert_allclose(JT @ Z, 0.0, rtol=0, atol=1e-14)
+            np.testing.assert_allclose(Z @ Z.T, V @ V.T, rtol=0, atol=1e-12)

@@ -125,24 +125,32 @@ def test_gravity_compensation_and_the_predicted_split_at_a_short_duration():
 
 
 @pytest.mark.slow
-def test_a_symmetric_scenario_stays_symmetric_on_the_soles_own_compliance():
+def test_a_symmetric_stance_stays_symmetric_until_pushed_to_the_dead_zones_edge():
     """exo_s8_d4 (ty, fx, fz amplified, the payload, standing still) is
-    mirror-symmetric. On the soles' own compliance (the default,
-    sap_near_rigid_threshold 0) both feet carry the same load at 1.5 s, to
-    roundoff; with SAP's near-rigid regime on (1.0) a left-right mode grows
-    from roundoff at ~44 /s from 0.6 s and the LP's predicted split is 30 N
-    or more apart by then (the equilibrium it settles in: 128 / 164 N)."""
-    gaps = {}
-    for threshold in (0.0, 1.0):
+    mirror-symmetric, and both feet carry the same load to roundoff. A
+    sideways push of 0.001 N for 10 ms at the backpack decays (the feet
+    within 1e-6 N at 1.5 s); one of 0.01 N sends the loop to where the
+    inter-foot error sits on the dead zone's edges (InterFootConfig's
+    dead_zone_max at even weight: ty 5 N m, fx 20 N, fz 40 N), 30 N or
+    more apart between the feet, and there it stays: inside the dead zone
+    the task pulls neither way."""
+    ends = {}
+    for push in (0.0, 0.001, 0.01):
         scenario = LoadScenario(
             "exo_s8_d4.yaml",
-            data="{simulation: {duration: 1.5, meshcat_replay: false}, plant: "
-            f"{{multibody: {{sap_near_rigid_threshold: {threshold}}}}}}}",
+            data="{simulation: {duration: 1.5, meshcat_replay: false}, push: "
+            f"{{body: torso_interface, force_W: [0, {push}, 0], start: 0.5, "
+            "stop: 0.51}}",
         )
         log, _ = SimulateScenario(scenario)
-        gaps[threshold] = abs(log["sbc_f_left_fz"][-1] - log["sbc_f_right_fz"][-1])
-    assert gaps[0.0] < 1e-3, gaps
-    assert gaps[1.0] > 30.0, gaps
+        ends[push] = {c: log[c][-1] for c in log.columns if c.startswith("sbc_")}
+    for push in (0.0, 0.001):
+        gap = ends[push]["sbc_f_left_fz"] - ends[push]["sbc_f_right_fz"]
+        assert abs(gap) < 1e-6, (push, gap)
+    pushed = ends[0.01]
+    assert abs(pushed["sbc_f_left_fz"] - pushed["sbc_f_right_fz"]) > 30.0, pushed
+    edges = [abs(pushed[f"sbc_e_interfoot_{axis}"]) for axis in ("ty", "fx", "fz")]
+    np.testing.assert_allclose(edges, [5.0, 20.0, 40.0], rtol=1e-9)
 
 
 def test_task_space_inertia_is_inf_along_the_axes_the_legs_block():

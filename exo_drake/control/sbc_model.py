@@ -22,6 +22,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from exo_drake.control.sbc_kernel import null_space
 from exo_drake.machine.exoskeleton import AddExoskeletonModel
 
 __all__ = ["ExoControllerModel", "ReactionMap", "grounding_compliance"]
@@ -63,9 +64,9 @@ class ReactionMap:
     @cached_property
     def internal_forces(self):
         """(18, 12 - n) an orthonormal basis of null(J^T): the forces the
-        structure carries between the groundings with no joint torque."""
-        _, _, Vt = np.linalg.svd(self.J.T)
-        return Vt[self.J.shape[1] :].T
+        structure carries between the groundings with no joint torque
+        (sbc_kernel.null_space, the basis the controller's rows use)."""
+        return null_space(np.ascontiguousarray(self.J.T, dtype=float))
 
     @property
     def square(self):

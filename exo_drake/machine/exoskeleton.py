@@ -71,10 +71,8 @@ class ExoPlantConfig:
     # default 1.0): with it on, SAP softens each stiff contact to a stiffness
     # set by that contact's Delassus diagonal instead of the soles' point
     # stiffness, which the SBC's compatibility rows and lagged/similar
-    # contact keep. On exo_s8 standing with ty amplified that mismatch made
-    # the symmetric equilibrium unstable in a left-right mode (44 /s from
-    # roundoff), so a symmetric scenario settled with feet at 128/164 N; at
-    # 0 it settles at 146/146 N, as lagged. Drake's documentation of the
+    # contact keep (exo_p5's margins differed from lagged's by up to 2.2 deg
+    # with it on, 0.3 off; docs/model.md). Drake's documentation of the
     # field names 0 as the remedy for "artificial softening".
     multibody: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
