@@ -18,7 +18,7 @@ import statistics
 import time
 
 from exo_drake.analysis._common import print_figures
-from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
 from exo_drake.frequency.exo_linearization import LINEARIZED_AXES
 
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from pydrake.systems.analysis import Simulator
 
 from exo_drake.analysis._common import print_figures, program_main
-from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.diagrams.sampled_plant import MakeSampledPlantDiagram
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.diagrams.simulate_exo import SimulateScenario
@@ -93,7 +93,7 @@ def _paired_rtf(closed_loop, plant, duration, repeat, start):
 
 def _bare_rtf(scenario, duration, repeat):
     """The diagram alone: no output is read, so no sensor is computed."""
-    return _built_rtf(MakeExoskeletonDiagram, scenario, duration, repeat)
+    return _built_rtf(MakeExoStation, scenario, duration, repeat)
 
 
 def _sampled_rtf(scenario, duration, repeat):
@@ -159,7 +159,7 @@ def run_closed_loop(*, duration=1.0, repeat=5):
         machine = machines[key] = _machine(scenario)
         start = STARTS.get(name, DEFAULT_START)
         rtf[key], plant[key], over[key] = _paired_rtf(
-            MakeExoskeletonDiagram(scenario), sampled[machine], duration, repeat, start
+            MakeExoStation(scenario), sampled[machine], duration, repeat, start
         )
         over_unread[key] = rtf[key] / unread[machine]
     for machine in PLANT_ONLY:  # over the runs beside its scenarios

@@ -128,14 +128,14 @@ def tick_costs(
     """{block: per-tick seconds (array)} over `duration` s of the closed
     loop after `start` s, and 'total' (each simulator step's wall time).
     `data`: YAML merged onto the scenario (LoadScenario's)."""
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_station import MakeExoStation
     from exo_drake.diagrams.scenario import LoadScenario
 
     scenario = LoadScenario(scenario_file, data=data)
-    classes = _our_classes(MakeExoskeletonDiagram(scenario).diagram)
+    classes = _our_classes(MakeExoStation(scenario).diagram)
     timer = _Timer()
     with timed_blocks(classes, timer):
-        exo = MakeExoskeletonDiagram(scenario)
+        exo = MakeExoStation(scenario)
         simulator = Simulator(exo.diagram, exo.create_context())
         simulator.AdvanceTo(start)
         timer.step = {}

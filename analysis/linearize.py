@@ -61,7 +61,7 @@ from exo_drake.analysis._common import (
     save_figure,
     write_json,
 )
-from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
 from exo_drake.diagrams.linearized_limits import (
     linearized_limit_record,
     write_records,

@@ -146,7 +146,7 @@ def job(args):
     """(label, lambda_max rad/s, {axis: margin deg at the scenario's
     bandwidth}) of one parameter value; (label, NaN, -inf margins) where the
     loop does not settle at the linearizer's settle bandwidth."""
-    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
     from exo_drake.frequency.exo_linearization import (
         DEFAULT_BANDWIDTH_CEILING,
         LoopNotSettledError,

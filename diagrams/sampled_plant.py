@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ZeroOrderHold
 
-from exo_drake.diagrams.exoskeleton import SENSOR_READINGS, MakeExoskeletonDiagram
+from exo_drake.diagrams.exo_station import SENSOR_READINGS, MakeExoStation
 
 __all__ = ["SampledPlantDiagram", "MakeSampledPlantDiagram"]
 
@@ -24,11 +24,11 @@ class SampledPlantDiagram:
     """What MakeSampledPlantDiagram built."""
 
     diagram: object  # the exoskeleton diagram and one hold per reading
-    exo: object  # the inner ExoDiagram
+    exo: object  # the inner ExoStation
     holds: dict  # reading name -> its ZeroOrderHold
 
     def create_context(self):
-        """The inner ExoDiagram's initial context (posture, seeded noise),
+        """The inner ExoStation's initial context (posture, seeded noise),
         zero torque commanded."""
         context = self.diagram.CreateDefaultContext()
         self.exo.set_initial_state(context, self.diagram)
@@ -44,7 +44,7 @@ def MakeSampledPlantDiagram(scenario):
             "false (the controller would read the sensors itself)"
         )
     builder = DiagramBuilder()
-    exo = MakeExoskeletonDiagram(scenario)
+    exo = MakeExoStation(scenario)
     builder.AddNamedSystem("exoskeleton", exo.diagram)
     holds = {}
     for name in SENSOR_READINGS:

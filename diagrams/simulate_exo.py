@@ -13,9 +13,10 @@ from pydrake.systems.primitives import VectorLogSink
 from exo_drake.control.monitor import MONITOR_FIGURES
 from exo_drake.control.sbc_system import SharedBodyController
 from exo_drake.control.watchdog import WATCHDOG_FIGURES
-from exo_drake.diagrams.exoskeleton import BACKPACK_AXES, MakeExoskeletonDiagram
+from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.machine.exoskeleton import SIDES
 from exo_drake.machine.faults import FaultInjector
+from exo_drake.math.spatial_force import BACKPACK_AXES
 from exo_drake.math.system_tree import leaf_systems
 
 __all__ = [
@@ -165,9 +166,9 @@ def _progress(k, steps):
 
 
 def _logged_diagram(scenario, meshcat):
-    """(ExoDiagram, the diagram with a VectorLogSink per logged signal, its
+    """(ExoStation, the diagram with a VectorLogSink per logged signal, its
     initial context, {signal: sink}, {signal: columns})."""
-    exo_diagram = MakeExoskeletonDiagram(scenario, meshcat=meshcat)
+    exo_diagram = MakeExoStation(scenario, meshcat=meshcat)
     builder = DiagramBuilder()
     inner = builder.AddNamedSystem("exoskeleton", exo_diagram.diagram)
     open_loop = inner.HasInputPort("actuator_torque_command")
@@ -223,7 +224,7 @@ def _log(sinks, signals, context):
 
 
 def SimulateScenario(scenario, *, out_dir=None, progress=False, meshcat=None):
-    """Simulates `scenario`; returns (SimulationLog, ExoDiagram).
+    """Simulates `scenario`; returns (SimulationLog, ExoStation).
 
     With `out_dir`, also writes log.npz, log.csv and, when the scenario asks
     for it and `meshcat` is given, replay.html (self-contained, offline).

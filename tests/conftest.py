@@ -22,7 +22,7 @@ single_threaded_blas()
 def standing_linearizer():
     """The VI-D.4 variant's loop (alpha0 3, payload, whole-load contact, all
     three sagittal axes amplified) settled standing, ready to linearize."""
-    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
 
     return MakeExoLoopLinearizer("vi_d4_shared_slow.yaml")
 

@@ -132,7 +132,7 @@ def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     """The SBC's held command feeds the plant: excluding its group is refused;
     its predictions and diagnostics (logged only), its fallback target and
     LP basis (a warm start), and the monitor are left out."""
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_station import MakeExoStation
     from exo_drake.frequency.exo_linearization import observer_states
 
     exo = standing_linearizer.exo
@@ -146,7 +146,7 @@ def test_only_the_controllers_logged_groups_are_observers(standing_linearizer):
     # The linearizer's loop has no monitor; a simulated diagram has one.
     assert not exo.diagram.HasSubsystemNamed("safety_monitor")
     assert observer_states(exo) == controller_groups
-    monitored = MakeExoskeletonDiagram(standing_linearizer.scenario)
+    monitored = MakeExoStation(standing_linearizer.scenario)
     assert observer_states(monitored) == ["safety_monitor", *controller_groups]
     context = standing_linearizer.context
     with pytest.raises(ValueError, match="feed the kept states"):
@@ -425,7 +425,7 @@ def test_a_bandwidth_from_the_ceilings_differences_is_its_own(standing_linearize
 
 
 def test_the_differenced_bandwidth_is_checked_before_the_loop_is_built():
-    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
 
     with pytest.raises(ValueError, match=r"differenced_bandwidth must be in \(0, "):
         MakeExoLoopLinearizer("vi_d4_shared_slow.yaml", differenced_bandwidth=20.0)
@@ -438,7 +438,7 @@ def test_an_observer_changes_neither_the_settled_loop_nor_its_linearization():
     kept state and every matrix is bitwise the same, kinks included (its
     running maxima have kinks of their own, which must not shrink a step).
     Single support: where the monitor's slip and tilt maxima are active."""
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram, _loop_diagram
+    from exo_drake.diagrams.exo_station import MakeExoStation, MakeLoopStation
     from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
     from exo_drake.frequency.exo_linearization import (
         ExoLoopLinearizer,
@@ -453,7 +453,7 @@ def test_an_observer_changes_neither_the_settled_loop_nor_its_linearization():
     )
     loops = [
         ExoLoopLinearizer(scenario, point, make_diagram=make, bandwidth_ceiling=10.0)
-        for make in (_loop_diagram, MakeExoskeletonDiagram)
+        for make in (MakeLoopStation, MakeExoStation)
     ]
     without, with_monitor = (loop.linearize(2.0) for loop in loops)
     assert loops[1].exo.diagram.HasSubsystemNamed("safety_monitor")
@@ -494,7 +494,7 @@ def test_a_loop_linearized_before_it_settles_is_named_not_linearized():
     """Single support linearized 0.1 s after its ramp ends (settle 0.7 s):
     the last 0.5 s hold the weight shift, far above the band: one error
     naming the point and the residual, and no linearization."""
-    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
     from exo_drake.frequency.exo_linearization import (
         OPERATING_POINTS,
         LoopNotSettledError,
@@ -548,7 +548,7 @@ def test_the_lps_active_set_is_held_so_the_contact_models_agree_at_a_kink():
     rest (exo_r10_d4 at 1 rad/s: Fz 0.015 N peak to peak); with the settled
     active set held the loop is that piece's, stable, and the lagged contact
     approximation (no kink there) gives the same margins within 2 deg."""
-    from exo_drake.diagrams.exoskeleton import MakeExoLoopLinearizer
+    from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
     from exo_drake.diagrams.scenario import ScenarioOverrides
 
     margins = {}

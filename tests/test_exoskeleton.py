@@ -9,11 +9,8 @@ import pytest
 from pydrake.geometry import Role
 from pydrake.systems.framework import DiagramBuilder
 
-from exo_drake.diagrams.exoskeleton import (
-    ExoScenario,
-    MakeExoskeletonDiagram,
-    PushConfig,
-)
+from exo_drake.diagrams.exo_scenario import ExoScenario, PushConfig
+from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.simulate_exo import SimulateScenario
 from exo_drake.human.operator import Keyframe
@@ -175,7 +172,7 @@ def test_friction_holds_a_20_newton_push_without_sliding():
         start=1.0,
         stop=3.0,
     )
-    diagram = MakeExoskeletonDiagram(scenario)
+    diagram = MakeExoStation(scenario)
     from pydrake.systems.analysis import Simulator
 
     context = diagram.create_context()
@@ -255,7 +252,7 @@ def test_sensor_channels_bias_noise_saturation_and_force_leak():
 
 def test_actuators_saturate_and_passive_joints_get_no_torque():
     scenario = ExoScenario()
-    diagram = MakeExoskeletonDiagram(scenario)
+    diagram = MakeExoStation(scenario)
     context = diagram.create_context()
     command = np.array([1e4, -1e4, 1e4, -1e4, 10.0, 0.0, 0.0, 0.0])
     diagram.diagram.GetInputPort("actuator_torque_command").FixValue(context, command)

@@ -218,13 +218,13 @@ def test_set_faults_names_what_it_cannot_set():
     one with two injectors on one signal (one entry would set both)."""
     import json
 
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_station import MakeExoStation
     from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SetFaults
 
     def exo(faults):
         text = json.dumps({"faults": faults})
-        return MakeExoskeletonDiagram(LoadScenario("vi_d2.yaml", data=text))
+        return MakeExoStation(LoadScenario("vi_d2.yaml", data=text))
 
     one = exo([dict(signal="backpack", kind="zero")])
     with pytest.raises(

@@ -160,7 +160,7 @@ def named_lookups(source):
 
 def test_the_library_looks_up_no_subsystem_or_port_by_a_name_it_spells():
     """exo_drake/ takes the systems and ports it needs as handles (the
-    linearizer: ExoDiagram's controller, amplification, operator_spring,
+    linearizer: ExoStation's controller, amplification, operator_spring,
     monitor, wrench_perturbation_input, pose_error_output); a system's own
     ports come from the getters of the ports it declares."""
     found = {

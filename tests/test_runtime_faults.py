@@ -13,12 +13,13 @@ from exo_drake.control.interfoot_system import InterFootStatus, InterFootTask
 from exo_drake.control.sbc import SharedBodyLP
 from exo_drake.control.sbc_model import ExoControllerModel
 from exo_drake.control.sbc_system import SbcStatus, SharedBodyController
-from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
+from exo_drake.diagrams.exo_scenario import ExoScenario
+from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.machine.exoskeleton import ExoPlantConfig
 
 MODEL = ExoControllerModel(ExoPlantConfig())
 MACHINE = MODEL.machine
-EXO = MakeExoskeletonDiagram(ExoScenario())
+EXO = MakeExoStation(ExoScenario())
 PLANT = EXO.plant
 STATE = np.concatenate([EXO.initial_positions, np.zeros(PLANT.num_velocities())])
 POSES = MODEL.sole_poses(EXO.initial_positions)

@@ -6,7 +6,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from exo_drake.analysis.bench_tick import _our_classes, _Timer, timed_blocks
-from exo_drake.diagrams.exoskeleton import SENSOR_READINGS, MakeExoskeletonDiagram
+from exo_drake.diagrams.exo_station import SENSOR_READINGS, MakeExoStation
 from exo_drake.diagrams.sampled_plant import MakeSampledPlantDiagram
 from exo_drake.diagrams.scenario import LoadScenario
 
@@ -22,7 +22,7 @@ def _run(make):
 
 def test_the_holds_read_each_sensor_and_the_plant_runs_as_without_them():
     sampled, context = _run(MakeSampledPlantDiagram)
-    bare, bare_context = _run(MakeExoskeletonDiagram)
+    bare, bare_context = _run(MakeExoStation)
     inner = sampled.exo.diagram.GetMyContextFromRoot(context)
     # The holds feed nothing back: the same state, bit for bit.
     np.testing.assert_array_equal(
@@ -40,9 +40,9 @@ def test_the_holds_read_each_sensor_and_the_plant_runs_as_without_them():
 
 def test_the_sensor_blocks_run_every_tick_only_when_read():
     scenario = LoadScenario("vi_d1.yaml")
-    classes = _our_classes(MakeExoskeletonDiagram(scenario).diagram)
+    classes = _our_classes(MakeExoStation(scenario).diagram)
     calls = {}
-    for make in (MakeSampledPlantDiagram, MakeExoskeletonDiagram):
+    for make in (MakeSampledPlantDiagram, MakeExoStation):
         timer = _Timer()
         with timed_blocks(classes, timer):
             built = make(scenario)
@@ -52,7 +52,7 @@ def test_the_sensor_blocks_run_every_tick_only_when_read():
         calls[make.__name__] = {label for _, step in timer.ticks[1:] for label in step}
     for sensor in ("CopEstimator", "FsrInsoles", "BackpackForceSensor"):
         assert sensor in calls["MakeSampledPlantDiagram"], sensor
-        assert sensor not in calls["MakeExoskeletonDiagram"], sensor
+        assert sensor not in calls["MakeExoStation"], sensor
 
 
 def test_a_scenario_with_its_controller_is_refused():

@@ -206,10 +206,11 @@ def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
     edited_description,
 ):
     from exo_drake.control.sbc_system import SbcStatus, SharedBodyController
-    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_scenario import ExoScenario
+    from exo_drake.diagrams.exo_station import MakeExoStation
 
     scenario = ExoScenario()
-    exo = MakeExoskeletonDiagram(scenario)
+    exo = MakeExoStation(scenario)
     plant = exo.plant
 
     def weak(data):  # 1 mN m everywhere: torque limits of nearly zero
@@ -286,11 +287,12 @@ def test_the_fallback_is_a_context_parameter():
     mode does from the start; bad names are refused by name, and
     SetFallback refuses a diagram without exactly one controller."""
     from exo_drake.control.sbc_system import FALLBACKS, SharedBodyController
-    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_scenario import ExoScenario
+    from exo_drake.diagrams.exo_station import MakeExoStation
     from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SetFallback
 
-    exo = MakeExoskeletonDiagram(ExoScenario())
+    exo = MakeExoStation(ExoScenario())
     plant = exo.plant
     controller = SharedBodyController(
         plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=LIMITS
@@ -319,7 +321,7 @@ def test_the_fallback_is_a_context_parameter():
     assert np.max(np.abs(kept[:8] - held[:8])) > 1e-3  # the other target
     with pytest.raises(ValueError, match="fallback must be one of"):
         controller.set_fallback(context, "hold")
-    open_loop = MakeExoskeletonDiagram(LoadScenario("vi_d1.yaml"))
+    open_loop = MakeExoStation(LoadScenario("vi_d1.yaml"))
     with pytest.raises(ValueError, match="has 0 SharedBodyControllers"):
         SetFallback(open_loop.diagram, open_loop.create_context(), "decay_to_zero")
 
@@ -330,7 +332,7 @@ def test_the_controller_models_the_scenarios_machine(tmp_path, edited_descriptio
     a machine whose hip (backpack) is 5 kg heavier is compensated as well
     as the stock one (VI-D.2 residual), where the stock model would leave
     about 5 kg x g on the backpack."""
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_station import MakeExoStation
     from exo_drake.diagrams.scenario import LoadScenario
     from exo_drake.diagrams.simulate_exo import SimulateScenario
     from exo_drake.resources import models_path
@@ -347,7 +349,7 @@ def test_the_controller_models_the_scenarios_machine(tmp_path, edited_descriptio
         scenario.simulation.duration = 3.0
         if description:
             scenario.plant.exoskeleton = str(description)
-        exo = MakeExoskeletonDiagram(scenario)
+        exo = MakeExoStation(scenario)
         sbc = exo.controller
         model = sbc.controller_model_plant()
         np.testing.assert_allclose(
@@ -435,9 +437,10 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
     from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 
     from exo_drake.control.sbc_system import SharedBodyController
-    from exo_drake.diagrams.exoskeleton import ExoScenario, MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_scenario import ExoScenario
+    from exo_drake.diagrams.exo_station import MakeExoStation
 
-    plant = MakeExoskeletonDiagram(ExoScenario()).plant
+    plant = MakeExoStation(ExoScenario()).plant
     controller = SharedBodyController(
         plant, plant_config=ExoPlantConfig(), sole=SOLE, limits=LIMITS
     )

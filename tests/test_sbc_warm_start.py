@@ -9,7 +9,7 @@ from pydrake.systems.analysis import Simulator
 from exo_drake.control import sbc_kernel
 from exo_drake.control.sbc import NUM_COLUMNS, SharedBodyLP
 from exo_drake.control.sbc_kernel import basis_at, basis_vertex, certified_vertex
-from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.diagrams.scenario import LoadScenario
 
 # The slow weight shift from 1.0 s: the transfer to one foot, where the
@@ -43,7 +43,7 @@ def closed_loop_ticks(request):
 
     SharedBodyLP.solve_weighted = recorded
     try:
-        exo = MakeExoskeletonDiagram(LoadScenario(scenario))
+        exo = MakeExoStation(LoadScenario(scenario))
         simulator = Simulator(exo.diagram, exo.create_context())
         simulator.AdvanceTo(start)
         ticks.clear()
@@ -68,7 +68,7 @@ def test_each_certified_vertex_is_clps_optimum(closed_loop_ticks):
 
 def _standing_lp():
     """The LP and its controller after 0.3 s of the VI-D.4 variant."""
-    exo = MakeExoskeletonDiagram(LoadScenario("vi_d4_shared_slow.yaml"))
+    exo = MakeExoStation(LoadScenario("vi_d4_shared_slow.yaml"))
     context = exo.create_context()
     Simulator(exo.diagram, context).AdvanceTo(0.3)
     sbc = exo.controller
@@ -160,7 +160,7 @@ def test_a_held_active_set_is_its_basis_vertex_optimal_or_not():
     assert sbc.get_active_set(context) == "held"
     with pytest.raises(ValueError, match="active set must be one of"):
         sbc.set_active_set(context, "frozen")
-    strict = MakeExoskeletonDiagram(
+    strict = MakeExoStation(
         LoadScenario(
             "vi_d4_shared_slow.yaml", data="{controller: {priorities: lexicographic}}"
         )
@@ -249,7 +249,7 @@ def test_each_certified_level_of_the_lexicographic_sequence_is_optimal(monkeypat
     scenario = LoadScenario(
         scenario_file, data="{controller: {priorities: lexicographic}}"
     )
-    exo = MakeExoskeletonDiagram(scenario)
+    exo = MakeExoStation(scenario)
     simulator = Simulator(exo.diagram, exo.create_context())
     simulator.AdvanceTo(start)
     checked.clear()

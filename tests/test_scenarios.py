@@ -68,12 +68,12 @@ def test_watchdog_settles_the_oscillating_loop_within_eight_seconds():
 def test_bandwidth_steps_schedule_the_filter_and_refuse_bad_input():
     import pytest
 
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_station import MakeExoStation
 
     scenario = LoadScenario("vi_d4_shared_slow.yaml")
     scenario.controller.watchdog.enabled = False
     scenario.controller.bandwidth_steps = [[1.0, 0.5], [3.0, 0.25]]
-    exo = MakeExoskeletonDiagram(scenario)
+    exo = MakeExoStation(scenario)
     schedule = exo.diagram.GetSubsystemByName("bandwidth_schedule")
     context = schedule.CreateDefaultContext()
     for t, scale in ((0.5, 1.0), (1.5, 0.5), (2.99, 0.5), (3.5, 0.25), (9.0, 0.25)):
@@ -95,7 +95,7 @@ def test_bandwidth_steps_schedule_the_filter_and_refuse_bad_input():
 @pytest.mark.slow
 def test_every_shipped_exoskeleton_scenario_loads_and_builds():
     from exo_drake.diagrams import SCENARIOS_DIR
-    from exo_drake.diagrams.exoskeleton import MakeExoskeletonDiagram
+    from exo_drake.diagrams.exo_station import MakeExoStation
 
     files = [
         p for p in sorted(SCENARIOS_DIR.glob("*.yaml")) if p.name != "testbed_1dof.yaml"
@@ -103,7 +103,7 @@ def test_every_shipped_exoskeleton_scenario_loads_and_builds():
     assert len(files) >= 14
     for path in files:
         scenario = LoadScenario(path)
-        MakeExoskeletonDiagram(scenario)  # builds: every port connects
+        MakeExoStation(scenario)  # builds: every port connects
 
 
 def _standing_mean(log, scenario, axis, window=2.0):

@@ -1,6 +1,6 @@
 """The simulated exoskeleton loop, linearized: per-axis C_H and margins.
 
-The diagram linearized is the one simulated (MakeExoskeletonDiagram), with
+The diagram linearized is the one simulated (MakeExoStation), with
 four settings a small-signal model needs: the plant's outputs computed from
 the current state (no sampled abstract state), no sensor noise, the
 vibration watchdog and any bandwidth schedule off, and an input added to
@@ -492,7 +492,7 @@ class ExoLoopLinearizer:
     layer's MakeExoLoopLinearizer loads it so).
 
     `make_diagram(scenario, *, operator_wrench_input)` builds the closed
-    loop (diagrams' `MakeExoskeletonDiagram`): an object with `diagram`,
+    loop (diagrams' `MakeExoStation`): an object with `diagram`,
     `plant`, `create_context()` and the handles the linearizer uses, never
     a name: `wrench_perturbation_input` (the diagram's input of a force
     added to the operator's), `pose_error_output` (the spring's
