@@ -61,13 +61,13 @@ from exo_drake.analysis._common import (
     save_figure,
     write_json,
 )
-from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
+from exo_drake.diagrams.exo_station import LoadLoopScenario, MakeLoopStation
 from exo_drake.diagrams.linearized_limits import (
     linearized_limit_record,
     write_records,
 )
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
-from exo_drake.frequency.exo_linearization import AXIS_SETS
+from exo_drake.frequency.exo_linearization import AXIS_SETS, ExoLoopLinearizer
 from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions
 from exo_drake.math.bisection import log_midpoint
 from exo_drake.math.spatial_force import BACKPACK_AXES
@@ -86,13 +86,18 @@ def bandwidth_grid(points=GRID_POINTS):
     return np.geomspace(0.1, 4.0, points)
 
 
-def _linearizer(scenario_file, text, axes, point, payload=None, **options):
+def _loop_scenario(scenario_file, text, axes, point, payload=None):
+    """The scenario linearized: `axes` amplified, the payload as given."""
     overrides = dict(controller=dict(amplified_axes=list(axes)))
     if payload is not None:
         overrides["plant"] = dict(payload_attached=bool(payload))
-    return MakeExoLoopLinearizer(
-        scenario_file, point, data=[text, ScenarioOverrides(**overrides)], **options
+    return LoadLoopScenario(
+        scenario_file, point, data=[text, ScenarioOverrides(**overrides)]
     )
+
+
+def _linearizer(scenario, point, **options):
+    return ExoLoopLinearizer(scenario, point, make_diagram=MakeLoopStation, **options)
 
 
 def _row_scenario(row):
@@ -103,7 +108,7 @@ def _row_scenario(row):
 def onset_job(args):
     """(axes, point, lambda_max rad/s, oscillation frequency rad/s, kinks)."""
     scenario_file, text, axes, point = args
-    linearizer = _linearizer(scenario_file, text, axes, point)
+    linearizer = _linearizer(_loop_scenario(scenario_file, text, axes, point), point)
     bandwidth, lin = linearizer.max_stable_bandwidth(0.5, linearizer.ceiling)
     frequency, kinks = np.nan, []
     if lin is not None:
@@ -131,19 +136,13 @@ def point_job(args):
     )
 
     scenario_file, text, point, payload, grid, target, omega, unsettled = args
-    # The scenario's own bandwidth (the linearizer's copy is built at its
-    # ceiling), where the margins are reported: differenced there.
-    nominal = LoadScenario(scenario_file, data=text).controller.bandwidth
+    scenario = _loop_scenario(scenario_file, text, LINEARIZED_AXES, point, payload)
+    # The scenario's own bandwidth, where the margins are reported:
+    # differenced there.
+    nominal = scenario.controller.bandwidth
     out = {"point": point, "payload": bool(payload), "bandwidth": nominal}
     try:
-        linearizer = _linearizer(
-            scenario_file,
-            text,
-            LINEARIZED_AXES,
-            point,
-            payload,
-            differenced_bandwidth=nominal,
-        )
+        linearizer = _linearizer(scenario, point, differenced_bandwidth=nominal)
     except LoopNotSettledError as error:
         if unsettled != "report":
             raise

@@ -51,7 +51,6 @@ from exo_drake.diagrams.station_machine import (
 )
 from exo_drake.diagrams.station_operator import AddOperator, OperatorParts
 from exo_drake.frequency.exo_linearization import (
-    DEFAULT_BANDWIDTH_CEILING,
     ExoLoopLinearizer,
     linearization_overrides,
     resolve_operating_point,
@@ -75,6 +74,7 @@ __all__ = [
     "AddContactForces",
     "AddMonitor",
     "AddVisualizer",
+    "LoadLoopScenario",
     "MakeExoLoopLinearizer",
     "MakeLoopStation",
     "SENSOR_READINGS",
@@ -138,6 +138,30 @@ class ExoStation:
         parts = self.controller_parts
         return None if parts is None else parts.sbc
 
+    def SetBandwidth(self, context, bandwidth):
+        """Sets the amplification bandwidth (rad/s, every amplified axis) in
+        `context` (the station's root context); the filter's states keep
+        their meaning, so a running loop may be retuned."""
+        self._filter().set_bandwidth(self._filter_context(context), bandwidth)
+
+    def GetBandwidth(self, context):
+        """The amplified axes' bandwidth in `context`, rad/s (one value when
+        they share it, as a scenario's do; else an array per axis)."""
+        amplified = [s is not None for s in self._filter().shapes]
+        values = self._filter().get_bandwidth(self._filter_context(context))[amplified]
+        return float(values[0]) if np.all(values == values[0]) else values
+
+    def _filter(self):
+        if self.amplification is None:
+            raise ValueError(
+                f"scenario {self.scenario.name!r} has no controller "
+                "(controller.enabled: false): no bandwidth to set"
+            )
+        return self.amplification
+
+    def _filter_context(self, context):
+        return self.amplification.GetMyMutableContextFromRoot(context)
+
     def create_context(self):
         """A context at the standing posture, at rest, commands at zero,
         sensor noise seeded from scenario.sensors.seed."""
@@ -168,7 +192,12 @@ class ExoStation:
 
 
 def MakeExoStation(
-    scenario, *, meshcat=None, operator_wrench_input=False, safety_monitor=True
+    scenario,
+    *,
+    meshcat=None,
+    operator_wrench_input=False,
+    safety_monitor=True,
+    amplification_realized_at=None,
 ):
     """Builds the worn exoskeleton of `scenario`; returns ExoStation.
 
@@ -179,7 +208,8 @@ def MakeExoStation(
     its `safety_worst_case` output): it feeds nothing back, so the loop's
     trajectory is the same, ~0.2 ms a tick sooner (its update and the foot
     contact sums only it reads every tick); for a diagram that is settled
-    and linearized, not logged."""
+    and linearized, not logged. `amplification_realized_at` (rad/s): where
+    the amplification filter's states are realized (AddController)."""
     scenario.validate()
     builder = DiagramBuilder()
     exo = AddExoskeleton(builder, scenario.plant)
@@ -195,7 +225,14 @@ def MakeExoStation(
     sensors = AddSensors(builder, exo, scenario, operator.schedule)
     controller = None
     if scenario.controller.enabled:
-        controller = AddController(builder, exo, scenario, actuators, sensors)
+        controller = AddController(
+            builder,
+            exo,
+            scenario,
+            actuators,
+            sensors,
+            amplification_realized_at=amplification_realized_at,
+        )
     else:
         builder.ExportInput(actuators.command_input, "actuator_torque_command")
     builder.ExportOutput(exo.plant.get_state_output_port(), "plant_state")
@@ -242,25 +279,37 @@ def _export_operator_outputs(builder, operator):
     )
 
 
+def LoadLoopScenario(scenario_file, operating_point="standing", *, data=None):
+    """The scenario file (with the `data` overrides, text or a list of
+    texts) loaded with linearization_overrides for the operating point (a
+    name of OPERATING_POINTS or an OperatingPoint): what ExoLoopLinearizer
+    takes."""
+    point = resolve_operating_point(operating_point)
+    texts = [data] if data is None or isinstance(data, str) else list(data)
+    needed = ScenarioOverrides(**linearization_overrides(point))
+    return LoadScenario(scenario_file, data=[*texts, needed])
+
+
 def MakeExoLoopLinearizer(
     scenario_file, operating_point="standing", *, data=None, **options
 ):
-    """An ExoLoopLinearizer of the station's closed loop: the scenario file
-    (with the `data` overrides, text or a list of texts) loaded with
-    linearization_overrides for the operating point (a name of
-    OPERATING_POINTS or an OperatingPoint), settled there. `options`: the
-    linearizer's (bandwidth_ceiling, settle_bandwidth, step, ...)."""
-    point = resolve_operating_point(operating_point)
-    ceiling = options.get("bandwidth_ceiling", DEFAULT_BANDWIDTH_CEILING)
-    texts = [data] if data is None or isinstance(data, str) else list(data)
-    needed = ScenarioOverrides(**linearization_overrides(point, ceiling))
-    scenario = LoadScenario(scenario_file, data=[*texts, needed])
-    return ExoLoopLinearizer(scenario, point, make_diagram=MakeLoopStation, **options)
+    """An ExoLoopLinearizer of the station's closed loop, the scenario
+    loaded by LoadLoopScenario, settled at the operating point. `options`:
+    the linearizer's (bandwidth_ceiling, settle_bandwidth, step, ...)."""
+    scenario = LoadLoopScenario(scenario_file, operating_point, data=data)
+    return ExoLoopLinearizer(
+        scenario, operating_point, make_diagram=MakeLoopStation, **options
+    )
 
 
-def MakeLoopStation(scenario, *, operator_wrench_input):
+def MakeLoopStation(scenario, *, operator_wrench_input, amplification_realized_at):
     """The linearizer's loop: settled and differenced, never logged, so
-    without the SafetyMonitor (an observer: the same trajectory)."""
+    without the SafetyMonitor (an observer: the same trajectory); its
+    filter realized at `amplification_realized_at` rad/s (the linearizer's
+    ceiling), its bandwidth parameter at the scenario's."""
     return MakeExoStation(
-        scenario, operator_wrench_input=operator_wrench_input, safety_monitor=False
+        scenario,
+        operator_wrench_input=operator_wrench_input,
+        safety_monitor=False,
+        amplification_realized_at=amplification_realized_at,
     )

@@ -36,12 +36,16 @@ class ControllerParts:
     operator_foot_wrenches: object  # output port: the operator's foot wrenches
 
 
-def AddController(builder, exo, scenario, actuators, sensors):
+def AddController(
+    builder, exo, scenario, actuators, sensors, *, amplification_realized_at=None
+):
     """The controller (scenario.controller): the amplification filter of
     the backpack reading, its watchdog and bandwidth steps, the inter-foot
     task of the sole poses and COP, and the Shared-Body Controller, whose
     torque command drives `actuators` (ActuatorParts) from `sensors`
-    (SensorParts)."""
+    (SensorParts). The filter's bandwidth is its Context parameter, at
+    controller.bandwidth by default (ExoStation.SetBandwidth), its states
+    realized at `amplification_realized_at` rad/s (None: the bandwidth)."""
     plant, c = exo.plant, scenario.controller
     shapes = [
         AmplificationShape(c.alpha0, c.bandwidth, c.zeta)
@@ -50,7 +54,10 @@ def AddController(builder, exo, scenario, actuators, sensors):
         for axis in BACKPACK_AXES
     ]
     amplification = builder.AddNamedSystem(
-        "amplification_filter", AmplificationFilter(shapes, period=c.period)
+        "amplification_filter",
+        AmplificationFilter(
+            shapes, period=c.period, realized_at=amplification_realized_at
+        ),
     )
     builder.Connect(sensors.backpack_reading, amplification.GetInputPort("cuff_wrench"))
     watchdog = _add_watchdog(builder, c, amplification)

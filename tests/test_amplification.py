@@ -324,3 +324,68 @@ def test_lag_compensator_parameters_at_their_ends(name, args, accepted):
     else:
         with pytest.raises(ValueError, match=rf"{name} must be in"):
             lag_compensator_equivalent(*args)
+
+
+def _discrete_outputs(system, context, inputs):
+    """The filter's outputs over a sequence of inputs, one period each."""
+    port, out = system.get_cuff_wrench_input_port(), []
+    for u in inputs:
+        port.FixValue(context, u)
+        out.append(system.get_desired_task_wrench_output_port().Eval(context).copy())
+        update = system.EvalUniquePeriodicDiscreteUpdate(context)
+        context.SetDiscreteState(update.get_vector().CopyToVector())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("bandwidth", [0.3, 2.0, 9.9])
+def test_the_bandwidth_parameter_is_the_filter_built_at_that_bandwidth(bandwidth):
+    """A bank realized at 10 rad/s with its Context parameter at `bandwidth`
+    has the input-output behaviour of the bank built at `bandwidth` (its
+    states in other coordinates: the time-warped realization), over 400
+    periods of a random input on two axes (the middle one off), and the
+    bank built at `bandwidth` with the default parameter runs its own
+    matrices bit for bit."""
+    period = 0.001
+    shapes_at = [AmplificationShape(3.0, bandwidth, 0.7), None]
+    shapes_at.append(AmplificationShape(1.5, bandwidth, 0.4))
+    direct = AmplificationFilter(shapes_at, period=period)
+    warped = AmplificationFilter(shapes_at, period=period, realized_at=10.0)
+    inputs = np.random.default_rng(11).normal(size=(400, 3)) * 50.0
+    contexts = [direct.CreateDefaultContext(), warped.CreateDefaultContext()]
+    np.testing.assert_array_equal(
+        warped.get_bandwidth(contexts[1])[[0, 2]], [bandwidth, bandwidth]
+    )
+    ours = _discrete_outputs(warped, contexts[1], inputs)
+    theirs = _discrete_outputs(direct, contexts[0], inputs)
+    np.testing.assert_allclose(
+        ours, theirs, rtol=1e-9, atol=1e-9 * np.abs(theirs).max()
+    )
+    A, B = direct.discrete_dynamics(bandwidth)
+    assert A is direct.state_space().A and B is direct.state_space().B
+
+
+def test_the_bandwidth_parameter_and_scale_multiply():
+    """Parameter lambda and scale sigma give the time warp lambda sigma /
+    realized_at: the step at (5 rad/s, sigma 0.4) is the step at 2 rad/s."""
+    shape = AmplificationShape(3.0, 5.0, 0.7)
+    system = AmplificationFilter([shape], period=0.001, realized_at=10.0)
+    context = system.CreateDefaultContext()
+    system.get_bandwidth_scale_input_port().FixValue(context, [0.4])
+    A, B = system.discrete_dynamics(2.0)
+    x0 = np.random.default_rng(5).normal(size=A.shape[0])
+    context.SetDiscreteState(x0)
+    system.get_cuff_wrench_input_port().FixValue(context, [3.0])
+    x1 = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+    np.testing.assert_allclose(x1, A @ x0 + B @ [3.0], rtol=1e-12, atol=1e-12)
+
+
+def test_a_bandwidth_parameter_out_of_range_is_refused():
+    system = AmplificationFilter([AmplificationShape(3.0, 5.0, 0.7)], period=0.001)
+    context = system.CreateDefaultContext()
+    for bad in (0.0, -1.0, np.nan):
+        with pytest.raises(ValueError, match="bandwidth"):
+            system.set_bandwidth(context, bad)
+    with pytest.raises(ValueError, match="realized_at"):
+        AmplificationFilter([AmplificationShape(3.0, 5.0, 0.7)], realized_at=0.0)
+    system.set_bandwidth(context, 7.5)
+    np.testing.assert_array_equal(system.get_bandwidth(context), [7.5])

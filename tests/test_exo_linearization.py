@@ -338,16 +338,20 @@ def test_the_linearized_scenario_is_loaded_with_its_overrides_and_checked():
     )
 
     point = OPERATING_POINTS["single_support"]
-    overrides = ScenarioOverrides(**linearization_overrides(point, 10.0))
+    overrides = ScenarioOverrides(**linearization_overrides(point))
     good = LoadScenario("vi_d4_shared_slow.yaml", data=overrides)
-    require_linearizable(good, point, 10.0)
+    require_linearizable(good, point)
     assert good.operator.keyframes == point.keyframes
     assert not good.plant.multibody.use_sampled_output_ports
     assert good.sensors.fsr.noise_std == 0.0 and not good.controller.watchdog.enabled
+    # The scenario keeps its own bandwidth: the linearizer sets its own in
+    # the filter's Context parameter.
+    assert (
+        good.controller.bandwidth
+        == LoadScenario("vi_d4_shared_slow.yaml").controller.bandwidth
+    )
     with pytest.raises(ValueError, match="plant.multibody.use_sampled_output_ports"):
-        require_linearizable(LoadScenario("vi_d4_shared_slow.yaml"), point, 10.0)
-    with pytest.raises(ValueError, match="controller.bandwidth"):
-        require_linearizable(good, point, 5.0)
+        require_linearizable(LoadScenario("vi_d4_shared_slow.yaml"), point)
 
 
 def _filter_loop(rng, filter_dynamics, n_other=5, nu=3):
@@ -378,7 +382,7 @@ def test_filter_rows_follow_a_new_bandwidth_exactly():
 
     shape = AmplificationShape(alpha0=3.0, bandwidth=10.0, zeta=0.7)
     bank = AmplificationFilter([shape, None, shape], period=0.001)
-    base, new = bank.scaled_dynamics(1.0), bank.scaled_dynamics(0.31)
+    base, new = bank.discrete_dynamics(10.0), bank.discrete_dynamics(3.1)
     assert base[1].shape == (4, 3) and not base[1][:, 1].any()
     rng = np.random.default_rng(7)
     loop, rows = _filter_loop(rng, base)
@@ -449,7 +453,7 @@ def test_an_observer_changes_neither_the_settled_loop_nor_its_linearization():
     point = resolve_operating_point("single_support")
     scenario = LoadScenario(
         "vi_d4_shared_slow.yaml",
-        data=ScenarioOverrides(**linearization_overrides(point, 10.0)),
+        data=ScenarioOverrides(**linearization_overrides(point)),
     )
     loops = [
         ExoLoopLinearizer(scenario, point, make_diagram=make, bandwidth_ceiling=10.0)
@@ -539,15 +543,16 @@ def test_an_unsettled_point_is_a_reported_row_or_stops_the_run(monkeypatch):
 
 
 @pytest.mark.slow
-def test_the_lps_active_set_is_held_so_the_contact_models_agree_at_a_kink():
+def test_the_contact_models_agree_on_exo_r10_with_the_active_set_held():
     """exo_r10 standing with its payload, on SAP with its near-rigid regime
-    on (sap_near_rigid_threshold 1.0, Drake's default; the project's is 0),
-    settles where the LP's optimal active set changes (kink columns).
-    Differences that re-solved the LP there straddled two pieces and read a
-    growth of 61 /s, margins of -22/-19/-54 deg, against a simulation at
-    rest (exo_r10_d4 at 1 rad/s: Fz 0.015 N peak to peak); with the settled
-    active set held the loop is that piece's, stable, and the lagged contact
-    approximation (no kink there) gives the same margins within 2 deg."""
+    on (sap_near_rigid_threshold 1.0, Drake's default; the project's is 0)
+    and on lagged, differenced with the settled active set held: both loops
+    stable, without kinks, margins within 2 deg, as the simulation at rest
+    (exo_r10_d4 at 1 rad/s: Fz 0.015 N peak to peak). (Differences that
+    re-solved the LP read a growth of 61 /s and margins of -22/-19/-54 deg
+    there, and kinks, while the compatibility rows took an SVD basis of
+    null(J^T) that turned from one evaluation to the next: a kink of the
+    representation, not of the LP. sbc_kernel.null_space's moves with J.)"""
     from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
     from exo_drake.diagrams.scenario import ScenarioOverrides
 
@@ -569,7 +574,6 @@ def test_the_lps_active_set_is_held_so_the_contact_models_agree_at_a_kink():
         assert sbc.get_active_set(inner) == "optimal"  # held for the differences only
         assert lin.stable and lin.growth_rate(1.0) < 0.0
         margins[approximation] = [lin.margin(a).margin_deg for a in LINEARIZED_AXES]
-        if approximation == "sap":
-            assert lin.kinks  # the active set changes at this point
+        assert lin.kinks == [], approximation
     np.testing.assert_allclose(margins["sap"], margins["lagged"], rtol=0, atol=2.0)
     assert min(margins["sap"]) > 0.0

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from exo_drake.math.spatial_force import values_of
@@ -121,17 +121,40 @@ def lag_compensator_equivalent(alpha0, k_G, z_G, p_G, eta=None):
     return K, alpha
 
 
-def _filter_matrices(shapes, period, discretization):
-    blocks = [
+def _axis_blocks(shapes):
+    """Each axis's K_i(s) realized (StateSpaceMatrices; K = 0 for None)."""
+    return [
         StateSpaceMatrices.from_siso(
             shape.controller_tf() if shape is not None else control.tf([0.0], [1.0])
         )
         for shape in shapes
     ]
-    matrices = StateSpaceMatrices.block_diagonal(blocks)
+
+
+def _filter_matrices(shapes, period, discretization):
+    matrices = StateSpaceMatrices.block_diagonal(_axis_blocks(shapes))
     if period > 0.0:
         matrices = matrices.discretized(period, discretization)
     return matrices
+
+
+def _realized_bandwidths(shapes, realized_at):
+    """Each axis's realization bandwidth, rad/s: `realized_at` (one for all
+    axes, or one per axis), else the shape's (1.0 for an axis off)."""
+    if realized_at is None:
+        return np.array([1.0 if s is None else s.bandwidth for s in shapes])
+    values = np.broadcast_to(np.asarray(realized_at, float), (len(shapes),)).copy()
+    for value in values:
+        require_in_range("realized_at", value, low=0.0, low_inclusive=False)
+    return values
+
+
+def _shapes_at(shapes, realized):
+    """The shapes with each bandwidth at its realization's."""
+    return tuple(
+        None if s is None else AmplificationShape(s.alpha0, float(r), s.zeta)
+        for s, r in zip(shapes, realized, strict=True)
+    )
 
 
 @TemplateSystem.define("AmplificationFilter_", scope=sys.modules[__name__])
@@ -166,15 +189,34 @@ def AmplificationFilter_(T):
         `bandwidth_scale_refused` is 1 (else 0). (An AutoDiff sigma enters by its value:
         the scale is a supervisor's setting, not a signal to linearize.)
 
+        The bandwidth is a numeric parameter of the Context, one entry per
+        axis (rad/s; an axis switched off ignores its entry): set_bandwidth,
+        get_bandwidth. Its default is each shape's own. The states are in
+        the coordinates of the realization at `realized_at` (default: the
+        shapes' bandwidths), and a bandwidth lambda runs that realization
+        time-warped by lambda / realized_at (the same identity as sigma's,
+        the two multiplied), so a tuner or a linearizer that changes the
+        parameter in one context keeps the states' meaning. (An AutoDiff
+        parameter enters by its value, as sigma does.)
+
         Args:
             shapes: one AmplificationShape (or None) per axis.
             period: 0 for the continuous form; > 0 for the discrete form at
                 that sample period, s.
             discretization: "zoh" (exact for sample-and-hold inputs, the
                 default) or "bilinear" (Tustin).
+            realized_at: the bandwidth (rad/s, > 0) of each axis's
+                realization, or one for all axes; None: the shapes' own.
         """
 
-        def _construct(self, shapes, period=0.0, discretization="zoh", converter=None):
+        def _construct(
+            self,
+            shapes,
+            period=0.0,
+            discretization="zoh",
+            realized_at=None,
+            converter=None,
+        ):
             LeafSystem_[T].__init__(self, converter)
             shapes = tuple(shapes)
             if not shapes:
@@ -185,6 +227,7 @@ def AmplificationFilter_(T):
                         f"shapes[{i}] must be an AmplificationShape or None, "
                         f"got {shape!r}"
                     )
+            realized = _realized_bandwidths(shapes, realized_at)
             period = require_in_range("period", period, low=0.0)
             if discretization not in DISCRETIZATION_METHODS:
                 raise ValueError(
@@ -194,17 +237,30 @@ def AmplificationFilter_(T):
             self._shapes = shapes
             self._period = period
             self._discretization = discretization
+            self._realized_at = realized
+            at = _shapes_at(shapes, realized)
             n = len(shapes)
             self._cuff_wrench_port = self.DeclareVectorInputPort("cuff_wrench", n)
             self._scale_port = self.DeclareVectorInputPort("bandwidth_scale", 1)
-            self._continuous = _filter_matrices(shapes, 0.0, discretization)
-            # A memo of a pure function of sigma (re-discretizing costs a
-            # matrix exponential); it holds no state of any context.
+            nominal = [
+                r if s is None else s.bandwidth
+                for s, r in zip(shapes, realized, strict=True)
+            ]
+            self._bandwidth_index = self.DeclareNumericParameter(
+                BasicVector_[T](np.array(nominal))
+            )
+            self._continuous = _filter_matrices(at, 0.0, discretization)
+            # Each state's axis: a scale per axis acts on its states' rows.
+            counts = [block.num_states for block in _axis_blocks(at)]
+            self._state_axis = np.repeat(np.arange(n), counts)
+            self._stateless = np.array(counts) == 0
+            # A memo of a pure function of the scales (re-discretizing costs
+            # a matrix exponential); it holds no state of any context.
             self._scaled_dynamics = functools.lru_cache(maxsize=64)(
                 self._ScaledDynamics
             )
             self._desired_task_wrench_port = self._declare_state_space(
-                _filter_matrices(shapes, period, discretization), "desired_task_wrench"
+                _filter_matrices(at, period, discretization), "desired_task_wrench"
             )
             self._scale_refused_port = self.DeclareVectorOutputPort(
                 "bandwidth_scale_refused",
@@ -228,33 +284,72 @@ def AmplificationFilter_(T):
             )
             output.SetFromVector([1.0 if refused else 0.0])
 
-        def _ScaledDynamics(self, scale):
+        def _ScaledDynamics(self, scales):
+            """(A, B) with each state's rows scaled by its axis's entry of
+            `scales` (a tuple): the time warp, then the discretization."""
             c = self._continuous
-            scaled = StateSpaceMatrices(scale * c.A, scale * c.B, c.C, c.D)
+            rows = np.asarray(scales)[self._state_axis][:, None]
+            scaled = StateSpaceMatrices(rows * c.A, rows * c.B, c.C, c.D)
             if self._period > 0.0:
                 scaled = scaled.discretized(self._period, self._discretization)
             return scaled.A, scaled.B
 
+        def _dynamics_at(self, factors):
+            """(A, B) at per-axis time warps `factors` (an array; an axis
+            without states takes none)."""
+            factors = np.where(self._stateless, 1.0, factors)
+            if np.all(factors == 1.0):
+                return self._ss.A, self._ss.B
+            return self._scaled_dynamics(tuple(factors.tolist()))
+
         def _state_space_dynamics(self, context):
             scale = self._scale(context)  # validated: None when refused
-            if scale is None or scale == 1.0:
-                return self._ss.A, self._ss.B
-            return self._scaled_dynamics(scale)
+            bandwidth = self._bandwidth_values(context)
+            factors = bandwidth / self._realized_at  # 1.0 when as realized
+            if scale is not None:
+                factors = factors * scale
+            return self._dynamics_at(factors)
 
-        def scaled_dynamics(self, scale):
-            """(A, B) of the state update at bandwidth scale sigma in (0, 1]
-            (C and D do not change with it): what a step at that
-            `bandwidth_scale` uses."""
-            scale = require_in_range(
-                "scale", scale, low=0.0, high=1.0, low_inclusive=False
+        def discrete_dynamics(self, bandwidth):
+            """(A, B) of the state update at `bandwidth` (rad/s, > 0, every
+            axis; C and D do not change with it): what a step uses with the
+            parameter at `bandwidth` and bandwidth_scale unconnected."""
+            bandwidth = require_in_range(
+                "bandwidth", bandwidth, low=0.0, low_inclusive=False
             )
-            if scale == 1.0:
-                return self._ss.A, self._ss.B
-            return self._scaled_dynamics(scale)
+            return self._dynamics_at(bandwidth / self._realized_at)
+
+        def _bandwidth_values(self, context):
+            value = context.get_numeric_parameter(self._bandwidth_index).value()
+            return value if value.dtype == float else values_of(value)
+
+        def get_bandwidth(self, context):
+            """Each axis's bandwidth in `context`, rad/s (an array)."""
+            return np.array(self._bandwidth_values(context), float)
+
+        def set_bandwidth(self, context, bandwidth):
+            """Sets every axis's bandwidth (rad/s, > 0; one value for all, or
+            one per axis) in `context`, this system's."""
+            values = np.broadcast_to(np.asarray(bandwidth, float), (len(self._shapes),))
+            for value in values:
+                require_in_range("bandwidth", value, low=0.0, low_inclusive=False)
+            context.get_mutable_numeric_parameter(self._bandwidth_index).SetFromVector(
+                values
+            )
+
+        @property
+        def realized_at(self):
+            """Each axis's realization bandwidth, rad/s (an array)."""
+            return self._realized_at.copy()
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
-                self, other._shapes, other._period, other._discretization, converter
+                self,
+                other._shapes,
+                other._period,
+                other._discretization,
+                other._realized_at,
+                converter,
             )
 
         def _state_space_input(self, context):

@@ -19,12 +19,14 @@ e_i = C_H (w_i + f_i) with the spring's force f_i = K_i e_i, so
 C_H = G_ii / (1 - G_ii K_i), with K_i the ZOH form of the spring that is
 simulated (its sign convention: f_i = K_i e_i, e = reference - pose).
 
-The bandwidth enters through the amplification filter's bandwidth_scale
-input (K(s; sigma lambda) = K(s / sigma; lambda)): the filter's equilibrium
-state is the same at every scale, so one settled context serves a whole
-bandwidth search. The diagram is built at `bandwidth_ceiling` and scaled
-down; it is differenced once (at the ceiling, or at a bandwidth given) and
-each other bandwidth changes only the filter's own rows of the linear model
+The bandwidth is the amplification filter's Context parameter: the filter
+is realized at `bandwidth_ceiling` and a bandwidth lambda below it runs that
+realization time-warped (K(s; sigma lambda) = K(s / sigma; lambda), sigma =
+lambda / ceiling), so its equilibrium state is the same at every bandwidth
+and one settled context serves a whole bandwidth search. The scenario keeps
+its own controller.bandwidth (nominal_bandwidth). The loop is differenced
+once (at the ceiling, or at a bandwidth given) and each other bandwidth
+changes only the filter's own rows of the linear model
 (with_filter_dynamics).
 """
 
@@ -488,11 +490,12 @@ def _grid(period, points_per_decade=200):
 class ExoLoopLinearizer:
     """Settles a scenario's loop once at an operating point; linearizes it
     at any bandwidth <= bandwidth_ceiling (rad/s). The scenario must carry
-    linearization_overrides(point, bandwidth_ceiling) (checked; the diagrams
-    layer's MakeExoLoopLinearizer loads it so).
+    linearization_overrides(point) (checked; the diagrams layer's
+    MakeExoLoopLinearizer loads it so).
 
-    `make_diagram(scenario, *, operator_wrench_input)` builds the closed
-    loop (diagrams' `MakeExoStation`): an object with `diagram`,
+    `make_diagram(scenario, *, operator_wrench_input,
+    amplification_realized_at)` builds the closed loop (diagrams'
+    `MakeLoopStation`), its filter realized at the ceiling: an object with `diagram`,
     `plant`, `create_context()` and the handles the linearizer uses, never
     a name: `wrench_perturbation_input` (the diagram's input of a force
     added to the operator's), `pose_error_output` (the spring's
@@ -534,21 +537,22 @@ class ExoLoopLinearizer:
                 "settle_bandwidth must be in (0, bandwidth_ceiling], got "
                 f"{settle_bandwidth}"
             )
-        require_linearizable(scenario, point, bandwidth_ceiling)
+        require_linearizable(scenario, point)
         self.scenario = scenario
         self.operating_point = point
         self.ceiling = float(bandwidth_ceiling)
-        if differenced_bandwidth is None:
-            differenced_bandwidth = self.ceiling
-        if not 0.0 < differenced_bandwidth <= self.ceiling:
-            raise ValueError(
-                f"differenced_bandwidth must be in (0, {self.ceiling:g}] rad/s "
-                f"(the bandwidth_ceiling), got {differenced_bandwidth}"
-            )
-        self.differenced_bandwidth = float(differenced_bandwidth)
+        self.differenced_bandwidth = self.ceiling
+        self._differenced = None  # the loop differenced once
+        self.difference_at(
+            self.ceiling if differenced_bandwidth is None else differenced_bandwidth
+        )
         self.step = step
         self.one_sided_tolerance = one_sided_tolerance
-        self.exo = make_diagram(self.scenario, operator_wrench_input=True)
+        self.exo = make_diagram(
+            self.scenario,
+            operator_wrench_input=True,
+            amplification_realized_at=self.ceiling,
+        )
         diagram = self.exo.diagram
         self.context = self.exo.create_context()
         self._filter = self.exo.amplification
@@ -603,13 +607,32 @@ class ExoLoopLinearizer:
         )
 
     def _set_bandwidth(self, bandwidth):
+        """The filter's bandwidth parameter in the linearizer's context (the
+        filter is realized at the ceiling: a bandwidth below it is the
+        realization time-warped by bandwidth / ceiling)."""
         if not 0.0 < bandwidth <= self.ceiling:
             raise ValueError(
                 f"bandwidth must be in (0, {self.ceiling:g}] rad/s (the "
                 f"linearizer's bandwidth_ceiling), got {bandwidth}"
             )
-        port = self._filter.get_bandwidth_scale_input_port()
-        port.FixValue(self._filter_context, [bandwidth / self.ceiling])
+        self._filter.set_bandwidth(self._filter_context, bandwidth)
+
+    @property
+    def nominal_bandwidth(self):
+        """The scenario's bandwidth (controller.bandwidth), rad/s."""
+        return float(self.scenario.controller.bandwidth)
+
+    def difference_at(self, bandwidth):
+        """Sets differenced_bandwidth (rad/s, in (0, ceiling]) before the
+        first linearize: where the whole loop is differenced."""
+        if not 0.0 < bandwidth <= self.ceiling:
+            raise ValueError(
+                f"differenced_bandwidth must be in (0, {self.ceiling:g}] rad/s "
+                f"(the bandwidth_ceiling), got {bandwidth}"
+            )
+        if float(bandwidth) != self.differenced_bandwidth:
+            self.differenced_bandwidth = float(bandwidth)
+            self._differenced = None
 
     def linearize(self, bandwidth):
         """ExoLoopLinearization at `bandwidth` rad/s (the settled state).
@@ -633,8 +656,8 @@ class ExoLoopLinearizer:
         loop = with_filter_dynamics(
             self._differenced,
             self._filter_rows,
-            self._filter.scaled_dynamics(base / self.ceiling),
-            self._filter.scaled_dynamics(bandwidth / self.ceiling),
+            self._filter.discrete_dynamics(base),
+            self._filter.discrete_dynamics(bandwidth),
         )
         return self._linearization(loop, bandwidth)
 
@@ -720,12 +743,12 @@ class ExoLoopLinearizer:
         return middle, self.linearize(middle)
 
 
-def linearization_overrides(point, bandwidth_ceiling):
+def linearization_overrides(point):
     """The scenario settings a linearization needs (module docstring), as
     nested sections for a scenario loader's overrides (the diagrams layer's
     ScenarioOverrides): the plant's outputs unsampled, no sensor noise, the
-    controller on at `bandwidth_ceiling` with no watchdog or schedule, no
-    probe, the operator holding `point`."""
+    controller on (at the scenario's bandwidth) with no watchdog or
+    schedule, no probe, the operator holding `point`."""
     noiseless = dict(noise_std=0.0)
     return dict(
         plant=dict(multibody=dict(use_sampled_output_ports=False)),
@@ -733,7 +756,6 @@ def linearization_overrides(point, bandwidth_ceiling):
         sensors={name: noiseless for name in _SENSOR_CHANNELS},
         controller=dict(
             enabled=True,
-            bandwidth=float(bandwidth_ceiling),
             watchdog=dict(enabled=False),
             bandwidth_steps=[],
         ),
@@ -745,10 +767,10 @@ def linearization_overrides(point, bandwidth_ceiling):
 _SENSOR_CHANNELS = ("backpack", "fsr", "encoders", "actuator_torque")
 
 
-def require_linearizable(scenario, point, bandwidth_ceiling):
+def require_linearizable(scenario, point):
     """Raises ValueError naming the first setting of `scenario` that is not
-    linearization_overrides(point, bandwidth_ceiling)'s."""
-    wanted = linearization_overrides(point, bandwidth_ceiling)
+    linearization_overrides(point)'s."""
+    wanted = linearization_overrides(point)
     for path, value in _leaves(wanted):
         actual = scenario
         for name in path:
