@@ -171,7 +171,8 @@ def _logged_diagram(scenario, meshcat):
     exo_diagram = MakeExoStation(scenario, meshcat=meshcat)
     builder = DiagramBuilder()
     inner = builder.AddNamedSystem("exoskeleton", exo_diagram.diagram)
-    open_loop = inner.HasInputPort("actuator_torque_command")
+    controller = exo_diagram.controller_parts
+    open_loop = controller is None
     if open_loop:  # no controller: the command is an input, held at zero
         builder.ExportInput(
             inner.GetInputPort("actuator_torque_command"), "actuator_torque_command"
@@ -181,9 +182,9 @@ def _logged_diagram(scenario, meshcat):
     signals = logged_signals(exo_diagram.exo.machine)
     if not open_loop:
         signals |= CONTROLLER_SIGNALS
-    if inner.HasOutputPort("watchdog_state"):
-        signals |= WATCHDOG_SIGNALS
-    if inner.HasOutputPort("probe_wrench_H"):
+        if controller.watchdog is not None:
+            signals |= WATCHDOG_SIGNALS
+    if exo_diagram.operator.probe is not None:
         signals |= PROBE_SIGNALS
     for name, columns in signals.items():
         sink = builder.AddNamedSystem(
@@ -197,7 +198,8 @@ def _logged_diagram(scenario, meshcat):
     plant_context = exo_diagram.plant.GetMyMutableContextFromRoot(context)
     exo_diagram.plant.SetPositions(plant_context, exo_diagram.initial_positions)
     if open_loop:
-        diagram.GetInputPort("actuator_torque_command").FixValue(context, np.zeros(8))
+        command = diagram.GetInputPort("actuator_torque_command")
+        command.FixValue(context, np.zeros(command.size()))
     return exo_diagram, diagram, context, sinks, signals
 
 
