@@ -61,11 +61,12 @@ from exo_drake.analysis._common import (
     save_figure,
     write_json,
 )
-from exo_drake.diagrams.exo_station import LoadLoopScenario, MakeLoopStation
+from exo_drake.diagrams.exo_station import MakeLoopStation
 from exo_drake.diagrams.linearized_limits import (
     linearized_limit_record,
     write_records,
 )
+from exo_drake.diagrams.loop_scenario import LoadLoopScenario
 from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
 from exo_drake.frequency.exo_linearization import AXIS_SETS, ExoLoopLinearizer
 from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions

@@ -4,7 +4,7 @@ Every field is documented with its meaning and SI unit; LoadScenario
 rejects unknown keys and bad values, naming them.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from pydrake.multibody.tree import UniformGravityFieldElement
@@ -64,6 +64,14 @@ class SensorsConfig:
     actuator_torque: SensorChannelConfig = field(default_factory=SensorChannelConfig)
     # Seed of every noise source.
     seed: int = 1
+
+    @classmethod
+    def channels(cls):
+        """The names of the sections that are sensor channels
+        (SensorChannelConfig: bias, noise, saturation)."""
+        return tuple(
+            f.name for f in fields(cls) if f.default_factory is SensorChannelConfig
+        )
 
 
 @dataclass

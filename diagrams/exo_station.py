@@ -32,7 +32,7 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.framework import DiagramBuilder
 
 from exo_drake.diagrams.exo_scenario import ExoScenario
-from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+from exo_drake.diagrams.loop_scenario import LoadLoopScenario, require_linearizable
 from exo_drake.diagrams.station_controller import (
     AddController,
     AddMonitor,
@@ -50,11 +50,7 @@ from exo_drake.diagrams.station_machine import (
     SensorParts,
 )
 from exo_drake.diagrams.station_operator import AddOperator, OperatorParts
-from exo_drake.frequency.exo_linearization import (
-    ExoLoopLinearizer,
-    linearization_overrides,
-    resolve_operating_point,
-)
+from exo_drake.frequency.exo_linearization import ExoLoopLinearizer
 from exo_drake.machine.exoskeleton import AddExoskeleton
 
 __all__ = [
@@ -74,7 +70,6 @@ __all__ = [
     "AddContactForces",
     "AddMonitor",
     "AddVisualizer",
-    "LoadLoopScenario",
     "MakeExoLoopLinearizer",
     "MakeLoopStation",
     "SENSOR_READINGS",
@@ -279,17 +274,6 @@ def _export_operator_outputs(builder, operator):
     )
 
 
-def LoadLoopScenario(scenario_file, operating_point="standing", *, data=None):
-    """The scenario file (with the `data` overrides, text or a list of
-    texts) loaded with linearization_overrides for the operating point (a
-    name of OPERATING_POINTS or an OperatingPoint): what ExoLoopLinearizer
-    takes."""
-    point = resolve_operating_point(operating_point)
-    texts = [data] if data is None or isinstance(data, str) else list(data)
-    needed = ScenarioOverrides(**linearization_overrides(point))
-    return LoadScenario(scenario_file, data=[*texts, needed])
-
-
 def MakeExoLoopLinearizer(
     scenario_file, operating_point="standing", *, data=None, **options
 ):
@@ -302,11 +286,15 @@ def MakeExoLoopLinearizer(
     )
 
 
-def MakeLoopStation(scenario, *, operator_wrench_input, amplification_realized_at):
+def MakeLoopStation(
+    scenario, *, operator_wrench_input, amplification_realized_at, operating_point
+):
     """The linearizer's loop: settled and differenced, never logged, so
     without the SafetyMonitor (an observer: the same trajectory); its
     filter realized at `amplification_realized_at` rad/s (the linearizer's
-    ceiling), its bandwidth parameter at the scenario's."""
+    ceiling), its bandwidth parameter at the scenario's. The scenario must
+    be LoadLoopScenario's for `operating_point` (require_linearizable)."""
+    require_linearizable(scenario, operating_point)
     return MakeExoStation(
         scenario,
         operator_wrench_input=operator_wrench_input,

@@ -330,12 +330,12 @@ def test_the_linearized_scenario_is_loaded_with_its_overrides_and_checked():
     """linearization_overrides through the scenario loader give exactly the
     settings the linearizer checks (the operating point's keyframes survive
     the YAML round trip bit for bit); a scenario without them is refused."""
-    from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
-    from exo_drake.frequency.exo_linearization import (
-        OPERATING_POINTS,
+    from exo_drake.diagrams.loop_scenario import (
         linearization_overrides,
         require_linearizable,
     )
+    from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+    from exo_drake.frequency.exo_linearization import OPERATING_POINTS
 
     point = OPERATING_POINTS["single_support"]
     overrides = ScenarioOverrides(**linearization_overrides(point))
@@ -443,21 +443,20 @@ def test_an_observer_changes_neither_the_settled_loop_nor_its_linearization():
     running maxima have kinks of their own, which must not shrink a step).
     Single support: where the monitor's slip and tilt maxima are active."""
     from exo_drake.diagrams.exo_station import MakeExoStation, MakeLoopStation
-    from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+    from exo_drake.diagrams.loop_scenario import LoadLoopScenario
     from exo_drake.frequency.exo_linearization import (
         ExoLoopLinearizer,
-        linearization_overrides,
         resolve_operating_point,
     )
 
+    def monitored(scenario, *, operating_point, **options):
+        return MakeExoStation(scenario, **options)
+
     point = resolve_operating_point("single_support")
-    scenario = LoadScenario(
-        "vi_d4_shared_slow.yaml",
-        data=ScenarioOverrides(**linearization_overrides(point)),
-    )
+    scenario = LoadLoopScenario("vi_d4_shared_slow.yaml", point)
     loops = [
         ExoLoopLinearizer(scenario, point, make_diagram=make, bandwidth_ceiling=10.0)
-        for make in (MakeLoopStation, MakeExoStation)
+        for make in (MakeLoopStation, monitored)
     ]
     without, with_monitor = (loop.linearize(2.0) for loop in loops)
     assert loops[1].exo.diagram.HasSubsystemNamed("safety_monitor")

@@ -173,3 +173,40 @@ def test_the_library_looks_up_no_subsystem_or_port_by_a_name_it_spells():
     assert named_lookups('d.GetSubsystemByName("shared_body_controller")') == [
         (1, "GetSubsystemByName")
     ]
+
+
+def scenario_shaped_dicts(source, sections):
+    """(line, keys) of each dict (a literal, or a dict() call's keywords)
+    with two or more of `sections` as keys: a scenario's sections spelled
+    out, an override of them."""
+    hits = []
+    for node in ast.walk(ast.parse(source)):
+        keys = []
+        if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "dict":
+            keys = [k.arg for k in node.keywords]
+        elif isinstance(node, ast.Dict):
+            keys = [k.value for k in node.keys if isinstance(k, ast.Constant)]
+        named = sorted(set(keys) & sections)
+        if len(named) >= 2:
+            hits.append((node.lineno, named))
+    return hits
+
+
+def test_the_library_spells_no_scenario_sections():
+    """exo_drake/ takes a loaded scenario's typed sections; the overrides a
+    linearization needs (diagrams.loop_scenario) and every other spelling
+    of the scenario's keys live in the diagrams layer that defines it."""
+    import dataclasses
+
+    from exo_drake.diagrams.exo_scenario import ExoScenario
+
+    sections = {f.name for f in dataclasses.fields(ExoScenario)}
+    found = {
+        str(path.relative_to(ROOT)): hits
+        for path in sorted((ROOT / "exo_drake").rglob("*.py"))
+        if (hits := scenario_shaped_dicts(path.read_text(), sections))
+    }
+    assert not found, found
+    # And the check finds the overrides where they live.
+    moved = (ROOT / "diagrams" / "loop_scenario.py").read_text()
+    assert scenario_shaped_dicts(moved, sections)

@@ -60,10 +60,8 @@ __all__ = [
     "DiscreteSpring",
     "compliance_from_closed_loop",
     "AXIS_SETS",
-    "linearization_overrides",
     "resolve_operating_point",
     "DEFAULT_BANDWIDTH_CEILING",
-    "require_linearizable",
     "with_filter_dynamics",
     "LoopNotSettledError",
     "SettleResidual",
@@ -489,12 +487,13 @@ def _grid(period, points_per_decade=200):
 
 class ExoLoopLinearizer:
     """Settles a scenario's loop once at an operating point; linearizes it
-    at any bandwidth <= bandwidth_ceiling (rad/s). The scenario must carry
-    linearization_overrides(point) (checked; the diagrams layer's
-    MakeExoLoopLinearizer loads it so).
+    at any bandwidth <= bandwidth_ceiling (rad/s). The scenario must be the
+    loop's as the module docstring says (outputs unsampled, no noise, no
+    watchdog, schedule or probe, the operator at the point): the diagrams
+    layer's LoadLoopScenario loads it so and MakeLoopStation checks it.
 
     `make_diagram(scenario, *, operator_wrench_input,
-    amplification_realized_at)` builds the closed loop (diagrams'
+    amplification_realized_at, operating_point)` builds the closed loop (diagrams'
     `MakeLoopStation`), its filter realized at the ceiling: an object with `diagram`,
     `plant`, `create_context()` and the handles the linearizer uses, never
     a name: `wrench_perturbation_input` (the diagram's input of a force
@@ -537,7 +536,6 @@ class ExoLoopLinearizer:
                 "settle_bandwidth must be in (0, bandwidth_ceiling], got "
                 f"{settle_bandwidth}"
             )
-        require_linearizable(scenario, point)
         self.scenario = scenario
         self.operating_point = point
         self.ceiling = float(bandwidth_ceiling)
@@ -552,6 +550,7 @@ class ExoLoopLinearizer:
             self.scenario,
             operator_wrench_input=True,
             amplification_realized_at=self.ceiling,
+            operating_point=point,
         )
         diagram = self.exo.diagram
         self.context = self.exo.create_context()
@@ -741,50 +740,3 @@ class ExoLoopLinearizer:
         low, high = bisect_log(stable, low, high, rel_tol=rel_tol)
         middle = log_midpoint(low, high)
         return middle, self.linearize(middle)
-
-
-def linearization_overrides(point):
-    """The scenario settings a linearization needs (module docstring), as
-    nested sections for a scenario loader's overrides (the diagrams layer's
-    ScenarioOverrides): the plant's outputs unsampled, no sensor noise, the
-    controller on (at the scenario's bandwidth) with no watchdog or
-    schedule, no probe, the operator holding `point`."""
-    noiseless = dict(noise_std=0.0)
-    return dict(
-        plant=dict(multibody=dict(use_sampled_output_ports=False)),
-        operator=dict(keyframes=list(point.keyframes)),
-        sensors={name: noiseless for name in _SENSOR_CHANNELS},
-        controller=dict(
-            enabled=True,
-            watchdog=dict(enabled=False),
-            bandwidth_steps=[],
-        ),
-        probe=dict(axis=""),
-        simulation=dict(duration=float(point.settle_time), meshcat_replay=False),
-    )
-
-
-_SENSOR_CHANNELS = ("backpack", "fsr", "encoders", "actuator_torque")
-
-
-def require_linearizable(scenario, point):
-    """Raises ValueError naming the first setting of `scenario` that is not
-    linearization_overrides(point)'s."""
-    wanted = linearization_overrides(point)
-    for path, value in _leaves(wanted):
-        actual = scenario
-        for name in path:
-            actual = getattr(actual, name)
-        if actual != value:
-            raise ValueError(
-                f"the linearized scenario needs {'.'.join(path)} = {value!r}, got "
-                f"{actual!r} (load it with linearization_overrides)"
-            )
-
-
-def _leaves(sections, path=()):
-    for name, value in sections.items():
-        if isinstance(value, dict):
-            yield from _leaves(value, (*path, name))
-        else:
-            yield (*path, name), value
