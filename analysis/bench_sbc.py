@@ -27,14 +27,14 @@ from exo_drake.control.interfoot import (
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
-from exo_drake.control.sbc import SbcWeights, SharedBodyLP
-from exo_drake.control.sbc_lexicographic import (
+from exo_drake.control.sbc.lexicographic import (
     CompareWithLexicographic,
     SolveLexicographic,
     priority_levels,
     program_to_dense,
 )
-from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.control.sbc.lp import SbcWeights, SharedBodyLP
+from exo_drake.control.sbc.model import ExoControllerModel
 from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
 

@@ -81,8 +81,8 @@ def _label(cls):
 @contextmanager
 def timed_blocks(classes, timer):
     """Wraps the callbacks of `classes` (and the SBC's LP steps) while open."""
-    from exo_drake.control.sbc import SharedBodyLP
-    from exo_drake.control.sbc_model import ExoControllerModel
+    from exo_drake.control.sbc.lp import SharedBodyLP
+    from exo_drake.control.sbc.model import ExoControllerModel
 
     saved = []
 

@@ -204,8 +204,8 @@ def _controller_at_standing(scenario):
         MakeInterFootDecomposition,
         dead_zone_widths,
     )
-    from exo_drake.control.sbc import SharedBodyLP
-    from exo_drake.control.sbc_model import ExoControllerModel
+    from exo_drake.control.sbc.lp import SharedBodyLP
+    from exo_drake.control.sbc.model import ExoControllerModel
     from exo_drake.machine.exoskeleton import AddExoskeleton
 
     exo = AddExoskeleton(DiagramBuilder(), scenario.plant)

@@ -66,8 +66,8 @@ def fuzz_controller(n, rng):
     from pydrake.systems.framework import DiagramBuilder
 
     from exo_drake.control.interfoot import InterFootConfig, MakeInterFootDecomposition
-    from exo_drake.control.sbc_model import ExoControllerModel
-    from exo_drake.control.sbc_system import SharedBodyController
+    from exo_drake.control.sbc.model import ExoControllerModel
+    from exo_drake.control.sbc.system import SharedBodyController
     from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
     exo = AddExoskeleton(DiagramBuilder())

@@ -11,9 +11,9 @@ from pydrake.multibody.tree import UniformGravityFieldElement
 from pydrake.systems.analysis import SimulatorConfig
 
 from exo_drake.control.interfoot import InterFootConfig
-from exo_drake.control.sbc import SbcLimits, SbcWeights
-from exo_drake.control.sbc_lexicographic import PRIORITIES
-from exo_drake.control.sbc_system import FALLBACKS
+from exo_drake.control.sbc.lexicographic import PRIORITIES
+from exo_drake.control.sbc.lp import SbcLimits, SbcWeights
+from exo_drake.control.sbc.system import FALLBACKS
 from exo_drake.control.watchdog import WatchdogConfig
 from exo_drake.frequency.probe import ProbeConfig
 from exo_drake.human.operator import Keyframe
@@ -108,7 +108,7 @@ class ControllerConfig:
     # every tick and count priority-inversion events (sbc_priority_inversions).
     check_priorities: bool = False
     # What a tick whose data cannot be used falls back to (FALLBACKS in
-    # exo_drake.control.sbc_system): "gravity_compensation" or
+    # exo_drake.control.sbc.system): "gravity_compensation" or
     # "decay_to_zero"; a hold decays toward it with this time constant, s.
     fallback: str = "gravity_compensation"
     decay_time: float = 0.2

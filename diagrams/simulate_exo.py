@@ -11,7 +11,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
 from exo_drake.control.monitor import MONITOR_FIGURES
-from exo_drake.control.sbc_system import SharedBodyController
+from exo_drake.control.sbc.system import SharedBodyController
 from exo_drake.control.watchdog import WATCHDOG_FIGURES
 from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.machine.exoskeleton import SIDES

@@ -14,7 +14,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from exo_drake.control.amplification import AmplificationFilter, AmplificationShape
 from exo_drake.control.interfoot_system import InterFootTask
 from exo_drake.control.monitor import SafetyMonitor
-from exo_drake.control.sbc_system import SharedBodyController
+from exo_drake.control.sbc.system import SharedBodyController
 from exo_drake.control.watchdog import VibrationWatchdog
 from exo_drake.machine.sensors import (
     AddOperatorFootWrenches,

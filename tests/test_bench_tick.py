@@ -35,7 +35,7 @@ def test_every_block_is_timed_and_the_parts_add_up():
 
 
 def test_timing_wrappers_are_removed_afterwards():
-    from exo_drake.control.sbc import SharedBodyLP
+    from exo_drake.control.sbc.lp import SharedBodyLP
     from exo_drake.human.stiffness import HumanSpring
 
     before = (SharedBodyLP.solve, HumanSpring.__dict__.get("_CalcDiscreteStateUpdate"))

@@ -338,8 +338,8 @@ def test_make_mutation_mutates_the_modules_of_the_core_math():
         "margins",
         "interfoot",
         "spatial_force",
-        "sbc",
-        "sbc_model",
+        "lp",
+        "model",
         "monitor",
     }
     assert all((ROOT / m).is_file() for m in modules)

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from exo_drake.control.clp_warm import WarmClp
+from exo_drake.control.sbc.clp_warm import WarmClp
 
 # x0 + x1 + x2 >= 1 and x0 - x1 <= 0.5, 0 <= x <= 2 (no bound binds: one
 # set of duals).

@@ -551,7 +551,7 @@ def test_the_contact_models_agree_on_exo_r10_with_the_active_set_held():
     re-solved the LP read a growth of 61 /s and margins of -22/-19/-54 deg
     there, and kinks, while the compatibility rows took an SVD basis of
     null(J^T) that turned from one evaluation to the next: a kink of the
-    representation, not of the LP. sbc_kernel.null_space's moves with J.)"""
+    representation, not of the LP. kernel.null_space's moves with J.)"""
     from exo_drake.diagrams.exo_station import MakeExoLoopLinearizer
     from exo_drake.diagrams.scenario import ScenarioOverrides
 

@@ -14,8 +14,8 @@ from exo_drake.control.interfoot import (
 )
 from exo_drake.control.interfoot_kernel import distance_outside
 from exo_drake.control.interfoot_system import InterFootTask
-from exo_drake.control.sbc import SharedBodyLP
-from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.control.sbc.lp import SharedBodyLP
+from exo_drake.control.sbc.model import ExoControllerModel
 from exo_drake.human.operator import BackpackPoseError, BackpackWrenchToGeneralizedForce
 from exo_drake.machine.exoskeleton import ExoPlantConfig
 from exo_drake.machine.feet import FootSole
@@ -196,9 +196,9 @@ def test_the_compiled_compatibility_rows_are_z_transpose_c_of_the_statics():
     """Z^T C (f_0 + F x) = 0 with Z spanning null(J^T) (ReactionMap's
     internal forces), scaled as scale_rows scales: the compiled rows of a
     machine of fewer than twelve joints against the numpy form."""
-    from exo_drake.control.sbc import scale_rows
-    from exo_drake.control.sbc_kernel import compatibility_rows
-    from exo_drake.control.sbc_model import ReactionMap
+    from exo_drake.control.sbc.kernel import compatibility_rows
+    from exo_drake.control.sbc.lp import scale_rows
+    from exo_drake.control.sbc.model import ReactionMap
 
     J = RNG.normal(size=(18, 14))
     compliance = RNG.uniform(1e-6, 1e-3, 18)
@@ -247,7 +247,7 @@ def test_the_compiled_null_space_spans_what_the_svd_spans():
     J^T Z = 0, and the same orthogonal projector Z Z^T as the last right
     singular vectors, for the shapes of machines of 6 to 11 leg joints
     (J^T of 12 to 17 rows, 18 columns) and a badly scaled one."""
-    from exo_drake.control.sbc_kernel import null_space
+    from exo_drake.control.sbc.kernel import null_space
 
     for n in range(12, 18):
         for scale in (1.0, 1e-4):

@@ -114,7 +114,7 @@ def test_every_import_points_down_the_layers():
     ("folder", "source", "fragment"),
     [
         ("exo_drake/machine", "from exo_drake.diagrams import x", "diagrams"),
-        ("exo_drake/math", "def f():\n    import exo_drake.control.sbc", "control"),
+        ("exo_drake/math", "def f():\n    import exo_drake.control.sbc.lp", "control"),
         ("diagrams", "from exo_drake.analysis.cli import main", "analysis"),
         ("analysis", "from exo_drake.analysis import other", "program"),
         ("exo_drake", "from . import resources", "relative"),

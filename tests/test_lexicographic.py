@@ -5,15 +5,15 @@ import numpy as np
 import pytest
 
 from exo_drake.analysis.bench_sbc import sample_states
-from exo_drake.control.sbc import SharedBodyLP
-from exo_drake.control.sbc_kernel import certified_vertex
-from exo_drake.control.sbc_lexicographic import (
+from exo_drake.control.sbc.kernel import certified_vertex
+from exo_drake.control.sbc.lexicographic import (
     SolveLexicographic,
     _solve_lexicographic_highs,
     compare_levels,
     inversion_impossible,
     priority_levels,
 )
+from exo_drake.control.sbc.lp import SharedBodyLP
 
 MODEL, STATES = sample_states(40, seed=3)
 MACHINE = MODEL.machine
@@ -81,9 +81,9 @@ def test_the_warm_sequence_matches_clp_solving_each_level_cold():
 
 def test_the_warm_sequences_bases_are_its_optima():
     """The bases read from Clp's optimum (its row duals in Drake's sign
-    convention, sbc_kernel.optimal_basis) are the optimum's: each, with the
+    convention, kernel.optimal_basis) are the optimum's: each, with the
     holds its level was solved under, is certified optimal
-    (sbc_kernel.certified_vertex, the next tick's warm start) at the level's
+    (kernel.certified_vertex, the next tick's warm start) at the level's
     optimum, on most solved levels (the LPs are degenerate; Drake's
     ClpSolver's duals gave 143 of 157 here)."""
     lp = _lp()
@@ -270,7 +270,7 @@ def test_closed_loop_in_both_modes_logs_status_solves_and_inversions():
 def test_the_autodiff_form_refuses_the_lexicographic_mode():
     from pydrake.systems.framework import DiagramBuilder
 
-    from exo_drake.control.sbc_system import SharedBodyController
+    from exo_drake.control.sbc.system import SharedBodyController
     from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
     exo = AddExoskeleton(DiagramBuilder())

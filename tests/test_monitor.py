@@ -14,7 +14,7 @@ from exo_drake.control.monitor import (
     monitor_value,
     tilt_deg,
 )
-from exo_drake.control.sbc import SbcLimits
+from exo_drake.control.sbc.lp import SbcLimits
 from exo_drake.machine.machine import LoadMachine
 
 #: The paper's machine's sole (models/exo_p5.yaml).

@@ -10,9 +10,9 @@ from hypothesis import strategies as st
 
 from exo_drake.control.interfoot import InterFootConfig, MakeInterFootDecomposition
 from exo_drake.control.interfoot_system import InterFootStatus, InterFootTask
-from exo_drake.control.sbc import SharedBodyLP
-from exo_drake.control.sbc_model import ExoControllerModel
-from exo_drake.control.sbc_system import SbcStatus, SharedBodyController
+from exo_drake.control.sbc.lp import SharedBodyLP
+from exo_drake.control.sbc.model import ExoControllerModel
+from exo_drake.control.sbc.system import SbcStatus, SharedBodyController
 from exo_drake.diagrams.exo_scenario import ExoScenario
 from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.machine.exoskeleton import ExoPlantConfig

@@ -14,8 +14,8 @@ from exo_drake.control.interfoot import (
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
-from exo_drake.control.sbc import SbcLimits, SbcWeights, SharedBodyLP
-from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.control.sbc.lp import SbcLimits, SbcWeights, SharedBodyLP
+from exo_drake.control.sbc.model import ExoControllerModel
 from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
 MODEL = ExoControllerModel(ExoPlantConfig())
@@ -54,7 +54,7 @@ def _task_map(reaction, G_inv, target):
 
 def _solve_with_linprog(lp, reaction, G_inv, target, widths, loaded):
     """Eqs. 40-41 in the torques tau and one slack per error (not the
-    solved form of exo_drake.control.sbc), assembled independently, by HiGHS."""
+    solved form of exo_drake.control.sbc.lp), assembled independently, by HiGHS."""
     A, b = _task_map(reaction, G_inv, target)
     bias = np.concatenate([np.zeros(12), widths])
     w = lp.weights
@@ -205,7 +205,7 @@ def _fix_standing_inputs(controller, context, x, wrench, G_inv, widths):
 def test_infeasible_contacts_fall_back_and_non_finite_input_holds(
     edited_description,
 ):
-    from exo_drake.control.sbc_system import SbcStatus, SharedBodyController
+    from exo_drake.control.sbc.system import SbcStatus, SharedBodyController
     from exo_drake.diagrams.exo_scenario import ExoScenario
     from exo_drake.diagrams.exo_station import MakeExoStation
 
@@ -286,7 +286,7 @@ def test_the_fallback_is_a_context_parameter():
     decay_to_zero before a hold decays the command toward zero, as that
     mode does from the start; bad names are refused by name, and
     SetFallback refuses a diagram without exactly one controller."""
-    from exo_drake.control.sbc_system import FALLBACKS, SharedBodyController
+    from exo_drake.control.sbc.system import FALLBACKS, SharedBodyController
     from exo_drake.diagrams.exo_scenario import ExoScenario
     from exo_drake.diagrams.exo_station import MakeExoStation
     from exo_drake.diagrams.scenario import LoadScenario
@@ -364,7 +364,7 @@ def test_the_controller_models_the_scenarios_machine(tmp_path, edited_descriptio
 
 
 def test_table_v_gives_six_priority_levels_and_the_reference_leads_level_one():
-    from exo_drake.control.sbc_lexicographic import (
+    from exo_drake.control.sbc.lexicographic import (
         CompareWithLexicographic,
         SolveLexicographic,
         priority_levels,
@@ -436,7 +436,7 @@ def test_autodiff_tick_carries_the_lp_jacobian_of_its_active_set():
     difference quotients agree for two step sizes)."""
     from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
 
-    from exo_drake.control.sbc_system import SharedBodyController
+    from exo_drake.control.sbc.system import SharedBodyController
     from exo_drake.diagrams.exo_scenario import ExoScenario
     from exo_drake.diagrams.exo_station import MakeExoStation
 
@@ -518,7 +518,7 @@ def test_row_scaling_lets_clp_solve_an_ill_conditioned_tick():
     import json
     from pathlib import Path
 
-    from exo_drake.control.sbc_lexicographic import program_to_dense
+    from exo_drake.control.sbc.lexicographic import program_to_dense
 
     data = json.loads(
         (Path(__file__).parent / "data" / "sbc_ill_conditioned_tick.json").read_text()
@@ -609,7 +609,7 @@ def test_operator_foot_wrenches_from_the_insoles():
 @pytest.mark.slow
 def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
     from exo_drake.analysis import bench_sbc
-    from exo_drake.control.sbc_lexicographic import priority_levels
+    from exo_drake.control.sbc.lexicographic import priority_levels
 
     results = bench_sbc.run(samples=20)
     printed = capsys.readouterr().out
@@ -674,7 +674,7 @@ def test_each_contact_row_family_binds_and_highs_agrees(family, target, w1):
 def test_scale_rows_keeps_every_rows_solution_set_and_a_zero_row():
     """Each row and its bounds divided by its largest |coefficient| (> 0),
     so the sign of a x - b is the same at any x; a zero row is kept."""
-    from exo_drake.control.sbc import scale_rows
+    from exo_drake.control.sbc.lp import scale_rows
 
     rng = np.random.default_rng(4)
     rows = rng.normal(size=(5, 7)) * np.array([1e-6, 1.0, 1e3, 1e6, 1.0])[:, None]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from exo_drake.control.sbc import NUM_COLUMNS, SbcLimits, SbcWeights, SharedBodyLP
+from exo_drake.control.sbc.lp import NUM_COLUMNS, SbcLimits, SbcWeights, SharedBodyLP
 from tests.test_sbc import LIMITS, SOLE, TORQUE, _problem
 
 TARGET = np.array([0.0, -4.0, 0.0, 3.0, 0.0, 20.0])
@@ -129,7 +129,7 @@ def _eight_joint_lp():
         MakeInterFootDecomposition,
         dead_zone_widths,
     )
-    from exo_drake.control.sbc_model import ExoControllerModel
+    from exo_drake.control.sbc.model import ExoControllerModel
     from exo_drake.diagrams.exo_scenario import ExoScenario
     from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
 
@@ -156,7 +156,7 @@ def test_the_constraint_rows_are_the_programs_own_constraints(make_lp):
     read back by program_to_dense (A x <= b and the variable bounds, put
     in >= form): the same set of half-spaces, signs included (exo_p5's 12
     joints, and exo_s8's 8 with their compatibility rows)."""
-    from exo_drake.control.sbc_lexicographic import program_to_dense
+    from exo_drake.control.sbc.lexicographic import program_to_dense
 
     lp = make_lp()
     G, h = lp.constraint_rows()
@@ -185,7 +185,7 @@ def test_a_square_statics_carries_no_compliance_and_any_positive_stiffness_groun
     """exo_p5's twelve joints fix f (eq. 43): its ReactionMap has no
     compliance (None, as documented); grounding_compliance takes any
     positive operator stiffness, 0.5 N/m as well, and refuses zero."""
-    from exo_drake.control.sbc_model import ExoControllerModel, grounding_compliance
+    from exo_drake.control.sbc.model import ExoControllerModel, grounding_compliance
     from exo_drake.machine.exoskeleton import AddExoskeleton, ExoPlantConfig
     from exo_drake.machine.machine import LoadMachine
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from exo_drake.control import sbc_kernel
-from exo_drake.control.sbc import NUM_COLUMNS, SharedBodyLP
-from exo_drake.control.sbc_kernel import basis_at, basis_vertex, certified_vertex
+from exo_drake.control.sbc import kernel as sbc_kernel
+from exo_drake.control.sbc.kernel import basis_at, basis_vertex, certified_vertex
+from exo_drake.control.sbc.lp import NUM_COLUMNS, SharedBodyLP
 from exo_drake.diagrams.exo_station import MakeExoStation
 from exo_drake.diagrams.scenario import LoadScenario
 
@@ -232,7 +232,7 @@ def _kkt_holds(A, lower, upper, col_upper, c, basis, x):
 
 
 def test_each_certified_level_of_the_lexicographic_sequence_is_optimal(monkeypatch):
-    from exo_drake.control.sbc_lexicographic import LexicographicLP
+    from exo_drake.control.sbc.lexicographic import LexicographicLP
 
     checked, given = [], []
     solve_level = LexicographicLP._solve_level

@@ -1,6 +1,6 @@
 """The second machine (models/exo_s8.yaml: a URDF, 8 joints, all actuated)
 through the pipeline, and the controller's statics for a machine of fewer
-than twelve leg joints (exo_drake.control.sbc_model.ReactionMap)."""
+than twelve leg joints (exo_drake.control.sbc.model.ReactionMap)."""
 
 import numpy as np
 import pytest
@@ -12,8 +12,8 @@ from exo_drake.control.interfoot import (
     MakeInterFootDecomposition,
     dead_zone_widths,
 )
-from exo_drake.control.sbc import SharedBodyLP
-from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.control.sbc.lp import SharedBodyLP
+from exo_drake.control.sbc.model import ExoControllerModel
 from exo_drake.diagrams.exo_scenario import ExoScenario
 from exo_drake.diagrams.scenario import LoadScenario
 from exo_drake.diagrams.simulate_exo import SimulateScenario
@@ -244,7 +244,7 @@ def test_the_groundings_compliance_is_the_inverse_of_the_point_springs_stiffness
     springs k at its contact points r_i (about the sole centre, in the sole
     plane): K = k sum [[S_i^T S_i, S_i^T], [S_i, I]] with S_i = [r_i]x; the
     compliance the LP uses is 1 / its diagonal, after the operator's 1/K_h."""
-    from exo_drake.control.sbc_model import grounding_compliance
+    from exo_drake.control.sbc.model import grounding_compliance
     from exo_drake.machine.machine import LoadMachine
     from exo_drake.math.spatial_force import skew
 

@@ -9,8 +9,8 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from exo_drake.control.monitor_kernel import update_figures
-from exo_drake.control.sbc import contact_rows, scale_rows
-from exo_drake.control.sbc_system import SbcStatus
+from exo_drake.control.sbc.lp import contact_rows, scale_rows
+from exo_drake.control.sbc.system import SbcStatus
 from exo_drake.machine.exoskeleton import SIDES
 
 __all__ = [

@@ -12,7 +12,7 @@ the machine's joint order. g_e is the generalized gravity force (Drake's
 -CalcGravityGeneralizedForces). J is square (18 x 18) when the legs have
 twelve joints, as the paper's machine; a machine with fewer (exo_s8: 8)
 has J^T of 6 + n rows, and the statics leave 12 - n internal force
-directions to the structure (see exo_drake.control.sbc).
+directions to the structure (see exo_drake.control.sbc.lp).
 """
 
 from dataclasses import dataclass
@@ -22,7 +22,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from exo_drake.control.sbc_kernel import null_space
+from exo_drake.control.sbc.kernel import null_space
 from exo_drake.machine.exoskeleton import AddExoskeletonModel
 
 __all__ = ["ExoControllerModel", "ReactionMap", "grounding_compliance"]
@@ -32,7 +32,7 @@ __all__ = ["ExoControllerModel", "ReactionMap", "grounding_compliance"]
 class ReactionMap:
     """The statics J^T f = g_e - S tau at one pose (eq. 39), and its
     solution f(tau) = offset + gain @ tau (eq. 43), formed on first use
-    (the LP itself never inverts J: see exo_drake.control.sbc)."""
+    (the LP itself never inverts J: see exo_drake.control.sbc.lp)."""
 
     J: np.ndarray  # (18, nv), rows: hip, left sole, right sole
     g_e: np.ndarray  # (nv,) generalized gravity force, -tau_g
@@ -65,7 +65,7 @@ class ReactionMap:
     def internal_forces(self):
         """(18, 12 - n) an orthonormal basis of null(J^T): the forces the
         structure carries between the groundings with no joint torque
-        (sbc_kernel.null_space, the basis the controller's rows use)."""
+        (kernel.null_space, the basis the controller's rows use)."""
         return null_space(np.ascontiguousarray(self.J.T, dtype=float))
 
     @property

@@ -1,4 +1,4 @@
-"""SharedBodyController: the LP of exo_drake.control.sbc as a discrete Drake system."""
+"""SharedBodyController: the LP of sbc.lp as a discrete Drake system."""
 
 import enum
 import sys
@@ -9,14 +9,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import DiscreteStateIndex, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from exo_drake.control.sbc import NUM_COLUMNS, SharedBodyLP
-from exo_drake.control.sbc_jacobian import (
+from exo_drake.control.sbc.jacobian import (
     active_basis,
     central_difference_jacobian,
     solution_on_basis,
 )
-from exo_drake.control.sbc_lexicographic import compare_levels, inversion_impossible
-from exo_drake.control.sbc_model import ExoControllerModel
+from exo_drake.control.sbc.lexicographic import compare_levels, inversion_impossible
+from exo_drake.control.sbc.lp import NUM_COLUMNS, SharedBodyLP
+from exo_drake.control.sbc.model import ExoControllerModel
 from exo_drake.math.spatial_force import values_of
 from exo_drake.math.validation import require_in_range
 
@@ -146,7 +146,7 @@ class _ControllerCore:
 
     def _update(self, x, wrench, g_inv, dead_zone, loaded, contacts, operator):
         reaction = self.model.reaction_map(x[: self.nq])
-        target = -wrench  # see exo_drake.control.sbc: the force on the exoskeleton
+        target = -wrench  # see exo_drake.control.sbc.lp: the force on the exoskeleton
         self.lp.update(
             reaction,
             g_inv.reshape(12, 12),
@@ -223,7 +223,7 @@ class _ControllerCore:
         return float(compare_levels(ours, reference.level_costs)[1])
 
     def outputs_on_basis(self, theta, basis, loaded, contacts, operator):
-        """The 36 + n_a outputs with the LP's basis held fixed (sbc_jacobian)."""
+        """The 36 + n_a outputs with the LP's basis held fixed (sbc.jacobian)."""
         nx = theta.size - 156
         x, wrench = theta[:nx], theta[nx : nx + 6]
         g_inv, dead_zone = theta[nx + 6 : nx + 150], theta[nx + 150 :]
@@ -281,11 +281,11 @@ def SharedBodyController_(T):
 
         `operator_stiffness` (6, torque first): the operator's |K_h| per
         backpack axis, which a machine of fewer than twelve leg joints needs
-        for its statics (exo_drake.control.sbc_model.ReactionMap).
+        for its statics (exo_drake.control.sbc.model.ReactionMap).
 
         AutoDiffXd form (for linearization): the tick is solved in double
         and the derivatives are those of the LP's local linear piece (its
-        optimal basis held fixed, exo_drake.control.sbc_jacobian); at a non-vertex
+        optimal basis held fixed, exo_drake.control.sbc.jacobian); at a non-vertex
         optimum the derivatives of the command are set to zero.
         """
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from pydrake.solvers import ClpSolver
 
-from exo_drake.control.clp_warm import WarmClp
-from exo_drake.control.sbc_kernel import certified_vertex, optimal_basis
+from exo_drake.control.sbc.clp_warm import WarmClp
+from exo_drake.control.sbc.kernel import certified_vertex, optimal_basis
 
 __all__ = [
     "PRIORITIES",
@@ -65,7 +65,7 @@ class LexicographicLP:
     the optimal basis of the one before. A level whose cost is already
     within the hold of its lower bound 0 at the previous level's optimum is
     at its optimum there, and is not solved; nor is one whose last-tick
-    basis is still optimal (sbc_kernel.certified_vertex).
+    basis is still optimal (kernel.certified_vertex).
     """
 
     def __init__(self, lp, *, holds=(1e-7, 1e-6)):
@@ -84,7 +84,7 @@ class LexicographicLP:
         problems are degenerate); the sequence is then run again with the
         next, looser hold. `bases`: per level, the last tick's optimal basis
         (LexicographicResult.bases) or None: a level whose basis is still
-        optimal (sbc_kernel.certified_vertex) is not solved by Clp."""
+        optimal (kernel.certified_vertex) is not solved by Clp."""
         bases = tuple(bases) if bases is not None else (None,) * len(self.levels)
         solves = 0
         for hold in self._holds_tried:

@@ -63,13 +63,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from pydrake.solvers import ClpSolver, MathematicalProgram
 
-from exo_drake.control.sbc_kernel import (
+from exo_drake.control.sbc.kernel import (
     basis_vertex,
     certified_vertex,
     optimal_basis,
     tick_rows,
 )
-from exo_drake.control.sbc_lexicographic import PRIORITIES, LexicographicLP
+from exo_drake.control.sbc.lexicographic import PRIORITIES, LexicographicLP
 from exo_drake.math.validation import require_in_range
 
 __all__ = [
@@ -184,7 +184,7 @@ class LPSolution:
     # solved); False for the weighted LP's, also when it is the fallback.
     lexicographic: bool = False
     # The optimal basis (NUM_COLUMNS constraint indices, see
-    # sbc_kernel._constraint) for the next tick's warm start: the weighted
+    # kernel._constraint) for the next tick's warm start: the weighted
     # LP's, None when not known (failure, no vertex found); with priorities
     # "lexicographic", SharedBodyLP.solve's num_bases of them, flat, -1 for
     # unknown.
@@ -405,7 +405,7 @@ class SharedBodyLP:
             G_d f_ft = e_d,   J_b,ft^T f_ft = g_b - J_b,a^T f_a,
         for f_a = target + D_a x and e_d = D_d x; then the joint rows of eq.
         39, tau = S^T (g_e - J^T f), S^T selecting each joint's row), kept
-        for outputs(); and the LP's rows from them (sbc_kernel.tick_rows):
+        for outputs(); and the LP's rows from them (kernel.tick_rows):
         the torque bounds, then the contact rows of each loaded foot with
         the operator's foot wrenches added when limits.count_operator_weight
         (contact rows unbound when `contacts` is False), then for a machine
@@ -519,7 +519,7 @@ class SharedBodyLP:
     def solve_weighted(self, basis=None, *, hold=False):
         """The weighted LP of eq. 40 (one solve). With `basis` (the last
         tick's LPSolution.basis) its vertex for this tick's data, when
-        sbc_kernel.certified_vertex proves it optimal (primal and dual
+        kernel.certified_vertex proves it optimal (primal and dual
         feasible to 1e-9: an exact optimum, no pivot); else Clp, cold, whose
         optimum (within Clp's own tolerances, 1e-7 on its scaled model)
         and multipliers give the basis for the next tick. With `hold` the
@@ -551,7 +551,7 @@ class SharedBodyLP:
         return self._solution(x, result.get_optimal_cost(), 1, basis=basis)
 
     def _optimal_basis(self, result, x):
-        """The basis of Clp's optimum x (sbc_kernel.optimal_basis) or None."""
+        """The basis of Clp's optimum x (kernel.optimal_basis) or None."""
         duals = [result.GetDualSolution(self._rows)]
         if self._compatibility is not None:
             duals.append(result.GetDualSolution(self._compatibility))
