@@ -29,7 +29,7 @@ from exo_drake.analysis._common import (
     program_main,
     write_json,
 )
-from exo_drake.analysis.reproduce_results import FALL_DROP_M, FALL_TILT_DEG
+from exo_drake.analysis.paper.reproduce_results import FALL_DROP_M, FALL_TILT_DEG
 from exo_drake.control.monitor import tilt_deg
 from exo_drake.machine.description import LoadExoskeletonDescription
 from exo_drake.machine.machine import machine_problems

@@ -19,24 +19,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from exo_drake.analysis import (
-    bandwidth_onset,
-    bench_linearize,
-    bench_margins,
-    bench_plant,
-    bench_sbc,
-    bench_tick,
     check_model,
     faults,
-    fig2_shaping,
-    fig3_tuning,
     frequency_response,
-    fuzz,
-    interfoot_report,
     linearize,
     machine_runs,
-    margin_report,
-    mutation,
-    reproduce,
+    onset,
     scenarios,
     sensitivity,
     simulate,
@@ -49,6 +37,19 @@ from exo_drake.analysis._common import (
     shared_pool,
     single_threaded_blas,
 )
+from exo_drake.analysis.bench import linearize as bench_linearize
+from exo_drake.analysis.bench import margins as bench_margins
+from exo_drake.analysis.bench import plant as bench_plant
+from exo_drake.analysis.bench import sbc as bench_sbc
+from exo_drake.analysis.bench import tick as bench_tick
+from exo_drake.analysis.paper import (
+    fig2_shaping,
+    fig3_tuning,
+    interfoot,
+    margins,
+    reproduce,
+)
+from exo_drake.analysis.quality import fuzz, mutation
 from exo_drake.diagrams.linearized_limits import BandwidthWarning
 
 
@@ -88,13 +89,13 @@ def _early_programs(args):
     """The demo's one-process programs (margins, Figs. 2-3, the inter-foot
     report: ~13 s)."""
     out = Path(args.out)
-    margin_report.run(
+    margins.run(
         scenario_file=args.scenario,
         scenario_text=args.scenario_text,
         json_out=str(out / "margins.json"),
     )
     _run_figures(args)
-    interfoot_report.run(json_out=str(out / "interfoot.json"))
+    interfoot.run(json_out=str(out / "interfoot.json"))
 
 
 def _in_the_background():
@@ -193,11 +194,11 @@ BENCH = Composite(
 
 #: Subcommand -> (program module, or Composite; one-line help).
 COMMANDS = {
-    "margins": (margin_report, "human phase margin and max stable bandwidth"),
+    "margins": (margins, "human phase margin and max stable bandwidth"),
     "figures": (FIGURES, "Fig. 2 (H-K) and Fig. 3 as PNG"),
     "demo": (DEMO, "margins, figures, inter-foot, reproduce and machine-runs"),
     "bench": (BENCH, "benchmarks: margins, plant real-time factor, SBC tick"),
-    "interfoot": (interfoot_report, "inter-foot task acceptance figures"),
+    "interfoot": (interfoot, "inter-foot task acceptance figures"),
     "simulate": (simulate, "simulate an exoskeleton scenario file"),
     "scenarios": (scenarios, "list the installed scenarios"),
     "fuzz": (fuzz, "random and degenerate inputs into the per-tick systems"),
@@ -219,7 +220,7 @@ COMMANDS = {
         check_model,
         "check an exoskeleton description: joints, masses, feet, standing, LP",
     ),
-    "onset": (bandwidth_onset, "simulated onset of oscillation per amplified axis"),
+    "onset": (onset, "simulated onset of oscillation per amplified axis"),
     "frequency-response": (
         frequency_response,
         "C_H of the simulated loop measured with a multisine probe",

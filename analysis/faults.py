@@ -24,7 +24,7 @@ from exo_drake.analysis._common import (
     parallel_executor,
     program_main,
 )
-from exo_drake.analysis.reproduce_results import (
+from exo_drake.analysis.paper.reproduce_results import (
     FALL_DROP_M,
     FALL_TILT_DEG,
     _load,

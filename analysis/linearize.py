@@ -8,7 +8,7 @@ Linearizes the exoskeleton diagram that is simulated
    which a closed-loop mode oscillating at >= 1 rad/s starts to grow.
    Beside it the one-DOF theory (eqs. 7-9) at the task-space inertia
    (exo_drake.frequency.tuning) and, given --onset (an onset.json of
-   exo_drake.analysis.bandwidth_onset), the simulated onset and the ratio
+   exo_drake.analysis.onset), the simulated onset and the ratio
    linearized / simulated.
 2. Per operating point (standing, squat, single support) and payload (off,
    on), all three axes amplified: per axis the human phase margin
@@ -495,7 +495,7 @@ def add_arguments(parser):
         default=30.0,
         help="degrees",
     )
-    parser.add_argument("--onset", help="onset.json of bandwidth_onset to compare")
+    parser.add_argument("--onset", help="onset.json of onset to compare")
     parser.add_argument(
         "--grid-points",
         type=int,

@@ -22,13 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from exo_drake.analysis._common import output_folder, parallel_executor, program_main
-from exo_drake.analysis.reproduce_results import (
+from exo_drake.analysis.paper.reproduce_results import (
     _load,
     _summary,
     per_tick_figures,
     table_vi_figures,
 )
-from exo_drake.analysis.weight_shift import share_checks
+from exo_drake.analysis.paper.weight_shift import share_checks
 
 RUNS = ("d1", "d2", "d3", "d4", "weight_shift")
 #: A standing window whose Fz varies more than this is oscillating, N.

@@ -4,7 +4,7 @@ the running closed loop."""
 import numpy as np
 import pytest
 
-from exo_drake.analysis import bench_tick
+from exo_drake.analysis.bench import tick as bench_tick
 
 
 @pytest.mark.slow

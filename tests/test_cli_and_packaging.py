@@ -111,25 +111,39 @@ def test_each_command_takes_the_options_of_its_program(name, monkeypatch):
         assert _options(parser) == options, program.__name__
 
 
+def _analysis_name(module_name):
+    """exo_drake.analysis.bench.tick -> bench.tick"""
+    return module_name.removeprefix("exo_drake.analysis.")
+
+
 def test_every_program_is_a_command_or_part_of_one():
+    root = Path(cli.__file__).parent
     programs = {
-        path.stem
-        for path in Path(cli.__file__).parent.glob("*.py")
+        ".".join(path.relative_to(root).with_suffix("").parts)
+        for path in root.rglob("*.py")
         if "\ndef main(" in path.read_text()
     } - {"cli"}
     reached = set()
     for command, _ in cli.COMMANDS.values():
         if isinstance(command, cli.Composite):
-            reached |= {m.__name__.rsplit(".", 1)[1] for m in command.same_options_as}
+            reached |= {_analysis_name(m.__name__) for m in command.same_options_as}
         else:
-            reached.add(command.__name__.rsplit(".", 1)[1])
+            reached.add(_analysis_name(command.__name__))
     # The benchmarks are run (with their default options) by `exo-drake bench`.
     assert programs - reached == {
-        "bench_margins",
-        "bench_plant",
-        "bench_sbc",
-        "bench_tick",
+        "bench.margins",
+        "bench.plant",
+        "bench.sbc",
+        "bench.tick",
     }
+
+
+def test_each_command_is_named_as_its_module():
+    """A command's name is its program's module name (a hyphen for an
+    underscore), wherever in analysis/ the module sits."""
+    for name, (command, _) in cli.COMMANDS.items():
+        if not isinstance(command, cli.Composite):
+            assert command.__name__.rsplit(".", 1)[1] == name.replace("-", "_")
 
 
 def test_unknown_command_is_one_line_on_stderr(capsys):
@@ -200,7 +214,10 @@ def test_wheel_carries_models_scenarios_and_entry_point(installed):
         "exo_drake/models/testbed_1dof.sdf",
         "exo_drake/diagrams/testbed_1dof.yaml",
         "exo_drake/diagrams/testbed_1dof.py",
-        "exo_drake/analysis/fig3_tuning.py",
+        "exo_drake/analysis/paper/fig3_tuning.py",
+        "exo_drake/analysis/bench/tick.py",
+        "exo_drake/analysis/quality/mutation.py",
+        "exo_drake/control/sbc/system.py",
     ):
         assert required in names
     (entry_points,) = [n for n in names if n.endswith("entry_points.txt")]
@@ -327,7 +344,7 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path, capsys, monkeypatch):
 def test_make_mutation_mutates_the_modules_of_the_core_math():
     """Issue 17's list, in pyproject's [tool.mutmut] (what exo-drake mutation
     reads), each an existing module."""
-    from exo_drake.analysis.mutation import ROOT, configured_modules
+    from exo_drake.analysis.quality.mutation import ROOT, configured_modules
 
     modules = configured_modules()
     stems = {Path(m).stem for m in modules}

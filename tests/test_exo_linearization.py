@@ -182,7 +182,7 @@ def test_linearized_limit_with_all_three_axes_is_the_simulated_onset(
 ):
     """VI-D.4 variant standing, ty fx fz amplified: the bandwidth at which a
     closed-loop mode of >= 1 rad/s starts to grow lies in the simulated
-    onset bracket [2.709, 2.828] rad/s (bandwidth_onset --protocol step,
+    onset bracket [2.709, 2.828] rad/s (onset --protocol step,
     measured once: 18 trials of 11 s), oscillating near 10.9 rad/s."""
     from exo_drake.diagrams.linearized_limits import load_records
 

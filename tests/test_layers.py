@@ -77,7 +77,7 @@ def layer_violations(root):
     programs = {
         file_module(root, f)
         for f in files
-        if f.parent == root / "analysis" and is_program(f)
+        if root / "analysis" in f.parents and is_program(f)
     }
     found = []
     for f in files:

@@ -4,7 +4,7 @@ against a second solver, and the controller's fallback and diagnostics."""
 import numpy as np
 import pytest
 
-from exo_drake.analysis.bench_sbc import sample_states
+from exo_drake.analysis.bench.sbc import sample_states
 from exo_drake.control.sbc.kernel import certified_vertex
 from exo_drake.control.sbc.lexicographic import (
     SolveLexicographic,
@@ -149,7 +149,7 @@ def test_widely_separated_weights_make_the_weighted_lp_lexicographic():
     """Sec. V-C: as the ratio between levels grows the weighted optimum
     tends to the lexicographic one; at 1e4 between levels they agree on
     (almost) every state (Table V's own agree on about 80%)."""
-    from exo_drake.analysis.bench_sbc import separated_weights
+    from exo_drake.analysis.bench.sbc import separated_weights
 
     lp = _lp(weights=separated_weights(1e4))
     agree = total = 0

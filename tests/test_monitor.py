@@ -259,8 +259,8 @@ def test_fast_weight_shift_meets_the_share_thresholds_at_every_tick_conservative
     weight counted) the unloaded plate hovers ~1 mm after the 0.2 s shift and
     its touchdown at 3.77 s shows as one 10 ms sample at share 0.196:
     `exo-drake reproduce` reports that row FAIL."""
-    from exo_drake.analysis.reproduce import per_tick_figures
-    from exo_drake.analysis.weight_shift import share_checks
+    from exo_drake.analysis.paper.reproduce import per_tick_figures
+    from exo_drake.analysis.paper.weight_shift import share_checks
 
     log, scenario = _run(
         "weight_shift_fast", "{controller: {limits: {count_operator_weight: false}}}"
@@ -279,7 +279,7 @@ def test_fast_weight_shift_meets_the_share_thresholds_at_every_tick_conservative
 
 @pytest.mark.slow
 def test_walk_advances_without_a_fall_or_a_limit_violation():
-    from exo_drake.analysis.reproduce import _locomotion_rows, per_tick_figures
+    from exo_drake.analysis.paper.reproduce import _locomotion_rows, per_tick_figures
 
     log, scenario = _run("walk")
     rows = _locomotion_rows("walk", log, scenario)

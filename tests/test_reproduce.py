@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from exo_drake.analysis import reproduce
 from exo_drake.analysis.cli import main
+from exo_drake.analysis.paper import reproduce
 
 #: Every test here runs simulations of seconds or more.
 pytestmark = pytest.mark.slow
@@ -76,7 +76,7 @@ def test_report_numbers_are_recomputed_from_the_saved_logs(tmp_path):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     assert set(saved["per_tick"]) == set(reproduce.RUNS)
     # Both priority modes of each PRIORITY_RUNS run, compared from the logs.
-    from exo_drake.analysis.priorities import PRIORITY_RUNS, priority_results
+    from exo_drake.analysis.paper.priorities import PRIORITY_RUNS, priority_results
 
     assert saved["priorities"] == priority_results(out)
     assert set(saved["priorities"]) == set(PRIORITY_RUNS)

@@ -188,7 +188,7 @@ def test_a_degenerate_foot_pose_is_a_status_not_an_exception(quaternion, status)
 
 def test_a_small_fuzz_sample_raises_nothing_and_commands_stay_in_limits():
     """exo-drake fuzz's sample (its default is 10^4 inputs per system)."""
-    from exo_drake.analysis.fuzz import run
+    from exo_drake.analysis.quality.fuzz import run
 
     results = run(samples=200, seed=3)
     assert results["interfoot_inputs"] == results["controller_inputs"] == 200

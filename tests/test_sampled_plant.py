@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from exo_drake.analysis.bench_tick import _our_classes, _Timer, timed_blocks
+from exo_drake.analysis.bench.tick import _our_classes, _Timer, timed_blocks
 from exo_drake.diagrams.exo_station import SENSOR_READINGS, MakeExoStation
 from exo_drake.diagrams.sampled_plant import MakeSampledPlantDiagram
 from exo_drake.diagrams.scenario import LoadScenario

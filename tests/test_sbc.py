@@ -608,7 +608,7 @@ def test_operator_foot_wrenches_from_the_insoles():
 
 @pytest.mark.slow
 def test_bench_prints_every_figure_and_separated_weights_keep_the_order(capsys):
-    from exo_drake.analysis import bench_sbc
+    from exo_drake.analysis.bench import sbc as bench_sbc
     from exo_drake.control.sbc.lexicographic import priority_levels
 
     results = bench_sbc.run(samples=20)

@@ -6,7 +6,7 @@ the nominal amplification run (no watchdog trip)."""
 import numpy as np
 import pytest
 
-from exo_drake.analysis.reproduce import (
+from exo_drake.analysis.paper.reproduce import (
     _locomotion_rows,
     per_tick_figures,
     settle_time,
@@ -109,7 +109,7 @@ def test_every_shipped_exoskeleton_scenario_loads_and_builds():
 def _standing_mean(log, scenario, axis, window=2.0):
     """The backpack's mean over the last `window` s of standing still: up
     to the second keyframe (the variant's squat starts there), else to the
-    end of the run. Computed here, not by exo_drake.analysis.reproduce."""
+    end of the run. Computed here, not by exo_drake.analysis.paper.reproduce."""
     frames = sorted(scenario.operator.keyframes, key=lambda k: k.time)
     stop = frames[1].time if len(frames) > 1 else scenario.simulation.duration
     w = (log.time >= stop - window) & (log.time <= stop)

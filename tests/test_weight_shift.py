@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from exo_drake.analysis.weight_shift import (
+from exo_drake.analysis.paper.weight_shift import (
     share_checks,
     stance_windows,
     steady_windows,
@@ -60,7 +60,7 @@ def test_share_checks_from_synthetic_forces():
     np.testing.assert_allclose(windows[1].max_share_error, 0.0, atol=1e-12)
     assert windows[0].unloaded_fraction is None
     # Right stance: the left foot carries 3 N of the exo's weight.
-    from exo_drake.analysis.weight_shift import exoskeleton_weight
+    from exo_drake.analysis.paper.weight_shift import exoskeleton_weight
 
     weight = exoskeleton_weight(scenario.plant)
     np.testing.assert_allclose(windows[2].unloaded_fraction, 3.0 / weight, rtol=1e-12)

@@ -2,7 +2,7 @@
 
 BackpackPoseError's pose error and BackpackWrenchToGeneralizedForce's
 rotation run at every 1 kHz tick (the first twice: see
-exo_drake.analysis.bench_tick), where numpy's per-call cost on 3-vectors
+exo_drake.analysis.bench.tick), where numpy's per-call cost on 3-vectors
 and 3 x 3 matrices outweighed the arithmetic. The same operations as
 exo_drake.math.spatial_force.rotation_from_quaternion and the systems'
 generic (AutoDiffXd) forms, which the tests compare them with.

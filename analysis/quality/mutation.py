@@ -29,7 +29,7 @@ from exo_drake.analysis._common import (
 )
 
 TARGET = 0.9
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EQUIVALENTS = ROOT / "tests" / "mutation_equivalents.yaml"
 
 

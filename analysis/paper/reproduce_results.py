@@ -4,7 +4,7 @@
 summary.json for the real-time factors) and returns every row of the
 report: each paper number beside ours, its criterion and verdict; the
 per-run SafetyMonitor worst cases. Windows come from the scenarios'
-keyframes (see exo_drake.analysis.weight_shift.steady_windows).
+keyframes (see exo_drake.analysis.paper.weight_shift.steady_windows).
 """
 
 import json
@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from exo_drake.analysis._common import SETTLED_FZ_P2P_N
-from exo_drake.analysis.weight_shift import share_checks, steady_windows
+from exo_drake.analysis.paper.weight_shift import share_checks, steady_windows
 from exo_drake.control.monitor import MONITOR_FIGURES as MONITOR_NAMES
 from exo_drake.control.monitor import tilt_deg
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from exo_drake.analysis.reproduce_results import _load
+from exo_drake.analysis.paper.reproduce_results import _load
 
 #: Runs made in both modes.
 PRIORITY_RUNS = (

@@ -32,7 +32,7 @@ from exo_drake.analysis._common import (
     parallel_executor,
     program_main,
 )
-from exo_drake.analysis.priorities import (
+from exo_drake.analysis.paper.priorities import (
     CHECK_PRIORITIES,
     LEXICOGRAPHIC,
     LEXICOGRAPHIC_SUFFIX,
@@ -41,7 +41,7 @@ from exo_drake.analysis.priorities import (
     priority_results,
     report_lines,
 )
-from exo_drake.analysis.reproduce_results import (  # noqa: F401 (re-exported)
+from exo_drake.analysis.paper.reproduce_results import (  # noqa: F401 (re-exported)
     EXPERIMENTS,
     RUNS,
     WEIGHT_SHIFTS,
@@ -126,7 +126,7 @@ def plot_weight_shifts(out_dir):
     import matplotlib.pyplot as plt
 
     from exo_drake.analysis._common import save_figure
-    from exo_drake.analysis.weight_shift import plot_weight_shift
+    from exo_drake.analysis.paper.weight_shift import plot_weight_shift
 
     fig, axes = plt.subplots(3, len(WEIGHT_SHIFTS), figsize=(14, 10), sharex="col")
     for column, run in enumerate(WEIGHT_SHIFTS):
@@ -192,7 +192,7 @@ def run(*, out_dir="out/reproduce", testbed_figures=None, **options):
     and fault campaign. `options`: _run's."""
     with output_folder(out_dir) as partial:
         if testbed_figures is not None:
-            from exo_drake.analysis import fig2_shaping, fig3_tuning
+            from exo_drake.analysis.paper import fig2_shaping, fig3_tuning
 
             figure_args = argparse.Namespace(**vars(testbed_figures))
             figure_args.out = str(partial)
