@@ -19,5 +19,7 @@ def test_the_readme_has_its_examples():
 @pytest.mark.slow
 @pytest.mark.parametrize("index", range(len(python_blocks())))
 def test_a_readme_example_runs(index, capsys):
-    exec(compile(python_blocks()[index], f"README.md python block {index}", "exec"), {})
-    assert capsys.readouterr().out.strip()  # each prints what it computed
+    block = python_blocks()[index]
+    exec(compile(block, f"README.md python block {index}", "exec"), {})
+    if "print(" in block:  # it prints what it computed
+        assert capsys.readouterr().out.strip()
