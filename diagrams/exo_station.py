@@ -9,9 +9,10 @@
     readings -> AmplificationFilter (K(s)), InterFootTask
              -> SharedBodyController -> actuator_torque_command
 
-MakeExoStation is a list of steps, each a public builder (AddOperator,
-AddActuators, AddSensors, AddController, AddContactForces, AddMonitor,
-AddVisualizer, after Drake's manipulation station): each takes the
+MakeExoStation is a list of steps, each a public builder (AddOperator of
+station_operator; AddFaults, AddActuators, AddSensors, AddContactForces of
+station_machine; AddController, AddMonitor, AddVisualizer of
+station_controller; after Drake's manipulation station): each takes the
 builder, the systems it connects to and its scenario section, adds its
 systems, and returns a frozen dataclass of what it added (systems and
 ports), changing none of its arguments. Every connection is by port name
@@ -37,16 +38,13 @@ from exo_drake.diagrams.station_controller import (
     AddController,
     AddMonitor,
     AddVisualizer,
-    ControllerParts,
 )
 from exo_drake.diagrams.station_machine import (
     ActuatorParts,
     AddActuators,
     AddContactForces,
-    AddFaults,
     AddSensors,
     ContactParts,
-    FaultParts,
     SensorParts,
 )
 from exo_drake.diagrams.station_operator import AddOperator, OperatorParts
@@ -56,20 +54,6 @@ from exo_drake.machine.exoskeleton import AddExoskeleton
 __all__ = [
     "ExoStation",
     "MakeExoStation",
-    "OperatorParts",
-    "AddOperator",
-    "FaultParts",
-    "AddFaults",
-    "ActuatorParts",
-    "AddActuators",
-    "SensorParts",
-    "AddSensors",
-    "ControllerParts",
-    "AddController",
-    "ContactParts",
-    "AddContactForces",
-    "AddMonitor",
-    "AddVisualizer",
     "MakeExoLoopLinearizer",
     "MakeLoopStation",
     "SENSOR_READINGS",
