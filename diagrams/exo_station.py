@@ -130,6 +130,45 @@ class ExoStation:
         values = self._filter().get_bandwidth(self._filter_context(context))[amplified]
         return float(values[0]) if np.all(values == values[0]) else values
 
+    def SetFallback(self, context, fallback):
+        """Sets the Shared-Body Controller's fallback (one of FALLBACKS) in
+        `context`, the station's root context or one that holds it."""
+        if self.controller is None:
+            raise ValueError(
+                f"scenario {self.scenario.name!r} has no controller "
+                "(controller.enabled: false): no fallback to set"
+            )
+        sbc = self.controller
+        sbc.set_fallback(sbc.GetMyMutableContextFromRoot(context), fallback)
+
+    def fault_injectors(self):
+        """{signal: [FaultInjector]} of every injector the scenario's faults
+        put in the station."""
+        found = {}
+        for parts in (self.actuators.faults, self.sensors.faults):
+            for signal, injectors in parts.injectors.items():
+                found.setdefault(signal, []).extend(injectors)
+        return found
+
+    def SetFaults(self, context, faults):
+        """Sets each injector's fault in `context`: faults[signal], a
+        FaultConfig on that signal or None (none); a signal the station has
+        no injector on, or one with several, is refused."""
+        injectors = self.fault_injectors()
+        unknown = sorted(set(faults) - set(injectors))
+        if unknown:
+            raise ValueError(
+                f"faults: no injector on {unknown} (the station has "
+                f"{sorted(injectors)}; a scenario's faults put them there)"
+            )
+        for signal, fault in faults.items():
+            if len(injectors[signal]) != 1:
+                raise ValueError(
+                    f"faults: {len(injectors[signal])} injectors on {signal!r}"
+                )
+            (injector,) = injectors[signal]
+            injector.set_fault(injector.GetMyMutableContextFromRoot(context), fault)
+
     def _filter(self):
         if self.amplification is None:
             raise ValueError(

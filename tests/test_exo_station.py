@@ -68,3 +68,30 @@ def test_the_stations_parts_are_its_diagrams_systems():
     assert open_loop.controller_parts is None and open_loop.controller is None
     with pytest.raises(ValueError, match="vi_d1.*no controller"):
         open_loop.SetBandwidth(open_loop.create_context(), 1.0)
+
+
+def test_set_faults_and_fallback_through_the_stations_handles():
+    """The fault campaign's edits as station methods: SetFaults reaches the
+    injectors a scenario's faults put in (a backpack NaN from 0.3 s clears
+    to none, so the run is the unfaulted one bit for bit), refuses a signal
+    without an injector, and SetFallback sets the controller's."""
+    from exo_drake.machine.faults import FaultConfig
+
+    faulted = LoadScenario(SCENARIO, data="{faults: [{signal: backpack, time: 0.3}]}")
+    station = MakeExoStation(faulted)
+    assert sorted(station.fault_injectors()) == ["backpack"]
+    context = station.create_context()
+    station.SetFaults(context, {"backpack": None})
+    station.SetFallback(context, "decay_to_zero")
+    sbc = station.controller
+    assert sbc.get_fallback(sbc.GetMyContextFromRoot(context)) == "decay_to_zero"
+    cleared = _state_after(station, context, 0.5)
+    plain = MakeExoStation(LoadScenario(SCENARIO))
+    np.testing.assert_array_equal(
+        cleared, _state_after(plain, plain.create_context(), 0.5)
+    )
+    again = station.create_context()  # the scenario's fault: a NaN reading
+    station.SetFaults(again, {"backpack": FaultConfig(signal="backpack", time=0.3)})
+    assert np.abs(_state_after(station, again, 0.5) - cleared).max() > 0.0
+    with pytest.raises(ValueError, match="no injector on \\['fsr'\\]"):
+        station.SetFaults(context, {"fsr": None})
