@@ -87,29 +87,34 @@ def estimate_compliance(log, scenario, *, periods=2):
 
 def measure(scenario_file, axis, *, amplitude=None, bandwidth=None, scenario_text=None):
     """Simulates the scenario with the probe on `axis`; MeasuredCompliance."""
+    from dataclasses import replace
+
     from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
     from exo_drake.diagrams.simulate_exo import SimulateScenario
 
     probe = dict(axis=axis)
     if amplitude is not None:
         probe["amplitude"] = float(amplitude)
-    first = LoadScenario(
+    loaded = LoadScenario(
         scenario_file, data=[scenario_text, ScenarioOverrides(probe=probe)]
     )
-    overrides = dict(
-        probe=probe,
-        operator=dict(keyframes=first.operator.keyframes[:1]),  # stand still
-        simulation=dict(
-            duration=first.probe.start + 3.0 / first.probe.base_frequency_hz,
-            log_period=first.plant.time_step,
+    # The run's settings that follow from the loaded probe, as a new
+    # scenario (the loaded one is left as it is).
+    scenario = replace(
+        loaded,
+        operator=replace(loaded.operator, keyframes=loaded.operator.keyframes[:1]),
+        simulation=replace(
+            loaded.simulation,
+            duration=loaded.probe.start + 3.0 / loaded.probe.base_frequency_hz,
+            log_period=loaded.plant.time_step,
             meshcat_replay=False,
         ),
     )
     if bandwidth is not None:
-        overrides["controller"] = dict(bandwidth=float(bandwidth))
-    scenario = LoadScenario(
-        scenario_file, data=[scenario_text, ScenarioOverrides(**overrides)]
-    )
+        scenario = replace(
+            scenario,
+            controller=replace(scenario.controller, bandwidth=float(bandwidth)),
+        )
     log, _ = SimulateScenario(scenario)
     return estimate_compliance(log, scenario)
 

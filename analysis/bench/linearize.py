@@ -23,13 +23,10 @@ from exo_drake.frequency.exo_linearization import LINEARIZED_AXES
 
 
 def run(*, scenario_file="vi_d4_shared_slow.yaml", repeat=5):
-    from exo_drake.diagrams.scenario import LoadScenario
-
-    scenario = LoadScenario(scenario_file)
     start = time.perf_counter()
     linearizer = MakeExoLoopLinearizer(scenario_file)
     settle = time.perf_counter() - start
-    bandwidth = scenario.controller.bandwidth
+    bandwidth = linearizer.nominal_bandwidth
     totals, linearize, margins = [], [], None
     for _ in range(repeat):
         start = time.perf_counter()
