@@ -49,6 +49,18 @@ class OperatorConfig:
     strap_stiffness: float = 5000.0
     strap_damping: float = 200.0
 
+    def validate(self, prefix="operator"):
+        """Raises ValueError naming the first bad field (`prefix`.field)."""
+        require_in_range(f"{prefix}.mass", self.mass, low=0.0, low_inclusive=False)
+        times = [k.time for k in self.keyframes]
+        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+            raise ValueError(
+                f"{prefix}.keyframes times must increase strictly, got {times}"
+            )
+        require_in_range(f"{prefix}.strap_stiffness", self.strap_stiffness, low=0.0)
+        require_in_range(f"{prefix}.strap_damping", self.strap_damping, low=0.0)
+        return self
+
 
 @dataclass
 class SensorsConfig:
@@ -72,6 +84,17 @@ class SensorsConfig:
         return tuple(
             f.name for f in fields(cls) if f.default_factory is SensorChannelConfig
         )
+
+    def validate(self, prefix="sensors"):
+        """Raises ValueError naming the first bad field (`prefix`.field)."""
+        require_in_range(f"{prefix}.seed", self.seed, low=0, high=2**32 - 1)
+        if int(self.seed) != self.seed:
+            raise ValueError(f"{prefix}.seed must be an integer, got {self.seed}")
+        for name in self.channels():
+            getattr(self, name).validate(f"{prefix}.{name}")
+        if len(self.force_leak) != 6:
+            raise ValueError(f"{prefix}.force_leak must have 6 entries")
+        return self
 
 
 @dataclass
@@ -137,6 +160,77 @@ class ControllerConfig:
             raise ValueError("controller.bandwidth_steps scales must be in (0, 1]")
         return steps
 
+    def validate(self, machine, time_step, operator_mass, prefix="controller"):
+        """Raises ValueError naming the first bad field (`prefix`.field),
+        against the `machine` (its sole, its mass), the plant's
+        `time_step` (s) and the operator's mass (kg)."""
+        require_in_range(f"{prefix}.alpha0", self.alpha0, low=1.0)
+        for name in ("bandwidth", "zeta"):
+            value = getattr(self, name)
+            require_in_range(f"{prefix}.{name}", value, low=0.0, low_inclusive=False)
+        self.watchdog.validate(f"{prefix}.watchdog")
+        self.weights.validate(f"{prefix}.weights.")
+        self.limits.validate(f"{prefix}.limits.")
+        self.limits.cop_half_extents(machine.sole, f"{prefix}.limits.")
+        self.interfoot.validate(f"{prefix}.interfoot.")
+        self._validate_timing_and_axes(time_step, prefix)
+        if self.priorities not in PRIORITIES:
+            raise ValueError(
+                f"{prefix}.priorities must be one of {PRIORITIES}, "
+                f"got {self.priorities!r}"
+            )
+        if self.check_priorities and self.priorities != "weighted":
+            raise ValueError(
+                f"{prefix}.check_priorities needs {prefix}.priorities: weighted"
+            )
+        if self.fallback not in FALLBACKS:
+            raise ValueError(
+                f"{prefix}.fallback must be one of {FALLBACKS}, got {self.fallback!r}"
+            )
+        require_in_range(
+            f"{prefix}.decay_time", self.decay_time, low=0.0, low_inclusive=False
+        )
+        self._validate_min_normal_force(machine, operator_mass, prefix)
+        self.validate_bandwidth_steps()
+        return self
+
+    def _validate_min_normal_force(self, machine, operator_mass, prefix):
+        """Both feet loaded, each must carry at least min_normal_force of
+        the weight the contact model counts (the machine's; with
+        count_operator_weight the operator's too): more than half of it
+        can only be met by pushing the operator up (the LP would plan it)."""
+        limits = self.limits
+        mass = machine.total_mass()
+        if limits.count_operator_weight:
+            mass += operator_mass
+        half_weight = 0.5 * mass * UniformGravityFieldElement.kDefaultStrength
+        if limits.min_normal_force >= half_weight:
+            raise ValueError(
+                f"{prefix}.limits.min_normal_force must be in [0, "
+                f"{half_weight:.0f}) N (half the weight the contact model "
+                f"counts), got {limits.min_normal_force}"
+            )
+
+    def _validate_timing_and_axes(self, time_step, prefix):
+        axes = list(self.amplified_axes)
+        for axis in axes:
+            if axis not in BACKPACK_AXES:
+                raise ValueError(
+                    f"{prefix}.amplified_axes: {axis!r} is not one of "
+                    f"{list(BACKPACK_AXES)}"
+                )
+        if len(set(axes)) != len(axes):
+            raise ValueError(f"{prefix}.amplified_axes repeats an axis: {axes}")
+        require_in_range(f"{prefix}.period", self.period, low=0.0, low_inclusive=False)
+        if (
+            time_step > 0
+            and abs(self.period / time_step - round(self.period / time_step)) > 1e-9
+        ):
+            raise ValueError(
+                f"{prefix}.period ({self.period} s) must be a whole multiple of "
+                f"plant.multibody.time_step ({time_step} s)"
+            )
+
 
 @dataclass
 class SimulationConfig:
@@ -153,6 +247,20 @@ class SimulationConfig:
     # target real-time rate, publishing); every block of this diagram is
     # discrete, so the defaults advance it step by step.
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+
+    def validate(self, prefix="simulation"):
+        """Raises ValueError naming the first bad field (`prefix`.field)."""
+        for name in ("duration", "log_period"):
+            value = getattr(self, name)
+            require_in_range(f"{prefix}.{name}", value, low=0.0, low_inclusive=False)
+        if self.log_period >= self.duration:
+            raise ValueError(
+                f"{prefix}.log_period ({self.log_period} s) must be "
+                f"shorter than {prefix}.duration ({self.duration} s)"
+            )
+        if self.knee_bend is not None:
+            require_in_range(f"{prefix}.knee_bend", self.knee_bend, low=0.0, high=1.5)
+        return self
 
 
 @dataclass
@@ -186,7 +294,8 @@ class ExoScenario:
     faults: list[FaultConfig] = field(default_factory=list)
 
     def validate(self):
-        """Raises ValueError naming the first bad field."""
+        """Raises ValueError naming the first bad field: each section checks
+        its own (with its key path), then what ties sections together."""
         self.plant.validate()
         for i, fault in enumerate(self.faults):
             fault.validate(f"faults[{i}]")
@@ -198,120 +307,15 @@ class ExoScenario:
             low_inclusive=False,
         )
         self.backpack_springs()
-        require_in_range(
-            "operator.mass", self.operator.mass, low=0.0, low_inclusive=False
-        )
-        times = [k.time for k in self.operator.keyframes]
-        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
-            raise ValueError(
-                f"operator.keyframes times must increase strictly, got {times}"
-            )
-        require_in_range(
-            "operator.strap_stiffness", self.operator.strap_stiffness, low=0.0
-        )
-        require_in_range("operator.strap_damping", self.operator.strap_damping, low=0.0)
-        require_in_range("sensors.seed", self.sensors.seed, low=0, high=2**32 - 1)
-        if int(self.sensors.seed) != self.sensors.seed:
-            raise ValueError(
-                f"sensors.seed must be an integer, got {self.sensors.seed}"
-            )
-        for name in ("backpack", "fsr", "encoders", "actuator_torque"):
-            getattr(self.sensors, name).validate(f"sensors.{name}")
-        if len(self.sensors.force_leak) != 6:
-            raise ValueError("sensors.force_leak must have 6 entries")
+        self.operator.validate()
+        self.sensors.validate()
         self.actuator_model().delay_samples(self.plant.time_step)
-        self.controller.watchdog.validate("controller.watchdog")
-        self.controller.weights.validate("controller.weights.")
-        self.controller.limits.validate("controller.limits.")
-        self.controller.limits.cop_half_extents(
-            self.plant.machine().sole, "controller.limits."
+        self.controller.validate(
+            self.plant.machine(), self.plant.time_step, self.operator.mass
         )
-        self.controller.interfoot.validate("controller.interfoot.")
-        self._validate_controller_timing_and_axes()
-        if self.controller.priorities not in PRIORITIES:
-            raise ValueError(
-                f"controller.priorities must be one of {PRIORITIES}, "
-                f"got {self.controller.priorities!r}"
-            )
-        if (
-            self.controller.check_priorities
-            and self.controller.priorities != "weighted"
-        ):
-            raise ValueError(
-                "controller.check_priorities needs controller.priorities: weighted"
-            )
-        if self.controller.fallback not in FALLBACKS:
-            raise ValueError(
-                f"controller.fallback must be one of {FALLBACKS}, "
-                f"got {self.controller.fallback!r}"
-            )
-        require_in_range(
-            "controller.decay_time",
-            self.controller.decay_time,
-            low=0.0,
-            low_inclusive=False,
-        )
-        self._validate_min_normal_force()
         self.probe.validate("probe")
-        self.controller.validate_bandwidth_steps()
-        require_in_range(
-            "simulation.duration",
-            self.simulation.duration,
-            low=0.0,
-            low_inclusive=False,
-        )
-        require_in_range(
-            "simulation.log_period",
-            self.simulation.log_period,
-            low=0.0,
-            low_inclusive=False,
-        )
-        if self.simulation.log_period >= self.simulation.duration:
-            raise ValueError(
-                f"simulation.log_period ({self.simulation.log_period} s) must be "
-                f"shorter than simulation.duration ({self.simulation.duration} s)"
-            )
-        if self.simulation.knee_bend is not None:
-            require_in_range(
-                "simulation.knee_bend", self.simulation.knee_bend, low=0.0, high=1.5
-            )
+        self.simulation.validate()
         return self
-
-    def _validate_min_normal_force(self):
-        """Both feet loaded, each must carry at least min_normal_force of
-        the weight the contact model counts (the machine's; with
-        count_operator_weight the operator's too): more than half of it
-        can only be met by pushing the operator up (the LP would plan it)."""
-        limits = self.controller.limits
-        mass = self.plant.machine().total_mass()
-        if limits.count_operator_weight:
-            mass += self.operator.mass
-        half_weight = 0.5 * mass * UniformGravityFieldElement.kDefaultStrength
-        if limits.min_normal_force >= half_weight:
-            raise ValueError(
-                "controller.limits.min_normal_force must be in [0, "
-                f"{half_weight:.0f}) N (half the weight the contact model "
-                f"counts), got {limits.min_normal_force}"
-            )
-
-    def _validate_controller_timing_and_axes(self):
-        c = self.controller
-        axes = list(c.amplified_axes)
-        for axis in axes:
-            if axis not in BACKPACK_AXES:
-                raise ValueError(
-                    f"controller.amplified_axes: {axis!r} is not one of "
-                    f"{list(BACKPACK_AXES)}"
-                )
-        if len(set(axes)) != len(axes):
-            raise ValueError(f"controller.amplified_axes repeats an axis: {axes}")
-        require_in_range("controller.period", c.period, low=0.0, low_inclusive=False)
-        step = self.plant.time_step
-        if step > 0 and abs(c.period / step - round(c.period / step)) > 1e-9:
-            raise ValueError(
-                f"controller.period ({c.period} s) must be a whole multiple of "
-                f"plant.multibody.time_step ({step} s)"
-            )
 
     def knee_bend(self):
         """The standing knee bend, rad: the scenario's, else the machine's."""

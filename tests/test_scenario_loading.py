@@ -102,6 +102,10 @@ def test_one_scenario_of_a_file_of_several_by_name(tmp_path):
         ),
         ("{controller: {fallback: hold}}", "controller.fallback must be one of"),
         ("{controller: {decay_time: 0}}", r"controller\.decay_time must be in \(0"),
+        ("{controller: {bandwidth: -1}}", r"controller\.bandwidth must be in \(0"),
+        ("{controller: {zeta: 0}}", r"controller\.zeta must be in \(0"),
+        ("{controller: {alpha0: 0.5}}", r"controller\.alpha0 must be in \[1"),
+        ("{simulation: {knee_bend: 2.0}}", r"simulation\.knee_bend must be in \[0"),
     ],
 )
 def test_bad_values_are_refused_at_load_naming_the_key_path(text, message):
