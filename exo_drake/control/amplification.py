@@ -238,6 +238,7 @@ def AmplificationFilter_(T):
             self._period = period
             self._discretization = discretization
             self._realized_at = realized
+            self._realized_bytes = realized.tobytes()
             at = _shapes_at(shapes, realized)
             n = len(shapes)
             self._cuff_wrench_port = self.DeclareVectorInputPort("cuff_wrench", n)
@@ -304,7 +305,10 @@ def AmplificationFilter_(T):
 
         def _state_space_dynamics(self, context):
             scale = self._scale(context)  # validated: None when refused
-            bandwidth = self._bandwidth_values(context)
+            value = context.get_numeric_parameter(self._bandwidth_index).value()
+            if scale is None and value.tobytes() == self._realized_bytes:
+                return self._ss.A, self._ss.B  # as realized: the 1 kHz tick's case
+            bandwidth = value if value.dtype == float else values_of(value)
             factors = bandwidth / self._realized_at  # 1.0 when as realized
             if scale is not None:
                 factors = factors * scale
