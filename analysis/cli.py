@@ -20,6 +20,7 @@ from pathlib import Path
 
 from exo_drake.analysis import (
     check_model,
+    contact_comparison,
     faults,
     frequency_response,
     linearize,
@@ -208,6 +209,10 @@ COMMANDS = {
     "sensitivity": (sensitivity, "what limits the bandwidth: parameter sensitivity"),
     "tune": (tune, "robust bandwidth per axis over operators, poses, payloads"),
     "linearize": (linearize, "the simulated loop linearized: C_H, margins, limits"),
+    "contact-comparison": (
+        contact_comparison,
+        "linearize on SAP, lagged and similar contact, and their differences",
+    ),
     "reproduce": (
         reproduce,
         "re-run the paper's experiments (Table VI, Figs. 2-3, 8-10)",

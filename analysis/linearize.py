@@ -93,8 +93,13 @@ def _loop_scenario(scenario_file, text, axes, point, payload=None):
     if payload is not None:
         overrides["plant"] = dict(payload_attached=bool(payload))
     return LoadLoopScenario(
-        scenario_file, point, data=[text, ScenarioOverrides(**overrides)]
+        scenario_file, point, data=[*_texts(text), ScenarioOverrides(**overrides)]
     )
+
+
+def _texts(text):
+    """--scenario-text as a list of texts (one, several, or none)."""
+    return [text] if isinstance(text, str) else list(text or ())
 
 
 def _linearizer(scenario, point, **options):
@@ -462,8 +467,8 @@ def _limit_records(scenario_file, text, limits):
     """The bandwidth limits as records for diagrams/records (one per point)."""
     scenario = LoadScenario(scenario_file, data=text)
     command = f"exo-drake linearize --scenario {scenario_file}"
-    if text:
-        command += f" --scenario-text {text!r}"
+    for part in _texts(text):  # each merged in turn (contact-comparison's two)
+        command += f" --scenario-text {part!r}"
     return [
         linearized_limit_record(
             scenario_file,
