@@ -306,10 +306,10 @@ def AmplificationFilter_(T):
         def _state_space_dynamics(self, context):
             scale = self._scale(context)  # validated: None when refused
             value = context.get_numeric_parameter(self._bandwidth_index).value()
-            if (scale is None or scale == 1.0) and (
-                value.tobytes() == self._realized_bytes
-            ):
-                return self._ss.A, self._ss.B  # as realized: the 1 kHz tick's case
+            if value.tobytes() == self._realized_bytes:  # the 1 kHz tick's case
+                if scale is None or scale == 1.0:
+                    return self._ss.A, self._ss.B  # as realized
+                return self._scaled_dynamics((scale,) * len(self._shapes))
             bandwidth = value if value.dtype == float else values_of(value)
             factors = bandwidth / self._realized_at  # 1.0 when as realized
             if scale is not None:
