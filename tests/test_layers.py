@@ -23,9 +23,10 @@ FOLDER_RANKS = {"models": 0.0, "exo_drake": 1.0, "diagrams": 2.0, "analysis": 3.
 #: Installed names of the top-level folders (pyproject's package-dir).
 INSTALLED_FOLDERS = {"diagrams", "analysis", "models"}
 #: Modules allowed to import programs: the command table, its runner,
-#: `reproduce`, which is by definition every experiment run in turn, and
-#: `machine_runs`, every experiment of one machine run in turn.
-COMMAND_TABLE = {"cli", "__main__", "reproduce", "machine_runs"}
+#: `reproduce`, which is by definition every experiment run in turn,
+#: `machine_runs`, every experiment of one machine run in turn, and
+#: `contact_comparison`, linearize run once per contact model.
+COMMAND_TABLE = {"cli", "__main__", "reproduce", "machine_runs", "contact_comparison"}
 
 
 def module_layer(parts):
