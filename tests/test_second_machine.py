@@ -134,8 +134,8 @@ def test_a_symmetric_stance_stays_symmetric_until_pushed_to_the_dead_zones_edge(
     dead_zone_max at even weight: ty 5 N m, fx 20 N, fz 40 N), 30 N or
     more apart between the feet, and there it stays: inside the dead zone
     the task pulls neither way."""
-    ends = {}
-    for push in (0.0, 0.001, 0.01):
+    ends, before = {}, {}
+    for push in (0.001, 0.01):
         scenario = LoadScenario(
             "exo_s8_d4.yaml",
             data="{simulation: {duration: 1.5, meshcat_replay: false}, push: "
@@ -144,9 +144,12 @@ def test_a_symmetric_stance_stays_symmetric_until_pushed_to_the_dead_zones_edge(
         )
         log, _ = SimulateScenario(scenario)
         ends[push] = {c: log[c][-1] for c in log.columns if c.startswith("sbc_")}
-    for push in (0.0, 0.001):
-        gap = ends[push]["sbc_f_left_fz"] - ends[push]["sbc_f_right_fz"]
-        assert abs(gap) < 1e-6, (push, gap)
+        k = np.searchsorted(log.time, 0.5) - 1  # the last sample before the push
+        before[push] = log["sbc_f_left_fz"][k] - log["sbc_f_right_fz"][k]
+    for push in (0.001, 0.01):  # symmetric to roundoff until pushed
+        assert abs(before[push]) < 1e-6, (push, before[push])
+    gap = ends[0.001]["sbc_f_left_fz"] - ends[0.001]["sbc_f_right_fz"]
+    assert abs(gap) < 1e-6, gap  # the small push decayed
     pushed = ends[0.01]
     assert abs(pushed["sbc_f_left_fz"] - pushed["sbc_f_right_fz"]) > 30.0, pushed
     edges = [abs(pushed[f"sbc_e_interfoot_{axis}"]) for axis in ("ty", "fx", "fz")]
