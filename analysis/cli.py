@@ -149,6 +149,18 @@ def _add_bench_arguments(parser):
         "--repeat", type=int, default=20, help="repeats of the margin timing"
     )
     parser.add_argument("--suite", choices=BENCH_SUITES, default="all")
+    parser.add_argument(
+        "--tick-scenario",
+        default="vi_d4_shared_slow.yaml",
+        help="the closed-loop scenario the tick suite times (--scenario is the "
+        "testbed's, for the margins suite)",
+    )
+    parser.add_argument(
+        "--tick-start",
+        type=float,
+        default=6.0,
+        help="s simulated before the tick suite times",
+    )
     return parser
 
 
@@ -167,7 +179,7 @@ def _run_bench(args):
     if chosen("linearize"):
         bench_linearize.run()
     if chosen("tick"):
-        bench_tick.run()
+        bench_tick.run(scenario_file=args.tick_scenario, start=args.tick_start)
 
 
 FIGURES = Composite(

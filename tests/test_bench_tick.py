@@ -61,3 +61,15 @@ def test_lexicographic_figures_are_ratios_of_the_two_runs_medians():
     np.testing.assert_allclose(
         figures["lexicographic_lp_tick_over_weighted"], 450 / 100, rtol=1e-12
     )
+
+
+def test_the_bench_command_chooses_the_tick_suites_scenario():
+    """`bench --suite tick` times the closed-loop scenario it is given (the
+    machine's own), apart from the testbed's --scenario."""
+    from exo_drake.analysis import cli
+
+    args = cli.build_parser().parse_args(
+        ["bench", "--suite", "tick", "--tick-scenario", "exo_r10_d4.yaml"]
+    )
+    assert args.tick_scenario == "exo_r10_d4.yaml" and args.tick_start == 6.0
+    assert args.scenario != args.tick_scenario
