@@ -28,7 +28,7 @@ from exo_drake.analysis._common import (
     program_main,
     run_options,
 )
-from exo_drake.diagrams.scenario import ScenarioOverrides
+from exo_drake.diagrams.scenario import ScenarioOverrides, scenario_texts
 
 #: The approximations compared, the reference first (Drake's default).
 APPROXIMATIONS = ("sap", "lagged", "similar")
@@ -96,10 +96,9 @@ def run(*, out_dir="out/contact_comparison", scenario_text=None, **options):
         contact = ScenarioOverrides(
             plant=dict(multibody=dict(discrete_contact_approximation=approximation))
         )
-        texts = [scenario_text] if scenario_text else []
         figures[approximation], _ = linearize.run(
             out_dir=str(Path(out_dir) / approximation),
-            scenario_text=[*texts, contact],
+            scenario_text=[*scenario_texts(scenario_text), contact],
             **options,
         )
     reference = figures[APPROXIMATIONS[0]]

@@ -67,7 +67,7 @@ from exo_drake.diagrams.linearized_limits import (
     write_records,
 )
 from exo_drake.diagrams.loop_scenario import LoadLoopScenario
-from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides, scenario_texts
 from exo_drake.frequency.exo_linearization import AXIS_SETS, ExoLoopLinearizer
 from exo_drake.frequency.tuning import DEFAULT_SWEEP, one_dof_predictions
 from exo_drake.math.bisection import log_midpoint
@@ -93,13 +93,10 @@ def _loop_scenario(scenario_file, text, axes, point, payload=None):
     if payload is not None:
         overrides["plant"] = dict(payload_attached=bool(payload))
     return LoadLoopScenario(
-        scenario_file, point, data=[*_texts(text), ScenarioOverrides(**overrides)]
+        scenario_file,
+        point,
+        data=[*scenario_texts(text), ScenarioOverrides(**overrides)],
     )
-
-
-def _texts(text):
-    """--scenario-text as a list of texts (one, several, or none)."""
-    return [text] if isinstance(text, str) else list(text or ())
 
 
 def _linearizer(scenario, point, **options):
@@ -467,7 +464,7 @@ def _limit_records(scenario_file, text, limits):
     """The bandwidth limits as records for diagrams/records (one per point)."""
     scenario = LoadScenario(scenario_file, data=text)
     command = f"exo-drake linearize --scenario {scenario_file}"
-    for part in _texts(text):  # each merged in turn (contact-comparison's two)
+    for part in scenario_texts(text):  # each merged in turn (contact-comparison's)
         command += f" --scenario-text {part!r}"
     return [
         linearized_limit_record(

@@ -133,12 +133,7 @@ class ExoStation:
     def SetFallback(self, context, fallback):
         """Sets the Shared-Body Controller's fallback (one of FALLBACKS) in
         `context`, the station's root context or one that holds it."""
-        if self.controller is None:
-            raise ValueError(
-                f"scenario {self.scenario.name!r} has no controller "
-                "(controller.enabled: false): no fallback to set"
-            )
-        sbc = self.controller
+        sbc = self._controller_parts("fallback").sbc
         sbc.set_fallback(sbc.GetMyMutableContextFromRoot(context), fallback)
 
     def fault_injectors(self):
@@ -170,12 +165,17 @@ class ExoStation:
             injector.set_fault(injector.GetMyMutableContextFromRoot(context), fault)
 
     def _filter(self):
-        if self.amplification is None:
+        return self._controller_parts("bandwidth").amplification
+
+    def _controller_parts(self, what):
+        """ControllerParts, or a ValueError naming the scenario and `what`
+        a station without a controller has none of."""
+        if self.controller_parts is None:
             raise ValueError(
                 f"scenario {self.scenario.name!r} has no controller "
-                "(controller.enabled: false): no bandwidth to set"
+                f"(controller.enabled: false): no {what} to set"
             )
-        return self.amplification
+        return self.controller_parts
 
     def _filter_context(self, context):
         return self.amplification.GetMyMutableContextFromRoot(context)

@@ -5,7 +5,11 @@ scenario; the linearizer takes the loaded scenario and the built station.
 """
 
 from exo_drake.diagrams.exo_scenario import SensorsConfig
-from exo_drake.diagrams.scenario import LoadScenario, ScenarioOverrides
+from exo_drake.diagrams.scenario import (
+    LoadScenario,
+    ScenarioOverrides,
+    scenario_texts,
+)
 from exo_drake.frequency.exo_linearization import resolve_operating_point
 
 __all__ = ["LoadLoopScenario", "linearization_overrides", "require_linearizable"]
@@ -17,9 +21,8 @@ def LoadLoopScenario(scenario_file, operating_point="standing", *, data=None):
     name of OPERATING_POINTS or an OperatingPoint): what ExoLoopLinearizer
     takes."""
     point = resolve_operating_point(operating_point)
-    texts = [data] if data is None or isinstance(data, str) else list(data)
     needed = ScenarioOverrides(**linearization_overrides(point))
-    return LoadScenario(scenario_file, data=[*texts, needed])
+    return LoadScenario(scenario_file, data=[*scenario_texts(data), needed])
 
 
 def linearization_overrides(point):

@@ -23,7 +23,7 @@ from exo_drake.diagrams.exo_scenario import ExoScenario
 from exo_drake.diagrams.linearized_limits import warn_if_beyond_linearized_limit
 from exo_drake.diagrams.scenario_types import check_scenario_text
 
-__all__ = ["LoadScenario", "ScenarioOverrides"]
+__all__ = ["LoadScenario", "ScenarioOverrides", "scenario_texts"]
 
 
 def LoadScenario(
@@ -71,7 +71,7 @@ def LoadScenario(
         )
         if _exoskeleton(scenario) != before:
             _anchor_exoskeleton(scenario.plant, path.parent)
-    for text in [data] if isinstance(data, str) else data or ():
+    for text in scenario_texts(data):
         if text:
             source = f"{source} + --scenario-text {text!r}"
             scenario = _load(source, dict(data=text), schema, scenario)
@@ -108,6 +108,12 @@ def _load(source, where, schema, defaults):
     except (RuntimeError, ValueError, OSError) as e:
         message = " ".join(str(e).split())  # one line
         raise ValueError(f"{source}: {message}") from None
+
+
+def scenario_texts(data):
+    """LoadScenario's `data` as a list of texts: one text, a sequence of
+    them, or None (none); so that a caller can add overrides of its own."""
+    return [data] if isinstance(data, str) else list(data or ())
 
 
 def ScenarioOverrides(**sections):

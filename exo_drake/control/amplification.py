@@ -131,13 +131,6 @@ def _axis_blocks(shapes):
     ]
 
 
-def _filter_matrices(shapes, period, discretization):
-    matrices = StateSpaceMatrices.block_diagonal(_axis_blocks(shapes))
-    if period > 0.0:
-        matrices = matrices.discretized(period, discretization)
-    return matrices
-
-
 def _realized_bandwidths(shapes, realized_at):
     """Each axis's realization bandwidth, rad/s: `realized_at` (one for all
     axes, or one per axis), else the shape's (1.0 for an axis off)."""
@@ -147,6 +140,11 @@ def _realized_bandwidths(shapes, realized_at):
     for value in values:
         require_in_range("realized_at", value, low=0.0, low_inclusive=False)
     return values
+
+
+def _floats(value):
+    """A parameter's values as floats (an AutoDiffXd one by its value)."""
+    return value if value.dtype == float else values_of(value)
 
 
 def _shapes_at(shapes, realized):
@@ -250,9 +248,10 @@ def AmplificationFilter_(T):
             self._bandwidth_index = self.DeclareNumericParameter(
                 BasicVector_[T](np.array(nominal))
             )
-            self._continuous = _filter_matrices(at, 0.0, discretization)
+            blocks = _axis_blocks(at)
+            self._continuous = StateSpaceMatrices.block_diagonal(blocks)
             # Each state's axis: a scale per axis acts on its states' rows.
-            counts = [block.num_states for block in _axis_blocks(at)]
+            counts = [block.num_states for block in blocks]
             self._state_axis = np.repeat(np.arange(n), counts)
             self._stateless = np.array(counts) == 0
             # A memo of a pure function of the scales (re-discretizing costs
@@ -260,8 +259,11 @@ def AmplificationFilter_(T):
             self._scaled_dynamics = functools.lru_cache(maxsize=64)(
                 self._ScaledDynamics
             )
+            built = self._continuous
+            if period > 0.0:
+                built = built.discretized(period, discretization)
             self._desired_task_wrench_port = self._declare_state_space(
-                _filter_matrices(at, period, discretization), "desired_task_wrench"
+                built, "desired_task_wrench"
             )
             self._scale_refused_port = self.DeclareVectorOutputPort(
                 "bandwidth_scale_refused",
@@ -310,8 +312,7 @@ def AmplificationFilter_(T):
                 if scale is None or scale == 1.0:
                     return self._ss.A, self._ss.B  # as realized
                 return self._scaled_dynamics((scale,) * len(self._shapes))
-            bandwidth = value if value.dtype == float else values_of(value)
-            factors = bandwidth / self._realized_at  # 1.0 when as realized
+            factors = _floats(value) / self._realized_at  # 1.0 when as realized
             if scale is not None:
                 factors = factors * scale
             return self._dynamics_at(factors)
@@ -325,13 +326,10 @@ def AmplificationFilter_(T):
             )
             return self._dynamics_at(bandwidth / self._realized_at)
 
-        def _bandwidth_values(self, context):
-            value = context.get_numeric_parameter(self._bandwidth_index).value()
-            return value if value.dtype == float else values_of(value)
-
         def get_bandwidth(self, context):
             """Each axis's bandwidth in `context`, rad/s (an array)."""
-            return np.array(self._bandwidth_values(context), float)
+            value = context.get_numeric_parameter(self._bandwidth_index).value()
+            return np.array(_floats(value), float)
 
         def set_bandwidth(self, context, bandwidth):
             """Sets every axis's bandwidth (rad/s, > 0; one value for all, or
