@@ -11,9 +11,9 @@ linearized lambda_max (relative) and of the recommended bandwidths
 Writes DIR/contact_comparison.json; prints the figures.
 
 The certification's claim is that the linearized loop does not depend on
-the contact solver's internals (README, "Linearizing through the contact
-solver"): margins within 2 deg and lambda_max within 5 % across the
-three, or a difference that is the contact models' own physics.
+the contact solver's internals (docs/linearization.md): margins within 2
+deg and lambda_max within 5 % across the three, or a difference that is
+the contact models' own physics.
 """
 
 import json
